@@ -1,0 +1,42 @@
+// The lfedit program's subcommands and the small argument parser they share. Each command is a
+// short function over its folder's library (STYLE.md, item 4); no algorithm lives here.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace lf {
+
+// Parsed command-line arguments: positionals in order, options by name ("-o", "--size").
+// Options named in `repeatable` may appear several times; `flags` take no value.
+class Args {
+ public:
+  Args(const std::vector<std::string>& argv, const std::vector<std::string>& with_value,
+       const std::vector<std::string>& flags, const std::vector<std::string>& repeatable = {});
+  const std::vector<std::string>& positional() const { return positional_; }
+  bool flag(const std::string& name) const;
+  std::optional<std::string> value(const std::string& name) const;
+  std::vector<std::string> values(const std::string& name) const;
+  // The positional at `i`, or an lf::Error naming `what` when missing.
+  const std::string& need(size_t i, const std::string& what) const;
+  std::string need_value(const std::string& name) const;
+
+ private:
+  std::vector<std::string> positional_;
+  std::map<std::string, std::vector<std::string>> values_;
+  std::map<std::string, bool> flags_;
+};
+
+// Parses "WxH" (e.g. "512x512"); an lf::Error names the option otherwise.
+void parse_size(const std::string& text, const std::string& option, int* width, int* height);
+
+// Each returns the process exit code; bad input is an lf::Error, caught by main.
+int run_ingest(const std::vector<std::string>& args);  // lfedit ingest hci DIR -o OUT.lf
+int run_info(const std::vector<std::string>& args);    // lfedit info NAME.lf
+int run_render(const std::vector<std::string>& args);  // lfedit render SCENE.lfs -o OUT ...
+int run_demo(const std::vector<std::string>& args);    // lfedit demo OUTDIR
+int run_bench(const std::vector<std::string>& args);   // lfedit bench render ...
+
+}  // namespace lf

@@ -1,0 +1,64 @@
+// Rays, rectangles and transforms in double precision.
+//
+// Conventions (DESIGN.md): right-handed, metres, y up. A ray is an origin and a direction and
+// stands for the whole oriented line: plane intersections are taken at any parameter t, so an
+// eye between the two planes of a light field still reads it. A rectangle is
+// `origin + a*right + b*up`, a, b in [0, 1].
+#pragma once
+
+#include <glm/glm.hpp>
+#include <optional>
+
+namespace lf {
+
+using Vec3 = glm::dvec3;
+using Mat4 = glm::dmat4;
+
+struct Ray {
+  Vec3 origin{0.0};
+  Vec3 dir{0.0, 0.0, -1.0};
+};
+
+struct Rect {
+  Vec3 origin{0.0};
+  Vec3 right{1.0, 0.0, 0.0};
+  Vec3 up{0.0, 1.0, 0.0};
+
+  Vec3 at(double a, double b) const { return origin + a * right + b * up; }
+  Vec3 normal() const { return glm::cross(right, up); }
+  // A rectangle from the language's `plane(center, right, up)`: center +- right +- up.
+  static Rect from_center(const Vec3& center, const Vec3& half_right, const Vec3& half_up) {
+    return Rect{center - half_right - half_up, 2.0 * half_right, 2.0 * half_up};
+  }
+};
+
+// Where a line meets a rectangle's plane, in the rectangle's (a, b) coordinates.
+struct PlaneHit {
+  double a = 0.0;
+  double b = 0.0;
+  double t = 0.0;  // ray parameter: origin + t*dir
+};
+
+// Intersects the line of `ray` with the plane of `rect` (right and up need not be orthogonal).
+// Returns nothing when the ray is parallel to the plane (within a relative tolerance), when the
+// rectangle is degenerate, or when the result is not finite. The returned (a, b) may lie
+// outside [0, 1]: callers decide what a miss of the rectangle means.
+std::optional<PlaneHit> intersect_plane(const Ray& ray, const Rect& rect);
+
+// True when (a, b) lies in the closed unit square, with a tolerance of `eps` for rays that
+// land exactly on an edge (a camera at the border of the UV rectangle).
+inline bool inside_unit(double a, double b, double eps = 1e-9) {
+  return a >= -eps && a <= 1.0 + eps && b >= -eps && b <= 1.0 + eps;
+}
+
+// Affine transforms of points, directions and rays.
+inline Vec3 transform_point(const Mat4& m, const Vec3& p) { return Vec3(m * glm::dvec4(p, 1.0)); }
+inline Vec3 transform_dir(const Mat4& m, const Vec3& d) { return Vec3(m * glm::dvec4(d, 0.0)); }
+inline Ray transform_ray(const Mat4& m, const Ray& r) {
+  return Ray{transform_point(m, r.origin), transform_dir(m, r.dir)};
+}
+inline Rect transform_rect(const Mat4& m, const Rect& r) {
+  return Rect{transform_point(m, r.origin), transform_dir(m, r.right), transform_dir(m, r.up)};
+}
+
+}  // namespace lf

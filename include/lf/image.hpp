@@ -1,0 +1,70 @@
+// Images in memory and on disk.
+//
+// In memory an Image is float RGBA, linear light, alpha premultiplied: what every operator of
+// the compositing language works on. On disk:
+//  - PNG (and other 8-bit formats): sRGB-encoded colour, straight alpha (as PNG requires).
+//    Reading premultiplies after decoding; writing un-premultiplies before encoding.
+//  - EXR: linear, premultiplied (the OpenEXR convention), half or float.
+// Every reader error names the file and what is wrong; every write is atomic (a temporary file
+// in the same folder, then a rename), so an interrupted run leaves the old file in place.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <glm/glm.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace lf {
+
+using Rgba = glm::vec4;  // premultiplied linear RGBA
+
+// The sRGB transfer function (IEC 61966-2-1), on [0, 1]; values outside are clamped.
+float srgb_to_linear(float encoded);
+float linear_to_srgb(float linear);
+// Decoding table for 8-bit sRGB codes: srgb8_to_linear_table()[code].
+const float* srgb8_to_linear_table();
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<Rgba> pixels;  // row-major, top row first
+
+  Image() = default;
+  Image(int w, int h, Rgba fill = Rgba(0.0f)) : width(w), height(h), pixels(size_t(w) * h, fill) {}
+  Rgba& at(int x, int y) { return pixels[size_t(y) * width + x]; }
+  const Rgba& at(int x, int y) const { return pixels[size_t(y) * width + x]; }
+};
+
+// How a file's colour relates to the premultiplied linear values in memory.
+enum class ColorSpace { Srgb, Linear };
+enum class AlphaMode { Opaque, Straight, Premultiplied };
+
+struct ReadOptions {
+  // Colour space of the file; PNG/JPEG default to sRGB, EXR/HDR to linear when unset.
+  std::optional<ColorSpace> color_space;
+  // How to read alpha. Straight alpha is premultiplied on read; premultiplied is taken as is;
+  // opaque ignores any alpha channel in the file (alpha becomes 1) and never reads it.
+  std::optional<AlphaMode> alpha;
+};
+
+// Reads an image; throws lf::Error naming the file for a missing, truncated or corrupt file,
+// an unsupported channel count, or a NaN/Inf pixel (the first one is named).
+Image read_image(const std::filesystem::path& file, const ReadOptions& options = {});
+
+// Writes an image; the format follows the extension (.png: 8-bit sRGB straight alpha; .exr:
+// half-float linear premultiplied; .tif/.tiff: 16-bit sRGB straight). Atomic. Refuses (with
+// lf::Error) non-finite pixels rather than writing them.
+void write_image(const std::filesystem::path& file, const Image& image);
+
+// Writes `bytes` to `file` atomically (temporary file in the same folder, fsync, rename).
+void write_file_atomic(const std::filesystem::path& file, const std::string& bytes);
+
+// Image comparison. PSNR is over the sRGB-encoded RGB of the premultiplied values (peak 1),
+// the way a person sees the image on a black background; infinite for identical images.
+double psnr_srgb(const Image& a, const Image& b);
+// PSNR over linear premultiplied RGBA (peak 1).
+double psnr_linear(const Image& a, const Image& b);
+
+}  // namespace lf

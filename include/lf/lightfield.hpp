@@ -1,0 +1,138 @@
+// The light field model: two-plane geometry, premultiplied RGBA views, quadrilinear sampling,
+// and the NAME.lf/ directory format (lightfield.json + views/).
+//
+// Geometry lives in the light field's own frame. UV is the camera plane, ST the focal plane,
+// each a Rect. View (row, col) sits at uv[i] = (a, b) on the UV rectangle; the views form a
+// rectilinear grid: every view of a column shares a, every view of a row shares b, a strictly
+// increases with col and b strictly decreases with row (row 0 is the top row, as in images).
+// Pixel (x, y) of a view (y down) has its centre at ST coordinates
+// a = (x + 0.5) / width, b = 1 - (y + 0.5) / height.
+//
+// Sampling L(r): intersect r with the UV and ST planes; a ray parallel to either plane, or
+// meeting either rectangle outside [0,1]^2, returns transparent black. Inside the UV rectangle
+// the four nearest views (clamped to the outermost row/column of cameras) are blended
+// bilinearly; inside each view the four nearest texels (clamped to the edge texels within the
+// half-texel border) bilinearly: quadrilinear in all. Result: linear premultiplied RGBA.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lf/geometry.hpp"
+#include "lf/image.hpp"
+
+namespace lf {
+
+inline constexpr int kLightFieldFormatVersion = 1;
+
+struct ViewInfo {
+  int row = 0;
+  int col = 0;
+  double a = 0.0;    // position on the UV rectangle
+  double b = 0.0;
+  std::string file;  // relative to the NAME.lf folder, e.g. "views/r000_c000.png"
+};
+
+// Where the data came from and how it was processed; free-form fields are kept as JSON text.
+struct Provenance {
+  std::string source;                       // e.g. "hci:/path/to/cotton" or "synthetic:spheres"
+  std::string tool;                         // the lfedit command that made it
+  std::optional<double> calibration_rms_px; // set by ingest rig
+  std::string matting_json;                 // method and parameters, JSON object text or empty
+};
+
+struct LightFieldInfo {
+  int version = kLightFieldFormatVersion;
+  int rows = 0;
+  int cols = 0;
+  int width = 0;   // view resolution in texels
+  int height = 0;
+  Rect uv;
+  Rect st;
+  ColorSpace color_space = ColorSpace::Srgb;  // of the view files
+  AlphaMode alpha = AlphaMode::Opaque;        // of the view files
+  std::vector<ViewInfo> views;                // rows*cols entries, row-major
+  Provenance provenance;
+
+  int view_count() const { return rows * cols; }
+  int view_index(int row, int col) const { return row * cols + col; }
+  // World-space (light field frame) position of view i on the UV plane.
+  Vec3 camera_position(int i) const { return uv.at(views[i].a, views[i].b); }
+  // Throws lf::Error naming `where` and the first inconsistent field.
+  void validate(const std::string& where) const;
+};
+
+// Texels of one view, premultiplied. 8-bit storage holds sRGB-encoded premultiplied linear
+// colour (what an sRGB texture holds), float storage linear premultiplied colour.
+struct ViewTexels {
+  std::vector<uint8_t> srgb8;  // width*height*4, or empty
+  std::vector<float> linear;   // width*height*4, or empty
+  bool loaded() const { return !srgb8.empty() || !linear.empty(); }
+};
+
+// Which channels a renderer reads; an opaque light field never reads alpha.
+enum class Channels { Rgb, Rgba };
+
+class LightField {
+ public:
+  // Reads and validates NAME.lf/lightfield.json. Views are not decoded until load_views().
+  static std::shared_ptr<LightField> open(const std::filesystem::path& dir);
+  // An in-memory light field (synthetic captures, tests). Views are all loaded.
+  static std::shared_ptr<LightField> from_views(LightFieldInfo info, std::vector<Image> views);
+
+  const LightFieldInfo& info() const { return info_; }
+  const std::filesystem::path& dir() const { return dir_; }
+
+  // Decodes the given views from disk (all cores). Views already loaded are skipped.
+  // Errors (missing, truncated, wrong size, NaN/Inf pixel) name the view file.
+  void load_views(const std::vector<int>& which, Channels channels);
+  void load_all_views(Channels channels);
+  bool view_loaded(int i) const { return texels_[i].loaded(); }
+  int views_loaded() const;
+  size_t bytes_loaded() const;
+
+  // Quadrilinear sample of a ray given in the light field's frame (see the header comment).
+  // Every view it touches must be loaded (LF_CHECK).
+  Rgba sample(const Ray& ray) const;
+  // Bilinear sample of one view at ST coordinates (a, b); transparent outside [0,1]^2.
+  Rgba sample_view(int view, double a, double b) const;
+  // One texel, linear premultiplied.
+  Rgba texel(int view, int x, int y) const;
+
+  // The views whose texels a ray meeting the UV rectangle at (a, b) can touch: up to four.
+  // Used by pruning; empty when (a, b) is outside the rectangle.
+  std::vector<int> views_at_uv(double a, double b) const;
+
+  // Decoded view as an Image (for writing, tests and packing).
+  Image view_image(int view) const;
+
+ private:
+  LightFieldInfo info_;
+  std::filesystem::path dir_;
+  std::vector<ViewTexels> texels_;
+  std::vector<double> col_a_;  // a of each column, increasing
+  std::vector<double> row_b_;  // b of each row, decreasing
+  void init_grid();
+};
+
+// Reads and validates a manifest; every error names the file and the JSON field.
+LightFieldInfo read_manifest(const std::filesystem::path& manifest_file);
+std::string manifest_to_json(const LightFieldInfo& info);
+
+// Writes NAME.lf/ (lightfield.json and one view file per view: PNG for sRGB, EXR for linear)
+// atomically: the whole folder is built beside the target and renamed into place, so an
+// existing NAME.lf is replaced only once the new one is complete. The info's view file names
+// are filled in. `views` are premultiplied linear images of info.width x info.height.
+void write_lightfield(const std::filesystem::path& dir, LightFieldInfo info,
+                      const std::vector<Image>& views, bool quiet = true);
+
+// `lfedit info`: a human-readable summary (geometry, grid, resolution, colour space, alpha,
+// size on disk and in memory).
+std::string describe_lightfield(const LightField& lf);
+
+}  // namespace lf

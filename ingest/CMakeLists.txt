@@ -1,0 +1,19 @@
+# lf_ingest: the light field model and directory format, image I/O, capture readers, synthetic
+# captures, and the ingest/info commands.
+add_library(lf_ingest
+  cli.cpp
+  commands.cpp
+  geometry.cpp
+  hci.cpp
+  image.cpp
+  lightfield.cpp
+  manifest.cpp
+  parallel.cpp
+  synthetic.cpp
+)
+target_include_directories(lf_ingest
+  PUBLIC ${PROJECT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lf_ingest
+  PUBLIC glm::glm Threads::Threads
+  PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json lf_warnings)

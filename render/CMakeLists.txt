@@ -1,0 +1,23 @@
+# lf_render: the compositing language (lexer, parser, checker, IR), the CPU reference evaluator,
+# pruning and --explain, and the render/demo/bench commands. The lfedit program lives here
+# because render is the top of the dependency graph.
+add_library(lf_render
+  checker.cpp
+  commands.cpp
+  demo.cpp
+  evaluator.cpp
+  ir.cpp
+  lexer.cpp
+  parser.cpp
+  prune.cpp
+  scene.cpp
+)
+target_include_directories(lf_render
+  PUBLIC ${PROJECT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lf_render
+  PUBLIC lf_ingest
+  PRIVATE lf_warnings)
+
+add_executable(lfedit main.cpp)
+target_link_libraries(lfedit PRIVATE lf_render lf_ingest lf_warnings)
