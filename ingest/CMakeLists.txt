@@ -1,16 +1,8 @@
 # lf_ingest: the light field model and directory format, image I/O, capture readers, synthetic
 # captures, and the ingest/info commands.
-add_library(lf_ingest
-  cli.cpp
-  commands.cpp
-  geometry.cpp
-  hci.cpp
-  image.cpp
-  lightfield.cpp
-  manifest.cpp
-  parallel.cpp
-  synthetic.cpp
-)
+file(GLOB lf_ingest_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER lf_ingest_sources EXCLUDE REGEX "main\\.cpp$")
+add_library(lf_ingest ${lf_ingest_sources})
 target_include_directories(lf_ingest
   PUBLIC ${PROJECT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

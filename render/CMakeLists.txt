@@ -1,17 +1,9 @@
 # lf_render: the compositing language (lexer, parser, checker, IR), the CPU reference evaluator,
 # pruning and --explain, and the render/demo/bench commands. The lfedit program lives here
 # because render is the top of the dependency graph.
-add_library(lf_render
-  checker.cpp
-  commands.cpp
-  demo.cpp
-  evaluator.cpp
-  ir.cpp
-  lexer.cpp
-  parser.cpp
-  prune.cpp
-  scene.cpp
-)
+file(GLOB lf_render_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER lf_render_sources EXCLUDE REGEX "main\\.cpp$")
+add_library(lf_render ${lf_render_sources})
 target_include_directories(lf_render
   PUBLIC ${PROJECT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

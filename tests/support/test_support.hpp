@@ -1,0 +1,39 @@
+// Shared helpers for the test suites: where the real data is, scratch folders, running the
+// lfedit program, and image comparisons.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "lf/image.hpp"
+
+namespace lf::test {
+
+// ../shared/data beside the source tree, or empty when absent.
+std::filesystem::path shared_data();
+// A fresh, empty scratch folder under the build tree, unique per test.
+std::filesystem::path scratch_dir();
+
+struct CommandResult {
+  int exit_code = 0;
+  std::string output;  // stdout and stderr together
+};
+// Runs the built lfedit with `args` (a shell-quoted string) and captures its output.
+CommandResult run_lfedit(const std::string& args);
+
+// Largest absolute difference over all channels.
+float max_abs_diff(const Image& a, const Image& b);
+// True when no channel of any pixel is NaN or Inf.
+bool all_finite(const Image& img);
+
+}  // namespace lf::test
+
+// Skips the current test when ../shared/data/<sub> is absent (a user's fresh clone).
+#define LF_REQUIRE_DATA(sub)                                                          \
+  do {                                                                                \
+    if (::lf::test::shared_data().empty() ||                                          \
+        !std::filesystem::exists(::lf::test::shared_data() / (sub)))                  \
+      GTEST_SKIP() << "real data ../shared/data/" << (sub) << " is absent; skipped"; \
+  } while (0)
