@@ -1,0 +1,75 @@
+// Rendering a checked scene: what it needs (pruning, --explain) and the CPU reference evaluator.
+//
+// The CPU evaluator is the oracle every other backend is tested against, so it follows the
+// definitions of LANGUAGE.md literally: each output pixel of a `project` is one ray through the
+// pixel's centre on the screen; a light field is sampled quadrilinearly (lf/lightfield.hpp);
+// `sum` is the weighted mean of its body over the lens samples; every operator works on linear
+// premultiplied RGBA in float, geometry in double. It renders tiles on all cores.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "lf/image.hpp"
+#include "lf/lightfield.hpp"
+#include "lf/scene.hpp"
+
+namespace lf {
+
+struct RenderOptions {
+  int width = 512;   // output size in pixels
+  int height = 512;
+  bool quiet = false;  // no progress on the terminal
+  // Throws lf::Error naming the first bad field.
+  void check() const;
+};
+
+// What the scene reads, worked out from the geometry before any view is decoded.
+struct LightFieldNeeds {
+  int index = -1;                  // into Scene::lightfields
+  std::shared_ptr<LightField> lf;  // opened (manifest only) when the render expression uses it
+  bool views_read = false;         // false when only cameras() refers to it
+  std::vector<int> views;          // the views any ray of the render can touch, sorted
+  Channels channels = Channels::Rgba;  // Rgb for opaque light fields: alpha is never read
+  size_t file_bytes = 0;           // size on disk of those view files
+  size_t decoded_bytes = 0;        // their texels in memory
+};
+
+struct SceneNeeds {
+  std::vector<LightFieldNeeds> lightfields;  // one per Scene::lightfields entry
+  std::set<std::string> operators;           // IR operators of the bound render expression
+  long long lens_samples_per_pixel = 1;      // product of the sum sizes along the deepest path
+  bool all_views_reason_warp = false;        // a non-rigid warp forced reading every view
+};
+
+// Binds the scene's params, opens the manifests of the light fields the render expression uses
+// (no others), and works out the views each one needs for an output of `options`' size.
+SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options);
+
+// Decodes exactly the views `needs` lists.
+void load_needed_views(SceneNeeds& needs, bool quiet);
+
+// The --explain report.
+std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options);
+
+struct RenderStats {
+  double seconds = 0.0;
+  long long rays = 0;            // light field samples taken
+  long long nonfinite_fixed = 0; // pixels that were not finite and were cleared (should be 0)
+};
+
+// Renders the scene's render expression on the CPU. `needs` must come from analyze_scene and
+// load_needed_views for the same scene and options. GLSL bodies, lut() and to_light() are
+// reported as unsupported (an lf::Error at their place in the scene).
+Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
+                 RenderStats* stats = nullptr);
+
+// parse + analyze + load + render in one call (tests, the demo, benchmarks).
+Image render_scene_file(const std::filesystem::path& scene_file, const RenderOptions& options,
+                        const std::vector<std::string>& assignments = {},
+                        RenderStats* stats = nullptr);
+
+}  // namespace lf
