@@ -41,7 +41,7 @@ struct LightFieldNeeds {
 struct SceneNeeds {
   std::vector<LightFieldNeeds> lightfields;  // one per Scene::lightfields entry
   std::set<std::string> operators;           // IR operators of the bound render expression
-  long long lens_samples_per_pixel = 1;      // product of the sum sizes along the deepest path
+  long long lens_samples_per_pixel = 1;      // rays per pixel: lens samples x projections
   bool all_views_reason_warp = false;        // a non-rigid warp forced reading every view
 };
 

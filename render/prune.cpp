@@ -1,0 +1,359 @@
+// Pruning: what a scene reads, worked out from its geometry before any texel is decoded.
+//
+// "Leave out what a given scene does not need": a light field the render expression does not
+// refer to is never opened; one referred to only by cameras() has its manifest read but no view
+// decoded; of the rest, only the views some ray of the render can reach are decoded, and an
+// opaque light field never reads alpha. Views are found by following the projections: for each
+// eye (every lens sample of every enclosing sum) and each light field the projected expression
+// reaches through rigid transforms, the screen rectangle is projected from the eye onto the
+// light field's UV plane; the cameras whose interpolation cells meet that footprint are the
+// views needed. An eye on the UV plane reads one view at a camera position and four between
+// cameras. A non-rigid warp (twist, blend) bends rays unpredictably, so its light field needs
+// every view.
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+#include "field_program.hpp"
+#include "lf/error.hpp"
+#include "lf/render.hpp"
+
+namespace lf {
+
+namespace {
+
+using detail::Env;
+using detail::EvalContext;
+using ir::Node;
+using ir::Op;
+
+// Lens sample combinations (eyes) beyond which the footprint walk gives up and reads every view
+// of the light fields concerned: a bound on analysis time for deeply nested sums.
+constexpr long long kMaxEyes = 1 << 18;
+
+void collect_loads(const Node& n, bool under_cameras, std::set<int>& views, std::set<int>& any) {
+  if (n.op == Op::Load) {
+    any.insert(n.index);
+    if (!under_cameras) views.insert(n.index);
+  }
+  bool cams = under_cameras || n.op == Op::LensCameras;
+  for (const auto& k : n.kids) collect_loads(*k, cams, views, any);
+}
+
+void collect_ops(const Node& n, std::set<std::string>& ops) {
+  switch (n.type) {
+    case ir::Type::LightField:
+    case ir::Type::Image:
+    case ir::Type::Clear:
+    case ir::Type::Warp:
+    case ir::Type::Lens:
+      if (n.op == Op::PorterDuffOp)
+        ops.insert(ir::porter_duff_name(n.pd));
+      else if (n.op != Op::Load)
+        ops.insert(ir::op_name(n.op));
+      break;
+    default:
+      break;
+  }
+  for (const auto& k : n.kids) collect_ops(*k, ops);
+}
+
+// Sorted column positions (a, increasing) and row positions (b, decreasing) of a grid.
+struct GridAxes {
+  std::vector<double> col_a, row_b;
+  explicit GridAxes(const LightFieldInfo& info) {
+    for (int c = 0; c < info.cols; ++c) col_a.push_back(info.views[size_t(c)].a);
+    for (int r = 0; r < info.rows; ++r) row_b.push_back(info.views[size_t(r) * info.cols].b);
+  }
+};
+
+// The index range [lo, hi] of cameras along one axis whose interpolation reaches [x0, x1], for
+// increasing positions p.
+void axis_range(const std::vector<double>& p, double x0, double x1, int* lo, int* hi) {
+  const double eps = 1e-9;
+  int n = int(p.size());
+  *lo = 0;
+  for (int i = 0; i < n; ++i)
+    if (p[size_t(i)] <= x0 + eps) *lo = i;
+  *hi = n - 1;
+  for (int i = n - 1; i >= 0; --i)
+    if (p[size_t(i)] >= x1 - eps) *hi = i;
+  if (*hi < *lo) std::swap(*lo, *hi);
+}
+
+class ViewFinder {
+ public:
+  ViewFinder(const EvalContext& cx, SceneNeeds& needs)
+      : cx_(cx),
+        needs_(needs),
+        sets_(needs.lightfields.size()),
+        all_(needs.lightfields.size(), false) {}
+
+  void image(const Node& n, Env& env, long long eyes) {
+    switch (n.op) {
+      case Op::Project:
+        return project(n, env);
+      case Op::Sum: {
+        auto lens = detail::eval_lens(cx_, *n.kids[0], env);
+        long long total = eyes * (long long)lens.size();
+        if (total > kMaxEyes) {
+          all_views(*n.kids[1]);
+          return;
+        }
+        env.lens.push_back(Vec3(0.0));
+        for (const auto& s : lens) {
+          env.lens.back() = s.point;
+          image(*n.kids[1], env, total);
+        }
+        env.lens.pop_back();
+        return;
+      }
+      default:
+        for (const auto& k : n.kids)
+          if (k->type == ir::Type::Image || k->type == ir::Type::Clear) image(*k, env, eyes);
+    }
+  }
+
+  void finish() {
+    for (size_t i = 0; i < sets_.size(); ++i) {
+      auto& need = needs_.lightfields[i];
+      if (!need.views_read) continue;
+      if (all_[i]) {
+        need.views.clear();
+        for (int v = 0; v < need.lf->info().view_count(); ++v) need.views.push_back(v);
+      } else {
+        need.views.assign(sets_[i].begin(), sets_[i].end());
+      }
+    }
+  }
+
+ private:
+  void all_views(const Node& n) {
+    if (n.op == Op::Load) all_[size_t(n.index)] = true;
+    for (const auto& k : n.kids) all_views(*k);
+  }
+
+  void project(const Node& n, Env& env) {
+    Vec3 eye = detail::eval_vec(cx_, *n.kids[0], env);
+    Rect screen = detail::eval_plane(cx_, *n.kids[1], env);
+    detail::FieldProgram prog = detail::compile_field(cx_, *n.kids[2], env);
+    for (const auto& f : prog.nodes) {
+      if (f.kind != detail::FieldNode::Kind::Leaf) continue;
+      size_t i = size_t(f.lightfield_index);
+      if (all_[i]) continue;
+      if (!f.rigid) {
+        all_[i] = true;
+        needs_.all_views_reason_warp = true;
+        continue;
+      }
+      footprint(i, *f.lf, transform_point(f.to_leaf, eye), transform_rect(f.to_leaf, screen));
+    }
+  }
+
+  // Adds the views that rays from `eye` through `screen` (both in the light field's frame) reach.
+  void footprint(size_t i, const LightField& lf, const Vec3& eye, const Rect& screen) {
+    const LightFieldInfo& info = lf.info();
+    const Rect& uv = info.uv;
+    Vec3 normal = glm::normalize(uv.normal());
+    double extent = std::max({glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin)});
+    double height = glm::dot(eye - uv.origin, normal);
+    std::set<int>& out = sets_[i];
+    if (std::abs(height) <= 1e-9 * std::max(1.0, extent)) {
+      // Every ray from an eye on the UV plane meets it at the eye.
+      auto hit = intersect_plane(Ray{eye, normal}, uv);
+      if (!hit) return;
+      for (int v : lf.views_at_uv(hit->a, hit->b)) out.insert(v);
+      return;
+    }
+    // The screen seen from the eye maps onto the UV plane by a projective map; the image of the
+    // rectangle is the hull of its corners' images unless some ray of the rectangle runs
+    // parallel to the UV plane (the corners then lie on both sides of the plane through the eye
+    // parallel to UV, or on it), in which case the footprint is unbounded.
+    const Vec3 corners[4] = {screen.at(0, 0), screen.at(1, 0), screen.at(0, 1), screen.at(1, 1)};
+    double side[4];
+    for (int k = 0; k < 4; ++k) side[k] = glm::dot(corners[k] - eye, normal);
+    bool same = true;
+    for (int k = 0; k < 4; ++k)
+      if (!(side[k] * side[0] > 0.0)) same = false;
+    if (!same) {
+      all_[i] = true;
+      return;
+    }
+    double a0 = INFINITY, a1 = -INFINITY, b0 = INFINITY, b1 = -INFINITY;
+    for (const auto& c : corners) {
+      auto hit = intersect_plane(Ray{eye, c - eye}, uv);
+      if (!hit) {
+        all_[i] = true;
+        return;
+      }
+      a0 = std::min(a0, hit->a);
+      a1 = std::max(a1, hit->a);
+      b0 = std::min(b0, hit->b);
+      b1 = std::max(b1, hit->b);
+    }
+    // Rays meeting the UV plane outside the rectangle read nothing.
+    a0 = std::max(a0, 0.0);
+    b0 = std::max(b0, 0.0);
+    a1 = std::min(a1, 1.0);
+    b1 = std::min(b1, 1.0);
+    if (a0 > a1 + 1e-9 || b0 > b1 + 1e-9) return;
+    GridAxes axes(info);
+    int c_lo, c_hi, r_lo, r_hi;
+    axis_range(axes.col_a, a0, a1, &c_lo, &c_hi);
+    // Rows have decreasing b: search on -b.
+    std::vector<double> neg_b;
+    for (double b : axes.row_b) neg_b.push_back(-b);
+    axis_range(neg_b, -b1, -b0, &r_lo, &r_hi);
+    for (int r = r_lo; r <= r_hi; ++r)
+      for (int c = c_lo; c <= c_hi; ++c) out.insert(info.view_index(r, c));
+  }
+
+  const EvalContext& cx_;
+  SceneNeeds& needs_;
+  std::vector<std::set<int>> sets_;
+  std::vector<bool> all_;
+};
+
+std::string human_bytes(double bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int u = 0;
+  while (bytes >= 1024.0 && u < 4) {
+    bytes /= 1024.0;
+    ++u;
+  }
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(u == 0 ? 0 : 1) << bytes << " " << units[u];
+  return s.str();
+}
+
+}  // namespace
+
+SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options) {
+  options.check();
+  SceneNeeds needs;
+  needs.lightfields.resize(scene.lightfields.size());
+  ir::NodePtr root = bind_params(scene, scene.render);
+  std::set<int> with_views, any;
+  collect_loads(*root, false, with_views, any);
+  for (size_t i = 0; i < scene.lightfields.size(); ++i) {
+    auto& need = needs.lightfields[i];
+    need.index = int(i);
+    if (!any.count(int(i))) continue;
+    try {
+      need.lf = LightField::open(scene.lightfields[i].path);
+    } catch (const Error& e) {
+      throw Error(scene.diagnostic(scene.lightfields[i].loc, std::string(e.what())));
+    }
+    need.views_read = with_views.count(int(i)) > 0;
+    need.channels = need.lf->info().alpha == AlphaMode::Opaque ? Channels::Rgb : Channels::Rgba;
+  }
+  collect_ops(*root, needs.operators);
+
+  EvalContext cx{&scene, &needs};
+  detail::reject_cpu_unsupported(cx, *root);
+  ViewFinder finder(cx, needs);
+  Env env;
+  finder.image(*root, env, 1);
+  finder.finish();
+
+  // Lens samples per pixel: the product of the sum sizes along the deepest nesting.
+  struct Counter {
+    const EvalContext* cx;
+    long long walk(const Node& n, Env& env) {
+      long long best = n.op == Op::Project ? 1 : 0;
+      if (n.op == Op::Sum) {
+        auto lens = detail::eval_lens(*cx, *n.kids[0], env);
+        if (lens.empty()) return 0;
+        env.lens.push_back(lens[0].point);
+        long long inner = walk(*n.kids[1], env);
+        env.lens.pop_back();
+        return (long long)lens.size() * std::max(inner, 1LL);
+      }
+      for (const auto& k : n.kids) best += walk(*k, env);
+      return best;
+    }
+  } counter{&cx};
+  Env env2;
+  needs.lens_samples_per_pixel = std::max(1LL, counter.walk(*root, env2));
+
+  for (auto& need : needs.lightfields) {
+    if (!need.lf || !need.views_read) continue;
+    const auto& info = need.lf->info();
+    size_t texel_bytes = info.color_space == ColorSpace::Srgb ? 4 : 16;
+    for (int v : need.views) {
+      std::error_code ec;
+      auto size = std::filesystem::file_size(need.lf->dir() / info.views[size_t(v)].file, ec);
+      if (!ec) need.file_bytes += size_t(size);
+      need.decoded_bytes += size_t(info.width) * info.height * texel_bytes;
+    }
+  }
+  return needs;
+}
+
+void load_needed_views(SceneNeeds& needs, bool quiet) {
+  (void)quiet;
+  for (auto& need : needs.lightfields)
+    if (need.lf && need.views_read) need.lf->load_views(need.views, need.channels);
+}
+
+std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options) {
+  std::ostringstream s;
+  s << "scene: " << scene.file.string() << "\n";
+  s << "output: " << options.width << "x" << options.height << " pixels";
+  if (scene.implicit_project) s << " (a light field, seen through the canonical pinhole)";
+  s << "\n";
+  if (!scene.params.empty()) {
+    s << "params:";
+    for (const auto& p : scene.params) s << " " << p.name << "=" << p.value;
+    s << "\n";
+  }
+  s << "light fields:\n";
+  size_t total_file = 0, total_decoded = 0;
+  for (size_t i = 0; i < scene.lightfields.size(); ++i) {
+    const auto& decl = scene.lightfields[i];
+    const auto& need = needs.lightfields[i];
+    s << "  " << (decl.name.empty() ? "(inline)" : decl.name) << "  " << decl.path.string() << "\n";
+    if (!need.lf) {
+      s << "    not used by the render expression: never opened\n";
+      continue;
+    }
+    const auto& info = need.lf->info();
+    s << "    " << info.rows << "x" << info.cols << " views of " << info.width << "x" << info.height
+      << ", " << (info.color_space == ColorSpace::Srgb ? "sRGB" : "linear") << ", "
+      << (info.alpha == AlphaMode::Opaque ? "opaque" : "with alpha") << "\n";
+    if (!need.views_read) {
+      s << "    only its camera positions are used (cameras()): no view read\n";
+      continue;
+    }
+    s << "    views read: " << need.views.size() << " of " << info.view_count();
+    if (need.views.size() <= 8) {
+      s << " (";
+      for (size_t k = 0; k < need.views.size(); ++k) {
+        const auto& v = info.views[size_t(need.views[k])];
+        s << (k ? ", " : "") << "row " << v.row << " col " << v.col;
+      }
+      s << ")";
+    }
+    s << "\n    channels: "
+      << (need.channels == Channels::Rgb ? "RGB (opaque: alpha is never read)" : "RGBA") << "\n";
+    s << "    bytes read: " << human_bytes(double(need.file_bytes)) << " from disk, "
+      << human_bytes(double(need.decoded_bytes)) << " decoded\n";
+    total_file += need.file_bytes;
+    total_decoded += need.decoded_bytes;
+  }
+  if (needs.all_views_reason_warp)
+    s << "  (a non-rigid warp bends rays, so the light fields under it read every view)\n";
+  s << "total bytes read: " << human_bytes(double(total_file)) << " from disk, "
+    << human_bytes(double(total_decoded)) << " decoded\n";
+  s << "operators:";
+  for (const auto& op : needs.operators) s << " " << op;
+  s << "\n";
+  s << "rays per pixel: " << needs.lens_samples_per_pixel
+    << " (lens samples times the projections each one looks through)\n";
+  s << "backend: cpu (reference evaluator)\n";
+  return s.str();
+}
+
+}  // namespace lf
