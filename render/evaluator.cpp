@@ -762,4 +762,13 @@ Image render_scene_file(const std::filesystem::path& scene_file, const RenderOpt
   return render_cpu(scene, needs, options, stats);
 }
 
+Image render_scene_text(const std::string& text, const std::filesystem::path& file,
+                        const LightFieldMap& in_memory, const RenderOptions& options,
+                        RenderStats* stats) {
+  Scene scene = parse_scene_text(text, file);
+  SceneNeeds needs = analyze_scene(scene, options, &in_memory);
+  load_needed_views(needs, options.quiet);
+  return render_cpu(scene, needs, options, stats);
+}
+
 }  // namespace lf

@@ -230,7 +230,8 @@ std::string human_bytes(double bytes) {
 
 }  // namespace
 
-SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options) {
+SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
+                         const LightFieldMap* in_memory) {
   options.check();
   SceneNeeds needs;
   needs.lightfields.resize(scene.lightfields.size());
@@ -242,7 +243,11 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options) {
     need.index = int(i);
     if (!any.count(int(i))) continue;
     try {
-      need.lf = LightField::open(scene.lightfields[i].path);
+      auto found = in_memory ? in_memory->find(scene.lightfields[i].path) : LightFieldMap::const_iterator{};
+      if (in_memory && found != in_memory->end())
+        need.lf = found->second;
+      else
+        need.lf = LightField::open(scene.lightfields[i].path);
     } catch (const Error& e) {
       throw Error(scene.diagnostic(scene.lightfields[i].loc, std::string(e.what())));
     }

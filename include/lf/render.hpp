@@ -8,6 +8,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -45,9 +46,14 @@ struct SceneNeeds {
   bool all_views_reason_warp = false;        // a non-rigid warp forced reading every view
 };
 
+// Light fields already in memory, by the path a scene's load() resolves to (tests, benchmarks).
+using LightFieldMap = std::map<std::filesystem::path, std::shared_ptr<LightField>>;
+
 // Binds the scene's params, opens the manifests of the light fields the render expression uses
-// (no others), and works out the views each one needs for an output of `options`' size.
-SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options);
+// (no others; `in_memory` ones are taken as they are), and works out the views each one needs
+// for an output of `options`' size.
+SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
+                         const LightFieldMap* in_memory = nullptr);
 
 // Decodes exactly the views `needs` lists.
 void load_needed_views(SceneNeeds& needs, bool quiet);
@@ -71,5 +77,17 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
 Image render_scene_file(const std::filesystem::path& scene_file, const RenderOptions& options,
                         const std::vector<std::string>& assignments = {},
                         RenderStats* stats = nullptr);
+// The same for scene text whose loads resolve to light fields in memory.
+Image render_scene_text(const std::string& text, const std::filesystem::path& file,
+                        const LightFieldMap& in_memory, const RenderOptions& options,
+                        RenderStats* stats = nullptr);
+
+struct BenchOptions {
+  bool quick = false;   // small sizes, for a smoke run
+  std::string csv;      // also write the table here when set
+  bool quiet = false;
+};
+// `lfedit bench render`: CPU rendering time against error; returns the table as text.
+std::string bench_render(const BenchOptions& options);
 
 }  // namespace lf
