@@ -1,0 +1,127 @@
+// End to end on the real HCI light field (../shared/data/hci/cotton): ingest with the lfedit
+// program, then LANGUAGE.md examples 1 and 2 rendered by `lfedit render` against the captured
+// centre view and against a shift-and-sum of the 81 views computed here, independently of the
+// renderer. Skipped where the data is absent.
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "lf/image.hpp"
+#include "lf/parallel.hpp"
+#include "test_support.hpp"
+
+namespace lf::test {
+namespace {
+
+const char* kExample1 =
+    "lightfield cotton = load(\"cotton.lf\")\n"
+    "render project((0,0,0), plane(center: (0,0,-4.25), right: (0.74375,0,0), up: (0,0.74375,0)), "
+    "cotton)\n";
+const char* kExample2 =
+    "lightfield cotton = load(\"cotton.lf\")\n"
+    "param z = 4.25\n"
+    "render sum(i in cameras(cotton)) project(i, plane(center: (0,0,-z), right: (0.175*z,0,0), "
+    "up: (0,0.175*z,0)), cotton)\n";
+
+// cotton.lf, ingested once per build tree and shared by the tests (a lock keeps two test
+// processes from ingesting at the same time).
+std::filesystem::path cotton_dir() {
+  std::filesystem::path cache = std::filesystem::path(LF_BINARY_DIR) / "test-cache";
+  std::filesystem::create_directories(cache);
+  int fd = ::open((cache / ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+  EXPECT_GE(fd, 0);
+  ::flock(fd, LOCK_EX);
+  if (!std::filesystem::exists(cache / "cotton.lf" / "lightfield.json")) {
+    auto r = run_lfedit("ingest hci '" + (shared_data() / "hci" / "cotton").string() + "' -o '" +
+                        (cache / "cotton.lf").string() + "' --quiet");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+  ::flock(fd, LOCK_UN);
+  ::close(fd);
+  std::ofstream(cache / "example1.lfs") << kExample1;
+  std::ofstream(cache / "example2.lfs") << kExample2;
+  return cache;
+}
+
+TEST(HciCotton, Example1ReproducesTheCentreView) {
+  LF_REQUIRE_DATA("hci/cotton");
+  auto dir = cotton_dir();
+  auto out = scratch_dir() / "example1.png";
+  auto r = run_lfedit("render '" + (dir / "example1.lfs").string() + "' -o '" + out.string() +
+                      "' --size 512x512 --backend cpu --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Image got = read_image(out);
+  Image want = read_image(shared_data() / "hci" / "cotton" / "input_Cam040.png");
+  double psnr = psnr_srgb(got, want);
+  EXPECT_GE(psnr, 50.0);
+  RecordProperty("psnr_db", std::to_string(psnr));
+}
+
+TEST(HciCotton, ExplainShowsOneViewForThePinholeAtTheCentreCamera) {
+  LF_REQUIRE_DATA("hci/cotton");
+  auto dir = cotton_dir();
+  auto r = run_lfedit("render '" + (dir / "example1.lfs").string() + "' --explain --size 512x512");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("views read: 1 of 81 (row 4 col 4)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("RGB (opaque: alpha is never read)"), std::string::npos) << r.output;
+}
+
+// Bilinear sample of a view at pixel coordinates (x, y) (texel centres at integers); zero where
+// the point lies beyond the half-texel border, edge texels inside it — the ST rectangle's rule.
+Rgba bilinear(const Image& v, double x, double y) {
+  if (x < -0.5 || y < -0.5 || x > v.width - 0.5 || y > v.height - 0.5) return Rgba(0.0f);
+  x = std::clamp(x, 0.0, double(v.width - 1));
+  y = std::clamp(y, 0.0, double(v.height - 1));
+  int x0 = std::min(int(std::floor(x)), v.width - 2), y0 = std::min(int(std::floor(y)), v.height - 2);
+  double fx = x - x0, fy = y - y0;
+  return float((1 - fx) * (1 - fy)) * v.at(x0, y0) + float(fx * (1 - fy)) * v.at(x0 + 1, y0) +
+         float((1 - fx) * fy) * v.at(x0, y0 + 1) + float(fx * fy) * v.at(x0 + 1, y0 + 1);
+}
+
+TEST(HciCotton, Example2EqualsAnIndependentShiftAndSum) {
+  LF_REQUIRE_DATA("hci/cotton");
+  auto dir = cotton_dir();
+  std::vector<Image> views(81);
+  parallel_for(0, 81, [&](size_t i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "input_Cam%03zu.png", i);
+    views[i] = read_image(shared_data() / "hci" / "cotton" / name);
+  });
+  const int w = views[0].width, h = views[0].height;
+  for (double d : {-1.0, 0.0, 0.5, 1.0}) {
+    // The focal plane with disparity d (data/README.md): z = 4.25 / (1 + d / 8.605).
+    double z = 4.25 / (1.0 + d / 8.605);
+    std::ostringstream set;
+    set.precision(17);
+    set << z;
+    auto out = scratch_dir() / "example2.exr";
+    auto r = run_lfedit("render '" + (dir / "example2.lfs").string() + "' -o '" + out.string() +
+                        "' --size 512x512 --set z=" + set.str() + " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    Image got = read_image(out);
+    // Shift-and-sum: view (row, col) shows the point at p of the centre view at
+    // p - d * (col - 4, row - 4).
+    Image want(w, h);
+    parallel_for(0, size_t(h), [&](size_t y) {
+      for (int x = 0; x < w; ++x) {
+        Rgba acc(0.0f);
+        for (int row = 0; row < 9; ++row)
+          for (int col = 0; col < 9; ++col)
+            acc += bilinear(views[size_t(row * 9 + col)], x - d * (col - 4), double(y) - d * (row - 4));
+        want.at(x, int(y)) = acc / 81.0f;
+      }
+    });
+    double psnr = psnr_srgb(got, want);
+    EXPECT_GE(psnr, 40.0) << "disparity " << d;
+    std::cerr << "example 2 at disparity " << d << ": PSNR " << psnr << " dB\n";
+  }
+}
+
+}  // namespace
+}  // namespace lf::test
