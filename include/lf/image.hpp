@@ -25,6 +25,9 @@ float srgb_to_linear(float encoded);
 float linear_to_srgb(float linear);
 // Decoding table for 8-bit sRGB codes: srgb8_to_linear_table()[code].
 const float* srgb8_to_linear_table();
+// The nearest 8-bit sRGB code of a linear value: round(255 * linear_to_srgb(linear)), found by
+// a table search (no pow), so it decodes back to itself through srgb8_to_linear_table().
+uint8_t linear_to_srgb8(float linear);
 
 struct Image {
   int width = 0;
@@ -56,6 +59,9 @@ Image read_image(const std::filesystem::path& file, const ReadOptions& options =
 // Writes an image; the format follows the extension (.png: 8-bit sRGB straight alpha; .exr:
 // half-float linear premultiplied; .tif/.tiff: 16-bit sRGB straight). Atomic. Refuses (with
 // lf::Error) non-finite pixels rather than writing them.
+// An image whose every alpha is 1 is written without an alpha channel (it reads back the same);
+// formats without alpha (JPEG) get the premultiplied colour, i.e. the image over black. Straight
+// colour of a pixel with alpha 0 is written as 0.
 void write_image(const std::filesystem::path& file, const Image& image);
 
 // Writes `bytes` to `file` atomically (temporary file in the same folder, fsync, rename).

@@ -13,11 +13,41 @@
 // the four nearest views (clamped to the outermost row/column of cameras) are blended
 // bilinearly; inside each view the four nearest texels (clamped to the edge texels within the
 // half-texel border) bilinearly: quadrilinear in all. Result: linear premultiplied RGBA.
+// Interpolation weights within 1e-6 of 0 or 1 are snapped, so that a ray through a camera
+// position reads that one view only and a pixel centre reads that one texel exactly.
+//
+// Texels are stored premultiplied; a texel whose (stored) alpha is 0 holds no colour: colour
+// found there (an "additive" premultiplied pixel, or the 8-bit rounding of a tiny alpha) is set
+// to 0 when views are loaded, so that clear stays clear under every operator.
+//
+// NAME.lf/lightfield.json (format version 1). All fields are required unless marked optional;
+// unknown fields are ignored (later tools add their own, e.g. a packed texture's layout).
+//   {
+//     "format": "lfedit-lightfield",
+//     "version": 1,
+//     "grid": {"rows": 9, "cols": 9},
+//     "view_size": {"width": 512, "height": 512},          // texels of every view
+//     "uv": {"origin": [x, y, z], "right": [x, y, z], "up": [x, y, z]},  // metres
+//     "st": {"origin": [x, y, z], "right": [x, y, z], "up": [x, y, z]},
+//     "color_space": "srgb" | "linear",                    // of the view files
+//     "alpha": "opaque" | "straight" | "premultiplied",    // of the view files
+//     "views": [                                           // rows*cols entries, row-major
+//       {"row": 0, "col": 0, "uv": [a, b], "file": "views/r000_c000.png"}, ...
+//     ],
+//     "provenance": {                                      // optional, as are its fields
+//       "source": "hci:/data/cotton", "tool": "lfedit ingest hci",
+//       "calibration_rms_px": 0.41,                        // optional
+//       "matting": {...}                                   // optional, any JSON object
+//     }
+//   }
+// View files are relative paths inside the folder (no "..", not absolute). write_lightfield
+// names them views/rRRR_cCCC.png (sRGB) or views/rRRR_cCCC.exr (linear).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -72,11 +102,21 @@ struct LightFieldInfo {
 struct ViewTexels {
   std::vector<uint8_t> srgb8;  // width*height*4, or empty
   std::vector<float> linear;   // width*height*4, or empty
+  // False when the view was loaded with Channels::Rgb and its alpha was not read (it reads as
+  // 1); a later load with Channels::Rgba decodes the view again.
+  bool has_alpha = true;
   bool loaded() const { return !srgb8.empty() || !linear.empty(); }
 };
 
-// Which channels a renderer reads; an opaque light field never reads alpha.
+// Which channels a renderer reads; an opaque light field never reads alpha. With Rgb the alpha
+// channel of the view files is not decoded where the colour does not need it (opaque and
+// premultiplied files); straight-alpha files still read it, to premultiply.
+// (The enumerator Rgba is scoped, Channels::Rgba, and never meets the type lf::Rgba; GCC's
+// -Wshadow warns about it all the same.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wshadow"
 enum class Channels { Rgb, Rgba };
+#pragma GCC diagnostic pop
 
 class LightField {
  public:
@@ -130,6 +170,16 @@ std::string manifest_to_json(const LightFieldInfo& info);
 // are filled in. `views` are premultiplied linear images of info.width x info.height.
 void write_lightfield(const std::filesystem::path& dir, LightFieldInfo info,
                       const std::vector<Image>& views, bool quiet = true);
+// The same, with each view produced on demand by `make_view(i)` (called once per view, from
+// worker threads), so that a large capture never sits in memory whole. The info's alpha mode is
+// set to the files' convention: opaque stays opaque, otherwise straight for sRGB (PNG) and
+// premultiplied for linear (EXR). An existing `dir` is replaced only when it is a light field
+// folder (it holds lightfield.json) or empty; anything else is refused with lf::Error.
+void write_lightfield(const std::filesystem::path& dir, LightFieldInfo info,
+                      const std::function<Image(int)>& make_view, bool quiet = true);
+
+// The file name write_lightfield gives view (row, col): "views/r000_c000.png" or ".exr".
+std::string view_file_name(int row, int col, ColorSpace color_space);
 
 // `lfedit info`: a human-readable summary (geometry, grid, resolution, colour space, alpha,
 // size on disk and in memory).

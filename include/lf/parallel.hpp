@@ -22,6 +22,8 @@ class Progress {
  public:
   Progress(std::string what, size_t total, bool quiet);
   ~Progress();
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
   void advance(size_t n = 1);
   void finish();
 

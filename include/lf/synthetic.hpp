@@ -52,6 +52,7 @@ struct SynthScene {
   // nearest first, composited with `over`. Never NaN; a zero direction gives clear.
   Rgba radiance(const Ray& ray) const;
   // Distance along the ray to the nearest surface hit with alpha > 0, or +infinity.
+  // In metres (t * |dir|), whatever the length of dir.
   double depth(const Ray& ray) const;
 };
 
@@ -75,6 +76,9 @@ struct Capture {
   LightFieldInfo info;
   std::vector<Image> views;  // premultiplied linear, row-major
 };
+// info.alpha is Opaque when every pixel of every view has alpha 1; otherwise the convention of
+// the files write_lightfield makes: Straight for sRGB (PNG), Premultiplied for linear (EXR).
+// The views in memory are premultiplied either way. Bad options throw lf::Error.
 Capture render_capture(const SynthScene& scene, const CaptureOptions& options);
 
 // Ready-made scenes used by the demo and the tests.

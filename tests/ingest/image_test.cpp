@@ -1,0 +1,265 @@
+// Image I/O: the sRGB transfer function, PNG/EXR/TIFF round trips with straight and
+// premultiplied alpha, bad files, non-finite pixels, atomic writes, and PSNR.
+#include "lf/image.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <random>
+
+#include "ingest_support.hpp"
+#include "lf/error.hpp"
+#include "test_support.hpp"
+
+namespace lf::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs `f`, expects an lf::Error, and returns its message.
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an lf::Error";
+  return "";
+}
+
+TEST(Srgb, All256CodesRoundTrip) {
+  const float* table = srgb8_to_linear_table();
+  EXPECT_EQ(table[0], 0.0f);
+  EXPECT_EQ(table[255], 1.0f);
+  for (int c = 0; c < 256; ++c) {
+    EXPECT_EQ(linear_to_srgb8(table[c]), c) << c;
+    EXPECT_EQ(int(std::lround(255.0f * linear_to_srgb(table[c]))), c) << c;
+    EXPECT_NEAR(table[c], srgb_to_linear(c / 255.0f), 1e-7) << c;
+    if (c > 0) {
+      EXPECT_GT(table[c], table[c - 1]) << c;
+    }
+  }
+}
+
+TEST(Srgb, TransferFunctionMatchesTheStandardAndIsSafe) {
+  // IEC 61966-2-1 reference points: the linear segment and the power segment.
+  EXPECT_NEAR(srgb_to_linear(0.04045f), 0.04045f / 12.92f, 1e-7);
+  EXPECT_NEAR(srgb_to_linear(0.5f), 0.21404114f, 1e-6);
+  EXPECT_NEAR(linear_to_srgb(0.21404114f), 0.5f, 1e-6);
+  EXPECT_NEAR(linear_to_srgb(0.0031308f), 0.0404499f, 1e-6);
+  for (float x = 0.0f; x <= 1.0f; x += 1.0f / 1024) {
+    EXPECT_NEAR(srgb_to_linear(linear_to_srgb(x)), x, 2e-6) << x;
+  }
+  // Clamped, and NaN becomes 0 rather than escaping into pixels.
+  EXPECT_EQ(srgb_to_linear(-1.0f), 0.0f);
+  EXPECT_EQ(linear_to_srgb(7.0f), 1.0f);
+  EXPECT_EQ(linear_to_srgb(std::numeric_limits<float>::quiet_NaN()), 0.0f);
+  EXPECT_EQ(linear_to_srgb8(std::numeric_limits<float>::quiet_NaN()), 0);
+  EXPECT_EQ(linear_to_srgb8(2.0f), 255);
+}
+
+TEST(Srgb, TableEncoderAgreesWithRoundingThePowerLaw) {
+  for (int i = 0; i <= 100000; ++i) {
+    const float x = float(i) / 100000.0f;
+    const double e = 255.0 * linear_to_srgb(x);
+    if (std::abs(e - std::floor(e) - 0.5) < 1e-3) continue;  // a tie: either code is right
+    EXPECT_EQ(int(linear_to_srgb8(x)), int(std::lround(e))) << x;
+  }
+}
+
+// A test image whose straight colours are exact 8-bit sRGB codes, alpha exact 8-bit codes.
+Image coded_image(int w, int h, bool with_alpha) {
+  const float* t = srgb8_to_linear_table();
+  Image im(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int a = with_alpha ? (x * 37 + y * 11) % 256 : 255;
+      const float alpha = a / 255.0f;
+      im.at(x, y) = Rgba(t[(x * 13 + y) % 256] * alpha, t[(y * 29 + 5) % 256] * alpha,
+                         t[(x * y) % 256] * alpha, alpha);
+    }
+  }
+  return im;
+}
+
+TEST(ImageIo, PngRoundTripsStraightAlphaThroughPremultiplied) {
+  const fs::path dir = scratch_dir();
+  Image im = coded_image(33, 17, true);
+  im.at(2, 3) = Rgba(0.0f);  // alpha 0
+  write_image(dir / "a.png", im);
+  Image back = read_image(dir / "a.png");
+  ASSERT_EQ(back.width, 33);
+  ASSERT_EQ(back.height, 17);
+  EXPECT_LE(max_abs_diff(back, im), 1e-6f);
+  EXPECT_EQ(back.at(2, 3), Rgba(0.0f));
+
+  // Reading straight colour (the file as it is) ignores alpha altogether.
+  ReadOptions opaque;
+  opaque.alpha = AlphaMode::Opaque;
+  Image colour = read_image(dir / "a.png", opaque);
+  const int x = 5, y = 4;
+  ASSERT_GT(im.at(x, y).a, 0.1f);
+  EXPECT_EQ(colour.at(x, y).a, 1.0f);
+  EXPECT_NEAR(colour.at(x, y).r, im.at(x, y).r / im.at(x, y).a, 1e-6);
+  // Alpha 0 stores colour 0 (there is no colour to recover).
+  EXPECT_EQ(colour.at(2, 3), Rgba(0, 0, 0, 1));
+}
+
+TEST(ImageIo, OpaqueImagesRoundTripExactly) {
+  const fs::path dir = scratch_dir();
+  Image im = coded_image(16, 9, false);
+  write_image(dir / "o.png", im);
+  Image back = read_image(dir / "o.png");
+  EXPECT_EQ(max_abs_diff(back, im), 0.0f);
+  // Declared as premultiplied, a file without alpha still reads alpha 1.
+  ReadOptions premult;
+  premult.alpha = AlphaMode::Premultiplied;
+  EXPECT_EQ(read_image(dir / "o.png", premult).at(3, 3).a, 1.0f);
+}
+
+TEST(ImageIo, ExrRoundTripsLinearPremultipliedHalf) {
+  const fs::path dir = scratch_dir();
+  Image im(4, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 4; ++x) im.at(x, y) = Rgba(0.25f * x, 0.5f * y, 2.0f, 0.5f);  // HDR colour
+  im.at(1, 1) = Rgba(0.3f, 0.0f, 0.0f, 0.0f);  // additive: kept as is by the file format
+  write_image(dir / "a.exr", im);
+  Image back = read_image(dir / "a.exr");
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 4; ++x)
+      for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(back.at(x, y)[c], im.at(x, y)[c], 1e-3 * std::max(1.0f, im.at(x, y)[c]));
+  EXPECT_EQ(back.at(0, 0), Rgba(0.0f, 0.0f, 2.0f, 0.5f));  // exactly representable in half
+}
+
+TEST(ImageIo, TiffIs16BitSrgb) {
+  const fs::path dir = scratch_dir();
+  Image im(8, 8);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const float a = 0.25f + 0.05f * x;
+      im.at(x, y) = Rgba(0.001f * x * a, 0.1f * y * a, 0.77f * a, a);
+    }
+  write_image(dir / "a.tif", im);
+  Image back = read_image(dir / "a.tif");
+  EXPECT_LE(max_abs_diff(back, im), 2e-4f);  // far finer than 8 bits (1/255 = 4e-3)
+}
+
+TEST(ImageIo, GreyscaleFilesAreReplicated) {
+  LF_REQUIRE_DATA("chessboard_stereo/left01.jpg");
+  Image im = read_image(shared_data() / "chessboard_stereo" / "left01.jpg");
+  EXPECT_EQ(im.width, 640);
+  EXPECT_EQ(im.height, 480);
+  bool some_grey_level = false;
+  for (const auto& p : im.pixels) {
+    ASSERT_EQ(p.r, p.g);
+    ASSERT_EQ(p.r, p.b);
+    ASSERT_EQ(p.a, 1.0f);
+    some_grey_level = some_grey_level || (p.r > 0.05f && p.r < 0.95f);
+  }
+  EXPECT_TRUE(some_grey_level);
+}
+
+TEST(ImageIo, TruncatedPngIsAnErrorNamingTheFile) {
+  const fs::path dir = scratch_dir();
+  Image im(64, 64);
+  std::mt19937 rng(3);
+  for (auto& p : im.pixels) p = Rgba((rng() % 256) / 255.0f, (rng() % 256) / 255.0f, 0.5f, 1.0f);
+  write_image(dir / "full.png", im);
+  const std::string bytes = read_text(dir / "full.png");
+  write_text(dir / "cut.png", bytes.substr(0, bytes.size() / 2));
+  const std::string msg = error_of([&] { read_image(dir / "cut.png"); });
+  EXPECT_NE(msg.find((dir / "cut.png").string() + ": cannot read image: "), std::string::npos)
+      << msg;
+  // Only the header survives: still an error, not a black image.
+  write_text(dir / "head.png", bytes.substr(0, 60));
+  EXPECT_THROW(read_image(dir / "head.png"), Error);
+}
+
+TEST(ImageIo, CorruptAndMissingFilesAreErrors) {
+  const fs::path dir = scratch_dir();
+  write_text(dir / "junk.png", "this is not a png file at all, just text");
+  std::string msg = error_of([&] { read_image(dir / "junk.png"); });
+  EXPECT_NE(msg.find("junk.png: cannot read image"), std::string::npos) << msg;
+  msg = error_of([&] { read_image(dir / "absent.png"); });
+  EXPECT_NE(msg.find("absent.png: cannot read image: no such file"), std::string::npos) << msg;
+}
+
+TEST(ImageIo, NonFinitePixelsAreRejectedByNameAndPlace) {
+  const fs::path dir = scratch_dir();
+  // 1e6 is finite in memory but overflows half precision: the EXR holds +Inf at (3, 2).
+  Image im(5, 4, Rgba(0.5f));
+  im.at(3, 2).g = 1e6f;
+  write_image(dir / "inf.exr", im);
+  std::string msg = error_of([&] { read_image(dir / "inf.exr"); });
+  EXPECT_NE(msg.find("inf.exr"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("pixel (3, 2) channel G is infinite"), std::string::npos) << msg;
+
+  // A NaN in a float file (PFM: float32 RGB, bottom row first).
+  std::string pfm = "PF\n2 2\n-1.0\n";
+  std::vector<float> px(12, 0.25f);
+  px[1] = std::numeric_limits<float>::quiet_NaN();  // bottom-left pixel: (0, 1) from the top
+  pfm.append(reinterpret_cast<const char*>(px.data()), px.size() * sizeof(float));
+  write_text(dir / "nan.pfm", pfm);
+  msg = error_of([&] { read_image(dir / "nan.pfm"); });
+  EXPECT_NE(msg.find("nan.pfm"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("pixel (0, 1) channel G is NaN"), std::string::npos) << msg;
+
+  // Writing refuses non-finite pixels and leaves nothing behind.
+  Image bad(3, 3, Rgba(0.1f));
+  bad.at(2, 1).a = std::numeric_limits<float>::quiet_NaN();
+  msg = error_of([&] { write_image(dir / "bad.png", bad); });
+  EXPECT_NE(msg.find("bad.png: cannot write image: pixel (2, 1) channel A is NaN"),
+            std::string::npos)
+      << msg;
+  EXPECT_FALSE(fs::exists(dir / "bad.png"));
+}
+
+TEST(ImageIo, WritesAreAtomic) {
+  const fs::path dir = scratch_dir();
+  Image im = coded_image(8, 8, true);
+  write_image(dir / "keep.png", im);
+  write_image(dir / "keep.exr", im);
+  EXPECT_TRUE(hidden_entries(dir).empty());
+  const std::string before = read_text(dir / "keep.png");
+
+  // A refused write leaves the old file as it was.
+  Image bad(8, 8, Rgba(INFINITY));
+  EXPECT_THROW(write_image(dir / "keep.png", bad), Error);
+  EXPECT_EQ(read_text(dir / "keep.png"), before);
+
+  // A write that fails at the rename (the target is a folder) leaves no temporary behind.
+  fs::create_directories(dir / "taken.png" / "inside");
+  EXPECT_THROW(write_image(dir / "taken.png", im), Error);
+  EXPECT_TRUE(fs::is_directory(dir / "taken.png" / "inside"));
+  // A folder that does not exist, an unknown format.
+  EXPECT_THROW(write_image(dir / "no" / "such" / "dir.png", im), Error);
+  EXPECT_THROW(write_image(dir / "x.notaformat", im), Error);
+  EXPECT_TRUE(hidden_entries(dir).empty());
+
+  write_file_atomic(dir / "t.txt", "hello");
+  write_file_atomic(dir / "t.txt", "world");
+  EXPECT_EQ(read_text(dir / "t.txt"), "world");
+  EXPECT_THROW(write_file_atomic(dir / "no" / "t.txt", "x"), Error);
+  EXPECT_TRUE(hidden_entries(dir).empty());
+}
+
+TEST(Psnr, KnownValuesAndIdentity) {
+  Image a(4, 4, Rgba(0.0f)), b(4, 4, Rgba(0.1f, 0.1f, 0.1f, 0.1f));
+  EXPECT_TRUE(std::isinf(psnr_linear(a, a)));
+  EXPECT_TRUE(std::isinf(psnr_srgb(a, a)));
+  EXPECT_NEAR(psnr_linear(a, b), 20.0, 1e-5);  // MSE 0.01
+  // sRGB: the encoded difference is 0.1 on colour; alpha is not compared.
+  Image c(4, 4, Rgba(srgb_to_linear(0.1f), srgb_to_linear(0.1f), srgb_to_linear(0.1f), 1.0f));
+  EXPECT_NEAR(psnr_srgb(a, c), 20.0, 1e-4);
+  Image d(5, 4);
+  EXPECT_THROW(psnr_srgb(a, d), Error);
+  EXPECT_THROW(psnr_linear(a, d), Error);
+}
+
+}  // namespace
+}  // namespace lf::test
