@@ -6,6 +6,7 @@
 #include "lf/lightfield.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 
@@ -122,11 +123,22 @@ TexelTaps texel_taps(int width, int height, double a, double b) {
   return t;
 }
 
+// 8-bit alpha is linear: code / 255, exactly as a decoder divides.
+const float* alpha8_table() {
+  static const auto table = [] {
+    std::array<float, 256> t;
+    for (int c = 0; c < 256; ++c) t[size_t(c)] = float(c) / 255.0f;
+    return t;
+  }();
+  return table.data();
+}
+
 Rgba fetch(const ViewTexels& v, size_t offset) {
   if (!v.srgb8.empty()) {
-    const float* decode = srgb8_to_linear_table();
+    static const float* const decode = srgb8_to_linear_table();
+    static const float* const alpha = alpha8_table();
     const uint8_t* p = &v.srgb8[offset];
-    return Rgba(decode[p[0]], decode[p[1]], decode[p[2]], float(p[3]) * (1.0f / 255.0f));
+    return Rgba(decode[p[0]], decode[p[1]], decode[p[2]], alpha[p[3]]);
   }
   const float* p = &v.linear[offset];
   return Rgba(p[0], p[1], p[2], p[3]);

@@ -1,5 +1,6 @@
 // The NAME.lf/ directory format: lightfield.json (schema in lf/lightfield.hpp), the atomic
 // folder write, and the `lfedit info` summary.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +16,8 @@
 namespace lf {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
+// Ordered, so that free-form objects (provenance.matting) keep their key order.
+using json = nlohmann::ordered_json;
 using nlohmann::ordered_json;
 
 namespace {
@@ -52,7 +54,7 @@ class ManifestReader {
 
   static std::string found(const json& j) {
     if (j.is_string()) return "the string " + j.dump();
-    if (j.is_number() || j.is_boolean()) return j.dump();
+    if (j.is_number() || j.is_boolean() || j.is_null()) return j.dump();
     return article(j.type_name());
   }
 
@@ -155,6 +157,47 @@ ordered_json rect_json(const Rect& r) {
   return ordered_json{{"origin", v(r.origin)}, {"right", v(r.right)}, {"up", v(r.up)}};
 }
 
+// One line: {"row": 0, "col": 1, "uv": [0.25, 0.75], "file": "views/r000_c001.png"}.
+std::string inline_json(const ordered_json& j) {
+  std::string out;
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) {
+      out += (out.empty() ? "{" : ", ") + ordered_json(key).dump() + ": " + inline_json(value);
+    }
+    return out.empty() ? "{}" : out + "}";
+  }
+  if (j.is_array()) {
+    for (const auto& e : j) out += (out.empty() ? "[" : ", ") + inline_json(e);
+    return out.empty() ? "[]" : out + "]";
+  }
+  return j.dump();
+}
+
+// Objects one field per line; arrays of numbers (points, vectors) on one line, arrays of
+// objects one element per line: a 9x9 manifest stays short enough to read.
+std::string pretty_json(const ordered_json& j, int indent) {
+  const std::string pad(size_t(indent) + 2, ' ');
+  if (j.is_object() && !j.empty()) {
+    std::string out = "{\n";
+    size_t k = 0;
+    for (const auto& [key, value] : j.items()) {
+      out += pad + ordered_json(key).dump() + ": " + pretty_json(value, indent + 2);
+      out += ++k < j.size() ? ",\n" : "\n";
+    }
+    return out + std::string(size_t(indent), ' ') + "}";
+  }
+  const bool flat = std::none_of(
+      j.begin(), j.end(), [](const ordered_json& e) { return e.is_object() || e.is_array(); });
+  if (j.is_array() && !j.empty() && !flat) {
+    std::string out = "[\n";
+    for (size_t i = 0; i < j.size(); ++i) {
+      out += pad + inline_json(j[i]) + (i + 1 < j.size() ? ",\n" : "\n");
+    }
+    return out + std::string(size_t(indent), ' ') + "]";
+  }
+  return inline_json(j);
+}
+
 }  // namespace
 
 LightFieldInfo read_manifest(const fs::path& manifest_file) {
@@ -253,7 +296,12 @@ std::string manifest_to_json(const LightFieldInfo& info) {
   doc["st"] = rect_json(info.st);
   doc["color_space"] = color_space_name(info.color_space);
   doc["alpha"] = alpha_name(info.alpha);
-  doc["views"] = nullptr;  // placeholder: written one view per line below
+  ordered_json views = ordered_json::array();
+  for (const ViewInfo& v : info.views) {
+    views.push_back(ordered_json{
+        {"row", v.row}, {"col", v.col}, {"uv", ordered_json::array({v.a, v.b})}, {"file", v.file}});
+  }
+  doc["views"] = std::move(views);
   ordered_json prov;
   prov["source"] = info.provenance.source;
   prov["tool"] = info.provenance.tool;
@@ -267,33 +315,7 @@ std::string manifest_to_json(const LightFieldInfo& info) {
   }
   doc["provenance"] = std::move(prov);
 
-  // Indented like dump(2), except that each view takes one line: a 9x9 manifest stays readable.
-  std::string out = "{\n";
-  size_t k = 0;
-  for (const auto& [key, value] : doc.items()) {
-    out += "  " + ordered_json(key).dump() + ": ";
-    if (key == "views") {
-      out += "[\n";
-      for (size_t i = 0; i < info.views.size(); ++i) {
-        const ViewInfo& v = info.views[i];
-        ordered_json line{{"row", v.row},
-                          {"col", v.col},
-                          {"uv", ordered_json::array({v.a, v.b})},
-                          {"file", v.file}};
-        out += "    " + line.dump() + (i + 1 < info.views.size() ? ",\n" : "\n");
-      }
-      out += "  ]";
-    } else {
-      std::string text = value.dump(2);
-      for (size_t pos = 0; (pos = text.find('\n', pos)) != std::string::npos; pos += 3) {
-        text.replace(pos, 1, "\n  ");
-      }
-      out += text;
-    }
-    out += ++k < doc.size() ? ",\n" : "\n";
-  }
-  out += "}\n";
-  return out;
+  return pretty_json(doc, 0) + "\n";
 }
 
 void write_lightfield(const fs::path& dir, LightFieldInfo info, const std::vector<Image>& views,
