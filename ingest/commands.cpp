@@ -38,10 +38,10 @@ int run_ingest(const std::vector<std::string>& argv) {
   IngestOptions options;
   options.quiet = args.flag("-q") || args.flag("--quiet");
   const LightFieldInfo info = ingest_hci(dir, *out, options);
-  std::printf("wrote %s: %dx%d views of %dx%d, %s, %s alpha, from %s\n", out->c_str(), info.rows,
-              info.cols, info.width, info.height,
-              info.color_space == ColorSpace::Srgb ? "sRGB" : "linear",
-              info.alpha == AlphaMode::Opaque ? "no" : "with", info.provenance.source.c_str());
+  std::printf(
+      "wrote %s: %dx%d views of %dx%d (%s, %s) from %s\n", out->c_str(), info.rows, info.cols,
+      info.width, info.height, info.color_space == ColorSpace::Srgb ? "sRGB" : "linear",
+      info.alpha == AlphaMode::Opaque ? "opaque" : "with alpha", info.provenance.source.c_str());
   return 0;
 }
 

@@ -1,0 +1,130 @@
+// The parallel loop (every index once, errors propagated) and the progress line.
+#include "lf/parallel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lf/error.hpp"
+
+namespace lf::test {
+namespace {
+
+// Sets LFEDIT_THREADS for one test and restores it after.
+class ThreadsEnv {
+ public:
+  explicit ThreadsEnv(const char* value) {
+    if (const char* old = std::getenv("LFEDIT_THREADS")) old_ = old;
+    if (value) {
+      ::setenv("LFEDIT_THREADS", value, 1);
+    } else {
+      ::unsetenv("LFEDIT_THREADS");
+    }
+  }
+  ~ThreadsEnv() {
+    if (old_.empty()) {
+      ::unsetenv("LFEDIT_THREADS");
+    } else {
+      ::setenv("LFEDIT_THREADS", old_.c_str(), 1);
+    }
+  }
+
+ private:
+  std::string old_;
+};
+
+TEST(WorkerCount, FollowsLfeditThreads) {
+  {
+    ThreadsEnv env("3");
+    EXPECT_EQ(worker_count(), 3);
+  }
+  const int hardware = int(std::max(1u, std::thread::hardware_concurrency()));
+  for (const char* bad : {"0", "-2", "many", "4x", ""}) {
+    ThreadsEnv env(bad);
+    EXPECT_EQ(worker_count(), hardware) << bad;
+  }
+  ThreadsEnv unset(nullptr);
+  EXPECT_EQ(worker_count(), hardware);
+}
+
+TEST(ParallelFor, VisitsEveryIndexExactlyOnce) {
+  ThreadsEnv env("4");
+  for (size_t grain : {size_t(0), size_t(1), size_t(3), size_t(64), size_t(1000)}) {
+    std::vector<std::atomic<int>> hits(517);
+    parallel_for(
+        10, 517, [&](size_t i) { hits[i].fetch_add(1); }, grain);
+    for (size_t i = 0; i < hits.size(); ++i) ASSERT_EQ(hits[i].load(), i >= 10 ? 1 : 0) << i;
+  }
+  int calls = 0;
+  parallel_for(5, 5, [&](size_t) { ++calls; });
+  parallel_for(7, 3, [&](size_t) { ++calls; });
+  EXPECT_EQ(calls, 0);
+}
+
+TEST(ParallelFor, UsesSeveralThreads) {
+  ThreadsEnv env("4");
+  std::mutex m;
+  std::set<std::thread::id> ids;
+  std::atomic<int> inside{0}, most{0};
+  parallel_for(0, 64, [&](size_t) {
+    const int now = ++inside;
+    int seen = most.load();
+    while (now > seen && !most.compare_exchange_weak(seen, now)) {
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    --inside;
+    std::lock_guard<std::mutex> lock(m);
+    ids.insert(std::this_thread::get_id());
+  });
+  EXPECT_GT(ids.size(), 1u);
+  EXPECT_LE(ids.size(), 4u);
+  EXPECT_GT(most.load(), 1);
+}
+
+TEST(ParallelFor, RethrowsTheFirstErrorAfterAllWorkersStop) {
+  ThreadsEnv env("4");
+  std::atomic<int> done{0};
+  try {
+    parallel_for(0, 10000, [&](size_t i) {
+      if (i == 37) throw Error("view 37 is broken");
+      ++done;
+    });
+    FAIL() << "expected the error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "view 37 is broken");
+  }
+  // The others stopped early rather than running the whole range.
+  EXPECT_LT(done.load(), 10000);
+  // Single-threaded, the same.
+  ThreadsEnv one("1");
+  EXPECT_THROW(parallel_for(0, 10,
+                            [](size_t i) {
+                              if (i == 3) throw std::runtime_error("x");
+                            }),
+               std::runtime_error);
+}
+
+TEST(Progress, IsSilentWhenStderrIsNotATerminal) {
+  // Tests run with stderr redirected: nothing may reach it, quiet or not.
+  ThreadsEnv env("4");
+  testing::internal::CaptureStderr();
+  {
+    Progress loud("views", 100, false);
+    parallel_for(0, 100, [&](size_t) { loud.advance(); });
+    loud.finish();
+    loud.finish();  // a second finish is harmless
+    Progress quiet("views", 5, true);
+    quiet.advance(5);
+  }
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
+}  // namespace
+}  // namespace lf::test
