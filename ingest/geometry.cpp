@@ -19,44 +19,29 @@ bool finite(const Vec3& v) {
 
 }  // namespace
 
-std::optional<PlaneHit> intersect_plane(const Ray& ray, const Rect& rect) {
-  if (!finite(ray.origin) || !finite(ray.dir) || !finite(rect.origin) || !finite(rect.right) ||
-      !finite(rect.up)) {
-    return std::nullopt;
-  }
+PlaneIntersector::PlaneIntersector(const Rect& rect) {
+  if (!finite(rect.origin) || !finite(rect.right) || !finite(rect.up)) return;
   const Vec3 n = rect.normal();
   const double n_len = glm::length(n);
-  const double right_len = glm::length(rect.right);
-  const double up_len = glm::length(rect.up);
   // |n| = |right| |up| sin(angle between them): a relative test on the sine.
-  if (!(n_len > kRelativeTolerance * right_len * up_len) || n_len == 0.0) return std::nullopt;
-
-  const double denom = glm::dot(n, ray.dir);
-  const double dir_len = glm::length(ray.dir);
-  // |n.dir| = |n| |dir| sin(angle between ray and plane).
-  if (!(std::abs(denom) > kRelativeTolerance * n_len * dir_len)) return std::nullopt;
-
-  // Work relative to the ray origin rather than with absolute points: far from the world origin
-  // the difference keeps its precision where the absolute hit point would not.
-  const Vec3 to_origin = rect.origin - ray.origin;
-  const double t = glm::dot(n, to_origin) / denom;
-  const Vec3 d = t * ray.dir - to_origin;  // hit point minus rect.origin
-
-  // Least squares in the plane: the 2x2 Gram system of right and up, whose determinant is
-  // |right x up|^2 (Lagrange's identity), computed from n to avoid the cancellation of
-  // rr*uu - ru^2 when right and up are nearly parallel.
+  if (!(n_len > kRelativeTolerance * glm::length(rect.right) * glm::length(rect.up))) return;
+  // Solving the 2x2 Gram system [rr ru; ru uu] (a, b) = (d.right, d.up) for every ray is a dot
+  // product with each row of its inverse; right and up need not be orthogonal. The determinant
+  // rr*uu - ru^2 is |right x up|^2 (Lagrange's identity), taken from n to avoid the
+  // cancellation of the difference when right and up are nearly parallel.
   const double rr = glm::dot(rect.right, rect.right);
   const double uu = glm::dot(rect.up, rect.up);
   const double ru = glm::dot(rect.right, rect.up);
-  const double dr = glm::dot(d, rect.right);
-  const double du = glm::dot(d, rect.up);
   const double det = n_len * n_len;
-  PlaneHit hit;
-  hit.a = (dr * uu - du * ru) / det;
-  hit.b = (du * rr - dr * ru) / det;
-  hit.t = t;
-  if (!std::isfinite(hit.a) || !std::isfinite(hit.b) || !std::isfinite(hit.t)) return std::nullopt;
-  return hit;
+  origin_ = rect.origin;
+  normal_ = n;
+  dual_right_ = (uu * rect.right - ru * rect.up) / det;
+  dual_up_ = (rr * rect.up - ru * rect.right) / det;
+  tolerance_sq_ = kRelativeTolerance * kRelativeTolerance * det;
+}
+
+std::optional<PlaneHit> intersect_plane(const Ray& ray, const Rect& rect) {
+  return PlaneIntersector(rect)(ray);
 }
 
 }  // namespace lf

@@ -123,31 +123,39 @@ TexelTaps texel_taps(int width, int height, double a, double b) {
   return t;
 }
 
-// 8-bit alpha is linear: code / 255, exactly as a decoder divides.
-const float* alpha8_table() {
-  static const auto table = [] {
+// Decoding tables for 8-bit texels: sRGB colour and linear alpha (code / 255, exactly as a
+// decoder divides).
+struct Decode8 {
+  const float* colour;
+  const float* alpha;
+};
+
+Decode8 decode8() {
+  static const auto alpha = [] {
     std::array<float, 256> t;
     for (int c = 0; c < 256; ++c) t[size_t(c)] = float(c) / 255.0f;
     return t;
   }();
-  return table.data();
+  static const float* const colour = srgb8_to_linear_table();
+  return {colour, alpha.data()};
 }
 
-Rgba fetch(const ViewTexels& v, size_t offset) {
-  if (!v.srgb8.empty()) {
-    static const float* const decode = srgb8_to_linear_table();
-    static const float* const alpha = alpha8_table();
-    const uint8_t* p = &v.srgb8[offset];
-    return Rgba(decode[p[0]], decode[p[1]], decode[p[2]], alpha[p[3]]);
-  }
-  const float* p = &v.linear[offset];
-  return Rgba(p[0], p[1], p[2], p[3]);
-}
-
-Rgba bilinear(const ViewTexels& v, const TexelTaps& t) {
+Rgba bilinear(const ViewTexels& v, const TexelTaps& t, const Decode8& d) {
   Rgba sum(0.0f);
-  for (int k = 0; k < 4; ++k) {
-    if (t.weight[k] != 0.0f) sum += t.weight[k] * fetch(v, t.offset[k]);
+  if (!v.srgb8.empty()) {
+    const uint8_t* base = v.srgb8.data();
+    for (int k = 0; k < 4; ++k) {
+      if (t.weight[k] == 0.0f) continue;
+      const uint8_t* p = base + t.offset[k];
+      sum += t.weight[k] * Rgba(d.colour[p[0]], d.colour[p[1]], d.colour[p[2]], d.alpha[p[3]]);
+    }
+  } else {
+    const float* base = v.linear.data();
+    for (int k = 0; k < 4; ++k) {
+      if (t.weight[k] == 0.0f) continue;
+      const float* p = base + t.offset[k];
+      sum += t.weight[k] * Rgba(p[0], p[1], p[2], p[3]);
+    }
   }
   return sum;
 }
@@ -314,6 +322,8 @@ std::shared_ptr<LightField> LightField::from_views(LightFieldInfo info, std::vec
 }
 
 void LightField::init_grid() {
+  uv_hit_ = PlaneIntersector(info_.uv);
+  st_hit_ = PlaneIntersector(info_.st);
   col_a_.resize(size_t(info_.cols));
   row_b_.resize(size_t(info_.rows));
   for (int c = 0; c < info_.cols; ++c) col_a_[size_t(c)] = info_.views[size_t(c)].a;
@@ -374,17 +384,18 @@ size_t LightField::bytes_loaded() const {
 }
 
 Rgba LightField::sample(const Ray& ray) const {
-  const auto on_uv = intersect_plane(ray, info_.uv);
+  const auto on_uv = uv_hit_(ray);
   if (!on_uv || !inside_unit(on_uv->a, on_uv->b)) return Rgba(0.0f);
-  const auto on_st = intersect_plane(ray, info_.st);
+  const auto on_st = st_hit_(ray);
   if (!on_st || !inside_unit(on_st->a, on_st->b)) return Rgba(0.0f);
   const ViewTaps views = view_taps(col_a_, row_b_, info_.cols, on_uv->a, on_uv->b);
   const TexelTaps texels = texel_taps(info_.width, info_.height, on_st->a, on_st->b);
+  const Decode8 decode = decode8();
   Rgba sum(0.0f);
   for (int k = 0; k < views.n; ++k) {
     const ViewTexels& v = texels_[size_t(views.view[k])];
     LF_CHECK(v.loaded(), "sample() touched a view that is not loaded");
-    sum += views.weight[k] * bilinear(v, texels);
+    sum += views.weight[k] * bilinear(v, texels, decode);
   }
   return sum;
 }
@@ -394,7 +405,7 @@ Rgba LightField::sample_view(int view, double a, double b) const {
   const ViewTexels& v = texels_[size_t(view)];
   LF_CHECK(v.loaded(), "sample_view() of a view that is not loaded");
   if (!inside_unit(a, b)) return Rgba(0.0f);
-  return bilinear(v, texel_taps(info_.width, info_.height, a, b));
+  return bilinear(v, texel_taps(info_.width, info_.height, a, b), decode8());
 }
 
 Rgba LightField::texel(int view, int x, int y) const {
@@ -402,7 +413,14 @@ Rgba LightField::texel(int view, int x, int y) const {
   LF_CHECK(x >= 0 && x < info_.width && y >= 0 && y < info_.height, "texel out of range");
   const ViewTexels& v = texels_[size_t(view)];
   LF_CHECK(v.loaded(), "texel() of a view that is not loaded");
-  return fetch(v, (size_t(y) * size_t(info_.width) + size_t(x)) * 4);
+  const size_t offset = (size_t(y) * size_t(info_.width) + size_t(x)) * 4;
+  if (!v.srgb8.empty()) {
+    const Decode8 d = decode8();
+    const uint8_t* p = &v.srgb8[offset];
+    return Rgba(d.colour[p[0]], d.colour[p[1]], d.colour[p[2]], d.alpha[p[3]]);
+  }
+  const float* p = &v.linear[offset];
+  return Rgba(p[0], p[1], p[2], p[3]);
 }
 
 std::vector<int> LightField::views_at_uv(double a, double b) const {

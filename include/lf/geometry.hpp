@@ -6,6 +6,7 @@
 // `origin + a*right + b*up`, a, b in [0, 1].
 #pragma once
 
+#include <cmath>
 #include <glm/glm.hpp>
 #include <optional>
 
@@ -44,6 +45,38 @@ struct PlaneHit {
 // rectangle is degenerate, or when the result is not finite. The returned (a, b) may lie
 // outside [0, 1]: callers decide what a miss of the rectangle means.
 std::optional<PlaneHit> intersect_plane(const Ray& ray, const Rect& rect);
+
+// intersect_plane with the work that depends only on the rectangle (its normal, the tolerance,
+// the inverse of the Gram matrix of right and up) done once, for loops that meet one rectangle
+// with many rays (LightField::sample). intersect_plane(ray, rect) is exactly
+// PlaneIntersector(rect)(ray), so the two never disagree about a ray.
+class PlaneIntersector {
+ public:
+  PlaneIntersector() = default;  // meets nothing
+  explicit PlaneIntersector(const Rect& rect);
+
+  std::optional<PlaneHit> operator()(const Ray& ray) const {
+    // Parallel when |n.dir| <= tol |n| |dir|, compared squared (no square roots per ray).
+    const double denom = glm::dot(normal_, ray.dir);
+    if (!(denom * denom > tolerance_sq_ * glm::dot(ray.dir, ray.dir))) return std::nullopt;
+    // Relative to the ray origin, which keeps precision far from the world origin.
+    const Vec3 to_origin = origin_ - ray.origin;
+    const double t = glm::dot(normal_, to_origin) / denom;
+    const Vec3 d = t * ray.dir - to_origin;  // the hit point minus the rectangle's origin
+    const PlaneHit hit{glm::dot(d, dual_right_), glm::dot(d, dual_up_), t};
+    if (!std::isfinite(hit.a) || !std::isfinite(hit.b) || !std::isfinite(hit.t)) {
+      return std::nullopt;
+    }
+    return hit;
+  }
+
+ private:
+  Vec3 origin_{0.0};
+  Vec3 normal_{0.0};
+  Vec3 dual_right_{0.0};  // a = dot(p - origin, dual_right) for p in the plane
+  Vec3 dual_up_{0.0};
+  double tolerance_sq_ = HUGE_VAL;  // (tol |n|)^2; infinite for a degenerate rectangle
+};
 
 // True when (a, b) lies in the closed unit square, with a tolerance of `eps` for rays that
 // land exactly on an edge (a camera at the border of the UV rectangle).

@@ -157,6 +157,8 @@ class LightField {
   std::vector<ViewTexels> texels_;
   std::vector<double> col_a_;  // a of each column, increasing
   std::vector<double> row_b_;  // b of each row, decreasing
+  PlaneIntersector uv_hit_;    // sample()'s intersections with info_.uv and info_.st
+  PlaneIntersector st_hit_;
   void init_grid();
 };
 

@@ -143,3 +143,27 @@ TEST(Geometry, TransformsRoundTripAndInsideUnitHasATolerance) {
 
 }  // namespace
 }  // namespace lf::test
+
+namespace lf::test {
+namespace {
+
+TEST(PlaneIntersector, AgreesExactlyWithIntersectPlane) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Rect r{Vec3(0.1, -0.2, -1.3), Vec3(0.9, 0.1, 0.05), Vec3(-0.2, 1.1, 0.3)};
+  const PlaneIntersector hit(r);
+  for (int i = 0; i < 200; ++i) {
+    const Ray ray{Vec3(u(rng), u(rng), u(rng)), Vec3(u(rng), u(rng), u(rng))};
+    const auto a = intersect_plane(ray, r);
+    const auto b = hit(ray);
+    ASSERT_EQ(bool(a), bool(b));
+    if (!a) continue;
+    EXPECT_EQ(a->a, b->a);
+    EXPECT_EQ(a->b, b->b);
+    EXPECT_EQ(a->t, b->t);
+  }
+  EXPECT_FALSE(PlaneIntersector()(Ray{Vec3(0), Vec3(0, 0, -1)}));
+}
+
+}  // namespace
+}  // namespace lf::test
