@@ -168,6 +168,19 @@ std::string with_article(std::string_view noun) {
 
 std::string a_type(Type t) { return t == Type::Clear ? "clear" : with_article(ir::type_name(t)); }
 
+// How a glsl function of `kind` named `name` is used, for messages about misusing it.
+std::string glsl_usage(GlslFunction::Kind kind, const std::string& name) {
+  switch (kind) {
+    case GlslFunction::Kind::Apply:
+      return "apply(" + name + ", A, B)";
+    case GlslFunction::Kind::Warp:
+      return "warp(L, " + name + ")";
+    case GlslFunction::Kind::Blend:
+      return "composite(" + name + ", 1, A, B)";
+  }
+  return name;
+}
+
 const char* glsl_kind_name(GlslFunction::Kind kind) {
   switch (kind) {
     case GlslFunction::Kind::Apply:
@@ -180,7 +193,7 @@ const char* glsl_kind_name(GlslFunction::Kind kind) {
   return "?";
 }
 
-// Names with a built-in meaning as values; a declaration may not take them.
+// The built-in apply functions: values only as apply()'s first argument.
 const std::map<std::string_view, ir::ApplyFn>& apply_builtins() {
   static const std::map<std::string_view, ir::ApplyFn> table = {
       {"multiply", ir::ApplyFn::Multiply}, {"screen", ir::ApplyFn::Screen},
@@ -190,6 +203,8 @@ const std::map<std::string_view, ir::ApplyFn>& apply_builtins() {
   return table;
 }
 
+// Names with a built-in meaning as values (clear, alpha, the apply functions): no declaration or
+// lens variable may take them, so that a name never means two things.
 bool is_reserved_name(std::string_view name) {
   return name == "clear" || name == "alpha" || apply_builtins().count(name) > 0;
 }
@@ -269,6 +284,7 @@ class Checker : public SyntaxVisitor {
     return fold(share(make(op, type, loc, std::move(kids))), source_);
   }
 
+  void check_new_name(const std::string& name, const SourceLoc& loc) const;
   void declare(const std::string& name, const SourceLoc& loc, Symbol symbol);
   const Symbol* symbol(const std::string& name) const {
     auto it = symbols_.find(name);
@@ -349,15 +365,16 @@ void Checker::declare(const std::string& name, const SourceLoc& loc, Symbol symb
   LF_CHECK(fresh, "declare() of a name already declared");
 }
 
+void Checker::check_new_name(const std::string& name, const SourceLoc& loc) const {
+  if (is_reserved_name(name))
+    source_.error(loc, "'" + name + "' is a built-in name; choose another name");
+  if (const Symbol* previous = symbol(name))
+    source_.error(loc, "redeclaration of '" + name + "'", previous->loc,
+                  "'" + name + "' was first declared here");
+}
+
 void Checker::visit(const DeclStmt& s) {
-  auto check_name = [&](const std::string& name, const SourceLoc& loc) {
-    if (is_reserved_name(name))
-      source_.error(loc, "'" + name + "' is a built-in name; choose another name");
-    if (const Symbol* previous = symbol(name))
-      source_.error(loc, "redeclaration of '" + name + "'", previous->loc,
-                    "'" + name + "' was first declared here");
-  };
-  check_name(s.name, s.name_loc);
+  check_new_name(s.name, s.name_loc);
   declaring_ = s.name;
   NodePtr value = lower(*s.value);
   declaring_.clear();
@@ -377,11 +394,7 @@ void Checker::visit(const DeclStmt& s) {
 }
 
 void Checker::visit(const ParamStmt& s) {
-  if (is_reserved_name(s.name))
-    source_.error(s.name_loc, "'" + s.name + "' is a built-in name; choose another name");
-  if (const Symbol* previous = symbol(s.name))
-    source_.error(s.name_loc, "redeclaration of '" + s.name + "'", previous->loc,
-                  "'" + s.name + "' was first declared here");
+  check_new_name(s.name, s.name_loc);
 
   // The default, and the bounds, must be numbers known now: they set the param's slider.
   auto constant_number = [&](const Expr& e, const std::string& what) {
@@ -425,11 +438,7 @@ void Checker::visit(const ParamStmt& s) {
 
 void Checker::visit(const GlslStmt& s) {
   const GlslFunction& f = s.function;
-  if (is_reserved_name(f.name))
-    source_.error(f.loc, "'" + f.name + "' is a built-in name; choose another name");
-  if (const Symbol* previous = symbol(f.name))
-    source_.error(f.loc, "redeclaration of '" + f.name + "'", previous->loc,
-                  "'" + f.name + "' was first declared here");
+  check_new_name(f.name, f.loc);
   Symbol sym;
   sym.kind = Symbol::Kind::Glsl;
   sym.index = int(scene_.glsl.size());
@@ -502,13 +511,13 @@ void Checker::visit(const NameExpr& e) {
       case GlslFunction::Kind::Blend:
         source_.error(e.loc, "'" + e.name +
                                  "' is a glsl blend function: it can only be a factor of "
-                                 "composite(), as in composite(" +
-                                 e.name + ", 1, A, B)");
+                                 "composite(), as in " +
+                                 glsl_usage(sym->glsl_kind, e.name));
       case GlslFunction::Kind::Apply:
         source_.error(e.loc, "'" + e.name +
                                  "' is a glsl apply function: it can only be the first "
-                                 "argument of apply(), as in apply(" +
-                                 e.name + ", A, B)");
+                                 "argument of apply(), as in " +
+                                 glsl_usage(sym->glsl_kind, e.name));
     }
   }
   if (e.name == "clear") {
@@ -688,16 +697,10 @@ void Checker::visit(const CallExpr& e) {
   auto it = builtins().find(e.callee);
   if (it == builtins().end()) {
     if (const Symbol* sym = symbol(e.callee)) {
-      std::string message = "'" + e.callee + "' is " + with_article(sym->what) + ", not a function";
-      if (sym->kind == Symbol::Kind::Glsl)
-        message += ": pass it by name, as in " +
-                   std::string(sym->glsl_kind == GlslFunction::Kind::Warp    ? "warp(L, "
-                               : sym->glsl_kind == GlslFunction::Kind::Blend ? "composite("
-                                                                             : "apply(") +
-                   e.callee +
-                   (sym->glsl_kind == GlslFunction::Kind::Warp    ? ")"
-                    : sym->glsl_kind == GlslFunction::Kind::Blend ? ", 1, A, B)"
-                                                                  : ", A, B)");
+      std::string message = "'" + e.callee + "' is " + with_article(sym->what);
+      message += sym->kind == Symbol::Kind::Glsl ? ": it is not called but passed by name, as in " +
+                                                       glsl_usage(sym->glsl_kind, e.callee)
+                                                 : ", not a function";
       source_.error(e.callee_loc, message);
     }
     if (lens_depth(e.callee) >= 0)

@@ -103,7 +103,13 @@ class Parser {
     return take();
   }
   [[noreturn]] void fail_expected(const std::string& expected) {
-    source_.error(peek().loc, "expected " + expected + ", found " + describe(peek()));
+    source_.error(place_of(peek()), "expected " + expected + ", found " + describe(peek()));
+  }
+  // Where a diagnostic about `token` points. The end of the file is shown just past the last
+  // token, where the missing text would go, rather than on a blank last line.
+  SourceLoc place_of(const Token& token) const {
+    if (token.kind != TokenKind::End || last_.loc.line == 0) return token.loc;
+    return SourceLoc{last_.loc.line, last_.loc.column + last_.loc.length, 1};
   }
   // From the start of `first` to the end of the last token taken.
   SourceLoc span_from(const SourceLoc& first) const { return source_.span(first, last_.loc); }
@@ -162,12 +168,9 @@ Program Parser::parse_program() {
     }
     program.statements.push_back(std::move(s));
   }
-  if (!render) {
-    // Point just past the last token: where the missing statement would go.
-    SourceLoc loc{1, 1, 1};
-    if (last_.loc.line > 0) loc = SourceLoc{last_.loc.line, last_.loc.column + last_.loc.length, 1};
-    source_.error(loc, "the scene has no 'render' statement: add one, such as 'render project(L)'");
-  }
+  if (!render)
+    source_.error(place_of(peek()),
+                  "the scene has no 'render' statement: add one, such as 'render project(L)'");
   return program;
 }
 

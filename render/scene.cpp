@@ -126,8 +126,10 @@ class ParamBinder {
   ir::NodePtr rebuild(const ir::NodePtr& node) {
     if (node->op == ir::Op::Param) {
       LF_CHECK(node->index >= 0 && node->index < int(scene_.params.size()), "param index");
-      auto c = std::make_shared<ir::Node>(*node);
+      auto c = std::make_shared<ir::Node>();
       c->op = ir::Op::Constant;
+      c->type = ir::Type::Number;
+      c->loc = node->loc;
       c->number = scene_.params[size_t(node->index)].value;
       return c;
     }

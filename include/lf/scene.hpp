@@ -122,6 +122,8 @@ struct Node {
 
   bool is_constant() const { return op == Op::Constant; }
 };
+// (The front end also sets `text` to the name for Param and for the glsl references WarpGlsl,
+// BlendGlsl and Apply(Glsl), and to the resolved path for Load: for messages and print().)
 
 // A visitor over IR trees that recurses into every kid by default; a pass overrides visit()
 // for the ops it cares about and calls Visitor::visit(n) to keep recursing. Shared subtrees are

@@ -343,6 +343,19 @@ TEST(LangCheck, BindParamsKeepsLensVariables) {
   EXPECT_EQ(ir::print(*bound->kids[1]->kids[0]), "(mul (lens_var i 0) 1)");
 }
 
+TEST(LangCheck, LongChainsWithinTheDepthBoundCheck) {
+  std::string sum = "1", over = "clear";
+  for (int i = 0; i < 900; ++i) {
+    sum += " + 1";
+    over += " over clear";
+  }
+  Scene s = scene_of("number n = " + sum + "\nrender " + over + " at scale(n)");
+  EXPECT_EQ(s.render->op, Op::PorterDuffOp);
+  const ir::Node* last = s.render.get();
+  while (last->op == Op::PorterDuffOp) last = last->kids[1].get();
+  EXPECT_EQ(ir::print(*last), "(at (clear_field) (scale 901))");
+}
+
 // ---- loads and paths --------------------------------------------------------------------------
 
 TEST(LangCheck, LoadsOfOneFileShareAnEntry) {

@@ -71,6 +71,21 @@ TEST(LangError, UnclosedCallNamesItsOpening) {
             "  ^~~~~~");
 }
 
+TEST(LangError, EndOfFileIsShownAfterTheLastToken) {
+  EXPECT_EQ(scene_error("render project(\n\n"),
+            "t.lfs:1:16: error: expected an expression after '(', found the end of the file\n"
+            "  render project(\n"
+            "                 ^");
+}
+
+TEST(LangError, EmptyScene) {
+  EXPECT_EQ(scene_error(""),
+            "t.lfs:1:1: error: the scene has no 'render' statement: add one, such as 'render "
+            "project(L)'\n"
+            "  \n"
+            "  ^");
+}
+
 TEST(LangError, MissingOperand) {
   EXPECT_EQ(scene_error("render over"),
             "t.lfs:1:8: error: expected an expression after 'render', found 'over'\n"
@@ -153,6 +168,15 @@ TEST(LangError, NestedTooDeeply) {
   std::string message = scene_error(text);
   EXPECT_EQ(message.substr(0, message.find('\n')),
             "t.lfs:1:208: error: the expression is nested too deeply (more than 200 levels)");
+}
+
+TEST(LangError, ChainTooLong) {
+  std::string chain = "1";
+  for (int i = 0; i < 1100; ++i) chain += " + 1";
+  std::string message = scene_error("number n = " + chain + "\nrender clear");
+  EXPECT_EQ(message.substr(0, message.find('\n')),
+            "t.lfs:1:12: error: the expression is too deep (more than 1000 levels): split it into "
+            "declarations");
 }
 
 // ---- names ------------------------------------------------------------------------------------
@@ -239,6 +263,14 @@ TEST(LangError, CallOfADeclaration) {
             "t.lfs:2:8: error: 'L' is a lightfield, not a function\n"
             "  render L(2)\n"
             "         ^");
+}
+
+TEST(LangError, CallOfAGlslFunction) {
+  EXPECT_EQ(scene_error("glsl warp wobble(Ray r) { return r; }\nrender wobble(1)"),
+            "t.lfs:2:8: error: 'wobble' is a glsl warp function: it is not called but passed by "
+            "name, as in warp(L, wobble)\n"
+            "  render wobble(1)\n"
+            "         ^~~~~~");
 }
 
 TEST(LangError, FunctionWithoutACall) {
