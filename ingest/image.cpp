@@ -17,8 +17,8 @@
 #include <cstring>
 #include <limits>
 
+#include "internal.hpp"
 #include "lf/error.hpp"
-#include "temp_path.hpp"
 
 namespace lf {
 
@@ -86,8 +86,6 @@ bool is_floating(const OIIO::TypeDesc& t) {
   return t.basetype == OIIO::TypeDesc::HALF || t.basetype == OIIO::TypeDesc::FLOAT ||
          t.basetype == OIIO::TypeDesc::DOUBLE;
 }
-
-const char* const kRgba = "RGBA";
 
 }  // namespace
 
@@ -185,20 +183,6 @@ Image read_image(const fs::path& file, const ReadOptions& options) {
 
 namespace {
 
-// Throws unless every channel of every pixel is finite; names the first bad one.
-void check_finite_for_write(const fs::path& file, const Image& image) {
-  for (size_t i = 0; i < image.pixels.size(); ++i) {
-    for (int c = 0; c < 4; ++c) {
-      const float v = image.pixels[i][c];
-      if (std::isfinite(v)) continue;
-      throw Error(file.string() + ": cannot write image: pixel (" +
-                  std::to_string(i % size_t(image.width)) + ", " +
-                  std::to_string(i / size_t(image.width)) + ") channel " + kRgba[c] + " is " +
-                  nonfinite_name(v));
-    }
-  }
-}
-
 void rename_into_place(const fs::path& tmp, const fs::path& file) {
   std::error_code ec;
   fs::rename(tmp, file, ec);
@@ -216,7 +200,9 @@ void write_image(const fs::path& file, const Image& image) {
       image.pixels.size() != size_t(image.width) * size_t(image.height)) {
     throw Error(name + ": cannot write image: it has no pixels or an inconsistent size");
   }
-  check_finite_for_write(file, image);
+  if (const std::string bad = detail::first_nonfinite(image); !bad.empty()) {
+    throw Error(name + ": cannot write image: " + bad);
+  }
 
   const std::string ext = lower_extension(file);
   const bool exr = ext == ".exr";

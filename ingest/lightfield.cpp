@@ -10,6 +10,7 @@
 #include <cmath>
 #include <functional>
 
+#include "internal.hpp"
 #include "lf/error.hpp"
 #include "lf/parallel.hpp"
 
@@ -25,10 +26,6 @@ namespace {
 constexpr double kSnap = 1e-6;
 // Views of one grid column share a (and of one row b) up to this.
 constexpr double kGridTolerance = 1e-9;
-
-bool finite3(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 
 std::string fmt(double v) {
   char buf[32];
@@ -160,11 +157,6 @@ Rgba bilinear(const ViewTexels& v, const TexelTaps& t, const Decode8& d) {
   return sum;
 }
 
-std::string view_name(const LightFieldInfo& info, int i) {
-  return "view " + std::to_string(i) + " (row " + std::to_string(info.views[i].row) + ", col " +
-         std::to_string(info.views[i].col) + ")";
-}
-
 // Premultiplied linear pixels into the light field's storage. Alpha is clamped to [0, 1], and a
 // texel whose stored alpha is 0 gets colour 0 (see the header).
 ViewTexels to_texels(const Image& image, ColorSpace storage) {
@@ -191,7 +183,7 @@ ViewTexels to_texels(const Image& image, ColorSpace storage) {
 }
 
 void check_rect(const std::string& where, const char* name, const Rect& r) {
-  if (!finite3(r.origin) || !finite3(r.right) || !finite3(r.up)) {
+  if (!detail::finite(r.origin) || !detail::finite(r.right) || !detail::finite(r.up)) {
     throw Error(where + ": " + name + ": the rectangle has a coordinate that is not finite");
   }
   const double right_len = glm::length(r.right);
@@ -303,18 +295,12 @@ std::shared_ptr<LightField> LightField::from_views(LightFieldInfo info, std::vec
     const Image& image = views[i];
     if (image.width != in.width || image.height != in.height ||
         image.pixels.size() != size_t(in.width) * size_t(in.height)) {
-      throw Error(where + ": " + view_name(in, int(i)) + " is " + std::to_string(image.width) +
+      throw Error(where + ": " + detail::view_label(in, i) + " is " + std::to_string(image.width) +
                   "x" + std::to_string(image.height) + " but the light field's views are " +
                   std::to_string(in.width) + "x" + std::to_string(in.height));
     }
-    for (size_t p = 0; p < image.pixels.size(); ++p) {
-      for (int c = 0; c < 4; ++c) {
-        if (std::isfinite(image.pixels[p][c])) continue;
-        throw Error(where + ": " + view_name(in, int(i)) + ": pixel (" +
-                    std::to_string(p % size_t(in.width)) + ", " +
-                    std::to_string(p / size_t(in.width)) + ") channel " + "RGBA"[c] +
-                    " is not finite");
-      }
+    if (const std::string bad = detail::first_nonfinite(image); !bad.empty()) {
+      throw Error(where + ": " + detail::view_label(in, i) + ": " + bad);
     }
     lf->texels_[i] = to_texels(image, in.color_space);
   });

@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "internal.hpp"
 #include "lf/error.hpp"
 #include "lf/lightfield.hpp"
 #include "lf/parallel.hpp"
-#include "temp_path.hpp"
 
 namespace lf {
 
@@ -374,11 +374,10 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
     parallel_for(0, info.views.size(), [&](size_t i) {
       const Image image = make_view(int(i));
       if (image.width != info.width || image.height != info.height) {
-        throw Error(where + ": view " + std::to_string(i) + " (row " +
-                    std::to_string(info.views[i].row) + ", col " +
-                    std::to_string(info.views[i].col) + ") is " + std::to_string(image.width) +
-                    "x" + std::to_string(image.height) + " but the light field's views are " +
-                    std::to_string(info.width) + "x" + std::to_string(info.height));
+        throw Error(where + ": " + detail::view_label(info, i) + " is " +
+                    std::to_string(image.width) + "x" + std::to_string(image.height) +
+                    " but the light field's views are " + std::to_string(info.width) + "x" +
+                    std::to_string(info.height));
       }
       write_image(tmp / info.views[i].file, image);
       progress.advance();

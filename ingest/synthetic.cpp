@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "internal.hpp"
 #include "lf/error.hpp"
 #include "lf/parallel.hpp"
 
@@ -15,10 +16,6 @@ namespace lf {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-bool finite3(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 
 Rgba mix(const Rgba& a, const Rgba& b, double t) { return a + float(t) * (b - a); }
 
@@ -81,7 +78,7 @@ void hit_sphere(const SynthSphere& s, const Ray& ray, std::vector<Hit>& hits) {
 
 std::vector<Hit> collect_hits(const SynthScene& scene, const Ray& ray) {
   std::vector<Hit> hits;
-  if (!finite3(ray.origin) || !finite3(ray.dir)) return hits;
+  if (!detail::finite(ray.origin) || !detail::finite(ray.dir)) return hits;
   for (const auto& p : scene.planes) hit_plane(p, ray, hits);
   for (const auto& s : scene.spheres) hit_sphere(s, ray, hits);
   std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.t < y.t; });
@@ -123,7 +120,8 @@ Rgba SynthTexture::at(double u, double v) const {
 }
 
 Rgba SynthScene::radiance(const Ray& ray) const {
-  if (!finite3(ray.origin) || !finite3(ray.dir) || glm::dot(ray.dir, ray.dir) == 0.0) {
+  if (!detail::finite(ray.origin) || !detail::finite(ray.dir) ||
+      glm::dot(ray.dir, ray.dir) == 0.0) {
     return Rgba(0.0f);
   }
   Rgba sum(0.0f);

@@ -3,21 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include "ingest_support.hpp"
 #include "lf/error.hpp"
 
 namespace lf::test {
 namespace {
-
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an lf::Error";
-  return "";
-}
 
 TEST(Args, PositionalsOptionsAndFlags) {
   const Args a({"hci", "dir", "-o", "out.lf", "--quiet", "--size=64x32", "-0.5", "--set", "a=1",

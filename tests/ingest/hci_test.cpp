@@ -15,17 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an lf::Error";
-  return "";
-}
-
 std::string cam_name(int i) {
   char name[32];
   std::snprintf(name, sizeof name, "input_Cam%03d.png", i);

@@ -19,16 +19,53 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Runs `f`, expects an lf::Error, and returns its message.
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
+// A minimal uncompressed scanline OpenEXR file, written byte by byte, for values lfedit's own
+// writer refuses to produce (NaN) and channel layouts it never writes (grey + alpha).
+// `channels` maps each channel name (in the alphabetical order EXR requires) to w*h halves.
+void write_raw_exr(const fs::path& file, int w, int h,
+                   const std::vector<std::pair<std::string, std::vector<uint16_t>>>& channels) {
+  std::string out;
+  auto put = [&](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
+  auto i32 = [&](int32_t v) { put(&v, 4); };
+  auto attr = [&](const std::string& name, const std::string& type, const std::string& value) {
+    out += name + '\0' + type + '\0';
+    i32(int32_t(value.size()));
+    out += value;
+  };
+  auto bytes = [](std::initializer_list<int32_t> ints) {
+    return std::string(reinterpret_cast<const char*>(ints.begin()), ints.size() * 4);
+  };
+  const uint32_t magic = 20000630, version = 2;
+  put(&magic, 4);
+  put(&version, 4);
+  std::string chlist;
+  for (const auto& [name, data] : channels) {
+    chlist += name + '\0';
+    chlist += bytes({1});            // HALF
+    chlist += std::string(4, '\0');  // pLinear + reserved
+    chlist += bytes({1, 1});         // sampling
   }
-  ADD_FAILURE() << "expected an lf::Error";
-  return "";
+  chlist += '\0';
+  attr("channels", "chlist", chlist);
+  attr("compression", "compression", std::string(1, '\0'));
+  attr("dataWindow", "box2i", bytes({0, 0, w - 1, h - 1}));
+  attr("displayWindow", "box2i", bytes({0, 0, w - 1, h - 1}));
+  attr("lineOrder", "lineOrder", std::string(1, '\0'));
+  const float one = 1.0f, zero2[2] = {0.0f, 0.0f};
+  attr("pixelAspectRatio", "float", std::string(reinterpret_cast<const char*>(&one), 4));
+  attr("screenWindowCenter", "v2f", std::string(reinterpret_cast<const char*>(zero2), 8));
+  attr("screenWindowWidth", "float", std::string(reinterpret_cast<const char*>(&one), 4));
+  out += '\0';
+  const size_t table = out.size();
+  out.append(size_t(h) * 8, '\0');
+  for (int y = 0; y < h; ++y) {
+    const uint64_t offset = out.size();
+    std::memcpy(&out[table + size_t(y) * 8], &offset, 8);
+    i32(y);
+    i32(int32_t(size_t(w) * channels.size() * 2));
+    for (const auto& [name, data] : channels) put(&data[size_t(y) * size_t(w)], size_t(w) * 2);
+  }
+  write_text(file, out);
 }
 
 TEST(Srgb, All256CodesRoundTrip) {
@@ -164,6 +201,22 @@ TEST(ImageIo, GreyscaleFilesAreReplicated) {
   EXPECT_TRUE(some_grey_level);
 }
 
+TEST(ImageIo, GreyAndAlphaChannelsAreReplicatedAndPremultiplied) {
+  const fs::path dir = scratch_dir();
+  // Y = 0.5 everywhere, A = 0.25 at (0, 0) and 1 elsewhere (0x3400 = 0.25, 0x3c00 = 1).
+  std::vector<uint16_t> y(2 * 2, 0x3800), a(2 * 2, 0x3c00);
+  a[0] = 0x3400;
+  write_raw_exr(dir / "ya.exr", 2, 2, {{"A", a}, {"Y", y}});
+  const Image im = read_image(dir / "ya.exr");
+  EXPECT_EQ(im.at(1, 1), Rgba(0.5f, 0.5f, 0.5f, 1.0f));
+  EXPECT_EQ(im.at(0, 0), Rgba(0.5f, 0.5f, 0.5f, 0.25f));  // EXR: already premultiplied
+  ReadOptions straight;
+  straight.alpha = AlphaMode::Straight;
+  EXPECT_EQ(read_image(dir / "ya.exr", straight).at(0, 0), Rgba(0.125f, 0.125f, 0.125f, 0.25f));
+  write_raw_exr(dir / "y.exr", 2, 2, {{"Y", y}});
+  EXPECT_EQ(read_image(dir / "y.exr").at(1, 0), Rgba(0.5f, 0.5f, 0.5f, 1.0f));
+}
+
 TEST(ImageIo, TruncatedPngIsAnErrorNamingTheFile) {
   const fs::path dir = scratch_dir();
   Image im(64, 64);
@@ -199,7 +252,15 @@ TEST(ImageIo, NonFinitePixelsAreRejectedByNameAndPlace) {
   EXPECT_NE(msg.find("inf.exr"), std::string::npos) << msg;
   EXPECT_NE(msg.find("pixel (3, 2) channel G is infinite"), std::string::npos) << msg;
 
-  // A NaN in a float file (PFM: float32 RGB, bottom row first).
+  // A NaN in an EXR: half 0x7e00 at (1, 2) in the red channel; 0x3800 is 0.5.
+  std::vector<uint16_t> half(4 * 3, 0x3800);
+  std::vector<uint16_t> red = half;
+  red[2 * 4 + 1] = 0x7e00;
+  write_raw_exr(dir / "nan.exr", 4, 3, {{"B", half}, {"G", half}, {"R", red}});
+  msg = error_of([&] { read_image(dir / "nan.exr"); });
+  EXPECT_NE(msg.find("nan.exr: pixel (1, 2) channel R is NaN"), std::string::npos) << msg;
+
+  // A NaN in another float format (PFM: float32 RGB, bottom row first).
   std::string pfm = "PF\n2 2\n-1.0\n";
   std::vector<float> px(12, 0.25f);
   px[1] = std::numeric_limits<float>::quiet_NaN();  // bottom-left pixel: (0, 1) from the top

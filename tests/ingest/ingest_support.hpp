@@ -1,6 +1,8 @@
 // Helpers for the ingest tests: hand-built light field geometry and small light fields.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -9,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "lf/error.hpp"
 #include "lf/lightfield.hpp"
 
 namespace lf::test {
@@ -69,6 +72,18 @@ inline std::vector<std::string> hidden_entries(const std::filesystem::path& dir)
     if (!name.empty() && name[0] == '.') out.push_back(name);
   }
   return out;
+}
+
+// Runs `f`, expects an lf::Error, and returns its message.
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an lf::Error";
+  return "";
 }
 
 inline std::string read_text(const std::filesystem::path& file) {

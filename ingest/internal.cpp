@@ -1,9 +1,9 @@
-#include "temp_path.hpp"
+#include "internal.hpp"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
-#include <string>
 
 namespace lf::detail {
 
@@ -31,6 +31,24 @@ std::filesystem::path temp_sibling(const std::filesystem::path& target, bool kee
     name += tag;
   }
   return t.parent_path() / name;
+}
+
+std::string view_label(const LightFieldInfo& info, size_t view) {
+  return "view " + std::to_string(view) + " (row " + std::to_string(info.views[view].row) +
+         ", col " + std::to_string(info.views[view].col) + ")";
+}
+
+std::string first_nonfinite(const Image& image) {
+  const size_t width = size_t(std::max(image.width, 1));
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    for (int c = 0; c < 4; ++c) {
+      const float v = image.pixels[i][c];
+      if (std::isfinite(v)) continue;
+      return "pixel (" + std::to_string(i % width) + ", " + std::to_string(i / width) +
+             ") channel " + "RGBA"[c] + " is " + (std::isnan(v) ? "NaN" : "infinite");
+    }
+  }
+  return "";
 }
 
 }  // namespace lf::detail

@@ -1,7 +1,14 @@
-// Names of the temporary siblings that atomic writes build before renaming into place.
+// Helpers shared by the lf_ingest sources; not part of the public API.
 #pragma once
 
+#include <cmath>
+#include <cstddef>
 #include <filesystem>
+#include <string>
+
+#include "lf/geometry.hpp"
+#include "lf/image.hpp"
+#include "lf/lightfield.hpp"
 
 namespace lf::detail {
 
@@ -13,5 +20,16 @@ std::filesystem::path temp_sibling(const std::filesystem::path& target, bool kee
 // The target with any trailing separator removed ("out.lf/" -> "out.lf"), so that parent_path()
 // and filename() mean what they say.
 std::filesystem::path without_trailing_slash(const std::filesystem::path& target);
+
+inline bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+// "view 7 (row 2, col 1)": how errors name a view of a light field.
+std::string view_label(const LightFieldInfo& info, size_t view);
+
+// "pixel (3, 2) channel G is NaN" for the first non-finite channel of `image`, or "" when every
+// channel is finite.
+std::string first_nonfinite(const Image& image);
 
 }  // namespace lf::detail
