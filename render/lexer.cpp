@@ -35,6 +35,14 @@ const std::map<std::string_view, TokenKind>& keywords() {
   return table;
 }
 
+constexpr std::pair<char, TokenKind> kPunctuation[] = {
+    {'(', TokenKind::LParen},   {')', TokenKind::RParen}, {'[', TokenKind::LBracket},
+    {']', TokenKind::RBracket}, {'{', TokenKind::LBrace}, {'}', TokenKind::RBrace},
+    {',', TokenKind::Comma},    {':', TokenKind::Colon},  {'=', TokenKind::Equals},
+    {'+', TokenKind::Plus},     {'-', TokenKind::Minus},  {'*', TokenKind::Star},
+    {'/', TokenKind::Slash},
+};
+
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 bool is_word_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 bool is_word_char(char c) { return is_word_start(c) || is_digit(c); }
@@ -118,52 +126,12 @@ Token Lexer::next() {
   if (c == '"') return lex_string();
   if (is_word_start(c)) return lex_word();
 
-  TokenKind kind;
-  switch (c) {
-    case '(':
-      kind = TokenKind::LParen;
-      break;
-    case ')':
-      kind = TokenKind::RParen;
-      break;
-    case '[':
-      kind = TokenKind::LBracket;
-      break;
-    case ']':
-      kind = TokenKind::RBracket;
-      break;
-    case '{':
-      kind = TokenKind::LBrace;
-      break;
-    case '}':
-      kind = TokenKind::RBrace;
-      break;
-    case ',':
-      kind = TokenKind::Comma;
-      break;
-    case ':':
-      kind = TokenKind::Colon;
-      break;
-    case '=':
-      kind = TokenKind::Equals;
-      break;
-    case '+':
-      kind = TokenKind::Plus;
-      break;
-    case '-':
-      kind = TokenKind::Minus;
-      break;
-    case '*':
-      kind = TokenKind::Star;
-      break;
-    case '/':
-      kind = TokenKind::Slash;
-      break;
-    default:
-      stray_character();
+  for (const auto& [spelling, kind] : kPunctuation) {
+    if (c != spelling) continue;
+    advance();
+    return make(kind, begin, start);
   }
-  advance();
-  return make(kind, begin, start);
+  stray_character();
 }
 
 Token Lexer::lex_number() {
@@ -265,6 +233,8 @@ void Lexer::seek_past(const Token& token) {
 }
 
 bool Lexer::read_balanced(char open, char close, RawText* raw) {
+  LF_CHECK((open == '(' && close == ')') || (open == '{' && close == '}'),
+           "read_balanced() takes () or {}");
   raw->loc = here();
   const size_t begin = pos_;
   int depth = 1;
@@ -285,7 +255,9 @@ bool Lexer::read_balanced(char open, char close, RawText* raw) {
       if (c == open) ++depth;
       if (c == close && --depth == 0) {
         raw->text = text_.substr(begin, pos_ - begin);
+        raw->close_kind = close == ')' ? TokenKind::RParen : TokenKind::RBrace;
         raw->close_loc = here();
+        raw->close_offset = pos_;
         advance();
         return true;
       }

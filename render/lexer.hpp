@@ -72,8 +72,11 @@ std::string describe(const Token& token);
 // GLSL text captured verbatim between a bracket and its balancing partner.
 struct RawText {
   std::string_view text;
-  SourceLoc loc;        // the first character after the opening bracket
-  SourceLoc close_loc;  // the closing bracket
+  SourceLoc loc;  // the first character after the opening bracket
+  // The closing bracket.
+  TokenKind close_kind = TokenKind::End;
+  SourceLoc close_loc;
+  size_t close_offset = 0;
 };
 
 class Lexer {
@@ -89,8 +92,9 @@ class Lexer {
   void seek_past(const Token& token);
 
   // Reads raw GLSL from the current position up to the `close` character that balances an
-  // already-consumed `open`, skipping `//` and `/* */` comments (brackets in them do not count),
-  // and leaves the lexer just after it. Returns false at the end of the file without a balance.
+  // already-consumed `open` ('(' and ')', or '{' and '}'), skipping `//` and `/* */` comments
+  // (brackets in them do not count), and leaves the lexer just after it. Returns false at the end
+  // of the file without a balance.
   bool read_balanced(char open, char close, RawText* raw);
 
  private:

@@ -111,6 +111,14 @@ class Parser {
     if (token.kind != TokenKind::End || last_.loc.line == 0) return token.loc;
     return SourceLoc{last_.loc.line, last_.loc.column + last_.loc.length, 1};
   }
+  // After raw GLSL text, its closing bracket counts as the last token taken.
+  void took_closer(const RawText& raw) {
+    last_ = Token{};
+    last_.kind = raw.close_kind;
+    last_.spelling = source_.text().substr(raw.close_offset, 1);
+    last_.loc = raw.close_loc;
+    last_.offset = raw.close_offset;
+  }
   // From the start of `first` to the end of the last token taken.
   SourceLoc span_from(const SourceLoc& first) const { return source_.span(first, last_.loc); }
 
@@ -236,19 +244,19 @@ StmtPtr Parser::parse_param() {
 StmtPtr Parser::parse_glsl() {
   Token keyword = take();
   GlslFunction f;
-  const Token& kind = peek();
-  if (kind.kind == TokenKind::Identifier && kind.spelling == "apply") {
+  const bool word = at(TokenKind::Identifier);
+  if (word && peek().spelling == "apply") {
     f.kind = GlslFunction::Kind::Apply;
-  } else if (kind.kind == TokenKind::KwWarp) {
+  } else if (at(TokenKind::KwWarp)) {
     f.kind = GlslFunction::Kind::Warp;
-  } else if (kind.kind == TokenKind::Identifier && kind.spelling == "blend") {
+  } else if (word && peek().spelling == "blend") {
     f.kind = GlslFunction::Kind::Blend;
   } else {
     fail_expected("'apply', 'warp' or 'blend' after 'glsl'");
   }
-  Token kind_token = take();
+  Token kind = take();
   Token name = expect(TokenKind::Identifier,
-                      "a function name after 'glsl " + std::string(kind_token.spelling) + "'");
+                      "a function name after 'glsl " + std::string(kind.spelling) + "'");
   f.name = std::string(name.spelling);
   f.loc = name.loc;
   const std::string what = "glsl function '" + f.name + "'";
@@ -263,7 +271,7 @@ StmtPtr Parser::parse_glsl() {
     source_.error(open.loc,
                   "unbalanced parentheses: the parameter list of " + what + " has no closing ')'");
   f.params = std::string(params.text);
-  last_.loc = params.close_loc;
+  took_closer(params);
 
   Token brace = expect(TokenKind::LBrace, "'{' to open the body of " + what);
   lexer_.seek_past(brace);
@@ -273,8 +281,7 @@ StmtPtr Parser::parse_glsl() {
     source_.error(brace.loc, "unbalanced braces: the body of " + what + " has no closing '}'");
   f.body = std::string(body.text);
   f.body_loc = body.loc;
-  last_.loc = body.close_loc;
-  last_.kind = TokenKind::RBrace;
+  took_closer(body);
 
   expect_statement_end("the next statement after the body of " + what);
   return std::make_unique<GlslStmt>(keyword.loc, std::move(f));
