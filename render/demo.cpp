@@ -70,9 +70,11 @@ int run_demo(const std::vector<std::string>& argv) {
   bool quiet = args.flag("--quiet");
   int size = 256;
   if (auto s = args.value("--size")) {
+    // Square pictures: N or NxN.
     int h = 0;
-    parse_size(*s, "--size", &size, &h);
+    parse_size(s->find('x') == std::string::npos ? *s + "x" + *s : *s, "--size", &size, &h);
     if (h != size) throw Error("--size: the demo renders square images; got " + *s);
+    if (size < 8 || size > 4096) throw Error("--size: expected 8 to 4096 pixels, got " + *s);
   }
   std::filesystem::create_directories(dir);
   auto say = [&](const char* fmt, auto... a) {
@@ -110,7 +112,7 @@ int run_demo(const std::vector<std::string>& argv) {
   write_text(dir / "twist.lfs",
              "# Deformation: the spheres twisted about the vertical axis, over the backdrop.\n" +
                  decls +
-                 "param k = 60 in [-360, 360]\n"
+                 "param k = 240 in [-720, 720]\n"
                  "warp twisted = twist(axis: (0, 1, 0), origin: (0, 0, -1.05), "
                  "degrees_per_metre: k)\n"
                  "render project((0, 0, 0), " + focal_plane("1.0") +

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "eval_support.hpp"
 #include "field_program.hpp"
@@ -10,13 +11,12 @@
 namespace lf::test {
 namespace {
 
-std::string num(double v) {
+std::string vec(const Vec3& v) {
   std::ostringstream s;
   s.precision(17);
-  s << v;
+  s << "(" << v.x << ", " << v.y << ", " << v.z << ")";
   return s.str();
 }
-std::string vec(const Vec3& v) { return "(" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + ")"; }
 std::string plane(const Vec3& c, const Vec3& r, const Vec3& u) {
   return "plane(center: " + vec(c) + ", right: " + vec(r) + ", up: " + vec(u) + ")";
 }

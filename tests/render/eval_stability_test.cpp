@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "eval_support.hpp"
+#include "lf/error.hpp"
 
 namespace lf::test {
 namespace {
