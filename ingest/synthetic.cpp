@@ -71,8 +71,16 @@ void hit_sphere(const SynthSphere& s, const Ray& ray, std::vector<Hit>& hits) {
   n = len > 0.0 ? n / len : Vec3(0.0, 0.0, 1.0);
   const double longitude = std::atan2(n.x, n.z);
   const double latitude = std::asin(std::clamp(n.y, -1.0, 1.0));
-  const Rgba c =
-      premultiply(s.texture.at(longitude * s.radius, latitude * s.radius), s.opacity * edge);
+  Rgba straight = s.texture.at(longitude * s.radius, latitude * s.radius);
+  if (s.shading != 0.0f) {
+    static const Vec3 light = glm::normalize(Vec3(-0.4, 0.5, 1.0));
+    const float lit = float(std::max(0.0, glm::dot(n, light)));
+    const float factor = 1.0f - s.shading + s.shading * lit;
+    straight.r *= factor;
+    straight.g *= factor;
+    straight.b *= factor;
+  }
+  const Rgba c = premultiply(straight, s.opacity * edge);
   if (c.a > 0.0f) hits.push_back({t, c});
 }
 
@@ -226,6 +234,7 @@ SynthScene synth_spheres() {
   front.texture.color1 = Rgba(0.98f, 0.85f, 0.45f, 1.0f);  // pale gold
   front.texture.period = 0.03;
   front.soft_edge = 0.12;
+  front.shading = 0.5f;
   SynthSphere back;
   back.center = Vec3(0.14, -0.05, -1.3);
   back.radius = 0.25;
@@ -234,6 +243,7 @@ SynthScene synth_spheres() {
   back.texture.color1 = Rgba(0.92f, 0.95f, 0.92f, 1.0f);  // off-white
   back.texture.period = 0.06;
   back.soft_edge = 0.08;
+  back.shading = 0.5f;
   scene.spheres = {front, back};
   return scene;
 }

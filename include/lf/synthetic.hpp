@@ -41,6 +41,10 @@ struct SynthSphere {
   SynthTexture texture;     // on (longitude, latitude) times radius
   double soft_edge = 0.0;   // fraction of the radius over which alpha falls at the silhouette
   float opacity = 1.0f;
+  // Diffuse shading under a fixed light from the upper left front, (-0.4, 0.5, 1) normalized:
+  // colour *= 1 - shading + shading * max(0, n . light). 0 leaves the texture as it is. The
+  // light is fixed in space, so a shaded sphere looks the same from every camera (Lambertian).
+  float shading = 0.0f;
 };
 
 struct SynthScene {

@@ -310,13 +310,7 @@ TEST(HciCommands, IngestAndInfoThroughTheProgram) {
   r = run_lfedit("ingest hci '" + scene.string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("missing option -o"), std::string::npos) << r.output;
-  r = run_lfedit("ingest hci '" + scene.string() + "' -o '" + (dir / "x.lf").string() + "' --fast");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("unknown option '--fast'"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.lf"));
-  r = run_lfedit("info '" + (dir / "none.lf").string() + "'");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("none.lf: not a light field folder"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -247,3 +247,27 @@ TEST(SynthScenes, LookRightAndStayFinite) {
 
 }  // namespace
 }  // namespace lf::test
+
+namespace lf::test {
+namespace {
+
+TEST(SynthRadiance, SphereShadingIsDiffuseUnderAFixedLight) {
+  SynthScene scene;
+  SynthSphere s;
+  s.center = Vec3(0, 0, -2);
+  s.radius = 0.5;
+  s.texture.color0 = Rgba(0.8f, 0.8f, 0.8f, 1.0f);
+  s.shading = 0.5f;
+  scene.spheres.push_back(s);
+  const Vec3 light = glm::normalize(Vec3(-0.4, 0.5, 1.0));
+  // The point of the sphere facing the light is fully lit, whichever camera sees it.
+  const Vec3 lit = s.center + s.radius * light;
+  for (const Vec3& eye : {Vec3(0, 0, 0), Vec3(-0.1, 0.2, 0)}) {
+    EXPECT_NEAR(scene.radiance(Ray{eye, lit - eye}).r, 0.8f, 1e-5);
+  }
+  // Facing straight at the camera: n . light = light.z.
+  EXPECT_NEAR(scene.radiance(Ray{Vec3(0), Vec3(0, 0, -1)}).r, 0.8 * (0.5 + 0.5 * light.z), 1e-5);
+}
+
+}  // namespace
+}  // namespace lf::test
