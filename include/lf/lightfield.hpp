@@ -150,6 +150,8 @@ class LightField {
 
   // Decoded view as an Image (for writing, tests and packing).
   Image view_image(int view) const;
+  // The stored texels of a view (for uploading to a GPU texture as they are).
+  const ViewTexels& view_texels(int view) const { return texels_[size_t(view)]; }
 
  private:
   LightFieldInfo info_;
