@@ -1,6 +1,9 @@
 # lf_render: the compositing language (lexer, parser, checker, IR), the CPU reference evaluator,
 # pruning and --explain, and the render/demo/bench commands. The lfedit program lives here
-# because render is the top of the dependency graph.
+# because render is the top of the dependency graph. The GPU backend reaches OpenGL 4.5 core
+# through EGL (a device display, else Mesa's surfaceless platform); GLVND's libOpenGL exports the
+# core entry points, so no loader is needed.
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 file(GLOB lf_render_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER lf_render_sources EXCLUDE REGEX "main\\.cpp$")
 add_library(lf_render ${lf_render_sources})
@@ -9,7 +12,7 @@ target_include_directories(lf_render
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lf_render
   PUBLIC lf_ingest
-  PRIVATE lf_warnings)
+  PRIVATE lf_warnings OpenGL::OpenGL OpenGL::EGL)
 
 add_executable(lfedit main.cpp)
 target_link_libraries(lfedit PRIVATE lf_render lf_ingest lf_warnings)
