@@ -4,6 +4,8 @@
 # through EGL (a device display, else Mesa's surfaceless platform); GLVND's libOpenGL exports the
 # core entry points, so no loader is needed.
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+# glslang checks user GLSL when a scene loads, and generated shaders in tests (glsl_check.hpp).
+find_package(glslang CONFIG REQUIRED)
 file(GLOB lf_render_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER lf_render_sources EXCLUDE REGEX "main\\.cpp$")
 add_library(lf_render ${lf_render_sources})
@@ -13,6 +15,8 @@ target_include_directories(lf_render
 target_link_libraries(lf_render
   PUBLIC lf_ingest
   PRIVATE lf_warnings OpenGL::OpenGL OpenGL::EGL)
+target_link_libraries(lf_render
+  PRIVATE glslang::glslang glslang::glslang-default-resource-limits)
 
 add_executable(lfedit main.cpp)
 target_link_libraries(lfedit PRIVATE lf_render lf_ingest lf_warnings)
