@@ -13,6 +13,7 @@
 
 #include "lf/error.hpp"
 #include "lf/lightfield.hpp"
+#include "test_support.hpp"
 
 namespace lf::test {
 
@@ -74,17 +75,6 @@ inline std::vector<std::string> hidden_entries(const std::filesystem::path& dir)
   return out;
 }
 
-// Runs `f`, expects an lf::Error, and returns its message.
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an lf::Error";
-  return "";
-}
 
 inline std::string read_text(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);

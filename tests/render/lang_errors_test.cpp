@@ -576,17 +576,6 @@ TEST(LangError, ParamDefaultNotConstant) {
 
 // ---- --set ------------------------------------------------------------------------------------
 
-// The message of the lf::Error that `f` throws, or "" (and a failure) when it throws none.
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an lf::Error";
-  return "";
-}
 
 const char* const kParams = "param depth = 2.0 in [0.5, 10.0]\nparam z = 1\nrender clear\n";
 

@@ -7,6 +7,7 @@
 
 #include "lf/error.hpp"
 #include "lf/scene.hpp"
+#include "test_support.hpp"
 #include "parser.hpp"
 #include "syntax.hpp"
 

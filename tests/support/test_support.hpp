@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "lf/error.hpp"
 #include "lf/image.hpp"
 
 namespace lf::test {
@@ -27,6 +28,18 @@ CommandResult run_lfedit(const std::string& args);
 float max_abs_diff(const Image& a, const Image& b);
 // True when no channel of any pixel is NaN or Inf.
 bool all_finite(const Image& img);
+
+// The message of the lf::Error that `f` throws, or "" (and a test failure) when it throws none.
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an lf::Error";
+  return "";
+}
 
 }  // namespace lf::test
 
