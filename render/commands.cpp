@@ -1,4 +1,5 @@
 // The render command: parse options, call the library, report. No algorithm lives here.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -21,35 +22,76 @@ void check_output_name(const std::filesystem::path& out) {
     throw Error(out.string() + ": the folder " + parent.string() + " does not exist");
 }
 
+int positive_int(const std::string& text, const std::string& option) {
+  size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || v < 1)
+    throw Error(option + ": expected a positive whole number, got '" + text + "'");
+  return v;
+}
+
 }  // namespace
 
 int run_render(const std::vector<std::string>& argv) {
-  Args args(argv, {"-o", "--size", "--set", "--backend"}, {"--explain", "--quiet"}, {"--set"});
+  Args args(argv, {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat"},
+            {"--explain", "--quiet"}, {"--set"});
   const std::string& scene_file = args.need(0, "a scene file (SCENE.lfs)");
   RenderOptions options;
   if (auto size = args.value("--size")) parse_size(*size, "--size", &options.width, &options.height);
   options.quiet = args.flag("--quiet");
-  std::string backend = args.value("--backend").value_or("cpu");
-  if (backend == "gpu")
-    throw Error("--backend gpu: the GPU backend is not built yet; use --backend cpu");
-  if (backend != "cpu") throw Error("--backend: expected cpu or gpu, got '" + backend + "'");
+  std::string backend = args.value("--backend").value_or("gpu");
+  if (backend != "cpu" && backend != "gpu")
+    throw Error("--backend: expected cpu or gpu, got '" + backend + "'");
+  options.backend = backend == "cpu" ? Backend::Cpu : Backend::Gpu;
+  if (auto m = args.value("--max-layers")) options.max_layers = positive_int(*m, "--max-layers");
+  int repeat = 0;
+  if (auto r = args.value("--repeat")) repeat = positive_int(*r, "--repeat");
   auto out = args.value("-o");
-  if (!out && !args.flag("--explain")) throw Error("missing -o OUT.png|OUT.exr");
+  if (!out && !args.flag("--explain") && !repeat) throw Error("missing -o OUT.png|OUT.exr");
   if (out) check_output_name(*out);
 
   Scene scene = parse_scene(scene_file);
   for (const auto& a : args.values("--set")) set_param_assignment(scene, a);
   SceneNeeds needs = analyze_scene(scene, options);
   if (args.flag("--explain")) std::cout << explain(scene, needs, options) << std::flush;
-  if (!out) return 0;
+  if (!out && !repeat && options.backend == Backend::Cpu) return 0;
 
   load_needed_views(needs, options.quiet);
   RenderStats stats;
-  Image image = render_cpu(scene, needs, options, &stats);
-  write_image(*out, image);
-  if (!options.quiet)
-    std::fprintf(stderr, "wrote %s (%dx%d, %.3f s, %lld rays)\n", out->c_str(), options.width,
-                 options.height, stats.seconds, stats.rays);
+  Image image;
+  if (options.backend == Backend::Cpu) {
+    image = render_cpu(scene, needs, options, &stats);
+    for (int k = 0; k < repeat; ++k) {
+      RenderStats again;
+      render_cpu(scene, needs, options, &again);
+      stats.draw_ms.push_back(again.seconds * 1000.0);
+    }
+  } else {
+    GpuRenderer gpu(scene, needs, options, &stats);
+    if (out || repeat) image = gpu.draw(&stats);  // the first frame is also the warm-up
+    if (args.flag("--explain")) std::cout << gpu.explain() << std::flush;
+    stats.draw_ms.clear();
+    for (int k = 0; k < repeat; ++k) gpu.draw(&stats);
+  }
+  if (out) {
+    write_image(*out, image);
+    if (!options.quiet)
+      std::fprintf(stderr, "wrote %s (%dx%d, %s backend)\n", out->c_str(), options.width,
+                   options.height, backend.c_str());
+  }
+  if (repeat) {
+    std::vector<double> ms = stats.draw_ms;
+    std::sort(ms.begin(), ms.end());
+    if (options.backend == Backend::Gpu)
+      std::printf("startup_ms context=%.1f upload=%.1f compile=%.1f passes=%d\n", stats.context_ms,
+                  stats.upload_ms, stats.compile_ms, stats.passes);
+    std::printf("draw_ms median=%.3f min=%.3f\n", ms[ms.size() / 2], ms.front());
+  }
   return 0;
 }
 

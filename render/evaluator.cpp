@@ -395,7 +395,13 @@ PendingOp pending_warp(const EvalContext& cx, const Node& f, const Env& env) {
       p.w2 = eval_vec(cx, *f.kids[3], env);
       break;
     case Op::WarpGlsl:
-      cx.fail(f.loc, "glsl warp bodies run only on the GPU backend, which is not built yet");
+      // Only the pruning pass gets here (the CPU backend rejects GLSL before compiling): a GLSL
+      // warp is an opaque ray function, so its light field needs every view.
+      if (!cx.allow_glsl) cx.fail(f.loc, "glsl warp bodies run only on the GPU backend");
+      p.kind = RayOp::Kind::Blend;
+      p.f1 = std::make_shared<PendingOp>();
+      p.f2 = std::make_shared<PendingOp>();
+      break;
     case Op::WarpLut:
       cx.fail(f.loc, "lut() warps are not supported yet");
     case Op::WarpToLight:
@@ -480,13 +486,12 @@ class FieldCompiler {
     f.op = n.op;
     f.pd = n.pd;
     f.apply_fn = n.apply_fn;
-    if (n.op == Op::Apply && n.apply_fn == ir::ApplyFn::Glsl)
-      cx_.fail(n.loc, "glsl apply bodies run only on the GPU backend, which is not built yet");
+    if (n.op == Op::Apply && n.apply_fn == ir::ApplyFn::Glsl && !cx_.allow_glsl)
+      cx_.fail(n.loc, "glsl apply bodies run only on the GPU backend");
     if (n.op == Op::Composite) {
       for (int k = 0; k < 2; ++k)
-        if (n.kids[size_t(k)]->op == Op::BlendGlsl)
-          cx_.fail(n.kids[size_t(k)]->loc,
-                   "glsl blend bodies run only on the GPU backend, which is not built yet");
+        if (n.kids[size_t(k)]->op == Op::BlendGlsl && !cx_.allow_glsl)
+          cx_.fail(n.kids[size_t(k)]->loc, "glsl blend bodies run only on the GPU backend");
       f.fa = n.kids[0]->op;
       f.fb = n.kids[1]->op;
     }
@@ -569,12 +574,12 @@ void reject_cpu_unsupported(const EvalContext& cx, const Node& render) {
       switch (n.op) {
         case Op::WarpGlsl:
         case Op::BlendGlsl:
-          cx->fail(n.loc, "glsl bodies run only on the GPU backend, which is not built yet; "
-                          "this scene cannot render with --backend cpu");
+          cx->fail(n.loc, "glsl bodies run only on the GPU backend; this scene cannot render "
+                          "with --backend cpu");
         case Op::Apply:
           if (n.apply_fn == ir::ApplyFn::Glsl)
-            cx->fail(n.loc, "glsl bodies run only on the GPU backend, which is not built yet; "
-                            "this scene cannot render with --backend cpu");
+            cx->fail(n.loc, "glsl bodies run only on the GPU backend; this scene cannot render "
+                            "with --backend cpu");
           break;
         case Op::WarpLut:
           cx->fail(n.loc, "lut() warps are not supported yet");
@@ -753,13 +758,20 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
   return out;
 }
 
+Image render(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
+             RenderStats* stats) {
+  if (options.backend == Backend::Cpu) return render_cpu(scene, needs, options, stats);
+  GpuRenderer gpu(scene, needs, options, stats);
+  return gpu.draw(stats);
+}
+
 Image render_scene_file(const std::filesystem::path& scene_file, const RenderOptions& options,
                         const std::vector<std::string>& assignments, RenderStats* stats) {
   Scene scene = parse_scene(scene_file);
   for (const auto& a : assignments) set_param_assignment(scene, a);
   SceneNeeds needs = analyze_scene(scene, options);
   load_needed_views(needs, options.quiet);
-  return render_cpu(scene, needs, options, stats);
+  return render(scene, needs, options, stats);
 }
 
 Image render_scene_text(const std::string& text, const std::filesystem::path& file,
@@ -768,7 +780,7 @@ Image render_scene_text(const std::string& text, const std::filesystem::path& fi
   Scene scene = parse_scene_text(text, file);
   SceneNeeds needs = analyze_scene(scene, options, &in_memory);
   load_needed_views(needs, options.quiet);
-  return render_cpu(scene, needs, options, stats);
+  return render(scene, needs, options, stats);
 }
 
 }  // namespace lf

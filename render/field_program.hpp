@@ -35,6 +35,9 @@ struct LensSample {
 struct EvalContext {
   const Scene* scene = nullptr;
   const SceneNeeds* needs = nullptr;
+  // Pruning for the GPU: GLSL functions compile as opaque (their light fields need every
+  // view) instead of being refused.
+  bool allow_glsl = false;
   const LightField* lightfield(int index) const;
   [[noreturn]] void fail(const SourceLoc& loc, const std::string& message) const;
 };

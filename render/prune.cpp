@@ -256,8 +256,8 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
   }
   collect_ops(*root, needs.operators);
 
-  EvalContext cx{&scene, &needs};
-  detail::reject_cpu_unsupported(cx, *root);
+  EvalContext cx{&scene, &needs, options.backend == Backend::Gpu};
+  if (options.backend == Backend::Cpu) detail::reject_cpu_unsupported(cx, *root);
   ViewFinder finder(cx, needs);
   Env env;
   finder.image(*root, env, 1);
@@ -357,7 +357,7 @@ std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOpt
   s << "\n";
   s << "rays per pixel: " << needs.lens_samples_per_pixel
     << " (lens samples times the projections each one looks through)\n";
-  s << "backend: cpu (reference evaluator)\n";
+  s << "backend: " << (options.backend == Backend::Cpu ? "cpu (reference evaluator)" : "gpu") << "\n";
   return s.str();
 }
 

@@ -20,10 +20,22 @@
 
 namespace lf {
 
+enum class Backend {
+  Gpu,  // the fragment-program renderer (OpenGL 4.5 through EGL): the default
+  Cpu,  // the reference evaluator: the oracle the GPU backend is tested against
+};
+
 struct RenderOptions {
   int width = 512;   // output size in pixels
   int height = 512;
   bool quiet = false;  // no progress on the terminal
+  Backend backend = Backend::Gpu;
+  // GPU: the most array layers a light field's texture may use; 0 = the device's limit. Beyond
+  // it, views are tiled several to a layer (the paper used 512).
+  int max_layers = 0;
+  // GPU: the most light field samples one draw call may take (pixels x lens samples); larger
+  // frames are split into passes and tiles so that no draw runs long enough to trip a watchdog.
+  long long max_samples_per_draw = 1LL << 26;
   // Throws lf::Error naming the first bad field.
   void check() const;
 };
@@ -65,6 +77,10 @@ struct RenderStats {
   double seconds = 0.0;
   long long rays = 0;            // light field samples taken
   long long nonfinite_fixed = 0; // pixels that were not finite and were cleared (should be 0)
+  // GPU backend: start-up (context, texture upload, compile) and each frame's draw + read-back.
+  double context_ms = 0.0, upload_ms = 0.0, compile_ms = 0.0;
+  std::vector<double> draw_ms;
+  int passes = 0;                // draw calls per frame (lens passes x output tiles)
 };
 
 // Renders the scene's render expression on the CPU. `needs` must come from analyze_scene and
@@ -72,6 +88,32 @@ struct RenderStats {
 // reported as unsupported (an lf::Error at their place in the scene).
 Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
                  RenderStats* stats = nullptr);
+
+// The GPU backend: one fragment program for the scene, the light fields' views in array
+// textures, drawn into a float framebuffer. Construction does the start-up work (context,
+// upload, glslang check, compile); draw() renders a frame with the scene's current params, so
+// set_param() between draws changes the picture without recompiling.
+class GpuRenderer {
+ public:
+  GpuRenderer(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
+              RenderStats* stats = nullptr);
+  ~GpuRenderer();
+  GpuRenderer(const GpuRenderer&) = delete;
+  GpuRenderer& operator=(const GpuRenderer&) = delete;
+  Image draw(RenderStats* stats = nullptr);
+  // For --explain: the device, views and bytes uploaded per light field, operators compiled
+  // in, shader length, passes.
+  std::string explain() const;
+  const std::string& shader_source() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Renders with options.backend (both backends give the same image up to float rounding).
+Image render(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
+             RenderStats* stats = nullptr);
 
 // parse + analyze + load + render in one call (tests, the demo, benchmarks).
 Image render_scene_file(const std::filesystem::path& scene_file, const RenderOptions& options,

@@ -1,0 +1,631 @@
+// GLSL generation (see glsl_gen.hpp).
+#include "glsl_gen.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "field_program.hpp"
+#include "glsl_check.hpp"
+#include "lf/error.hpp"
+
+namespace lf::gpu {
+
+using ir::Node;
+using ir::Op;
+
+std::string glsl_float(double v) {
+  if (!std::isfinite(v)) internal_error(__FILE__, __LINE__, "non-finite constant in GLSL");
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", double(float(v)));
+  std::string s = buf;
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+namespace {
+
+std::string vec3_literal(const Vec3& v) {
+  return "vec3(" + glsl_float(v.x) + ", " + glsl_float(v.y) + ", " + glsl_float(v.z) + ")";
+}
+
+// Helper functions, emitted only when a scene uses them.
+const std::map<std::string, std::string>& helper_library() {
+  static const std::map<std::string, std::string> lib = {
+      {"lf_xform",
+       "Ray lf_xform(mat4 m, Ray r) { return Ray((m * vec4(r.origin, 1.0)).xyz, mat3(m) * r.dir); "
+       "}\n"},
+      {"lf_translate",
+       "mat4 lf_translate(vec3 t) { mat4 m = mat4(1.0); m[3] = vec4(t, 1.0); return m; }\n"},
+      {"lf_scale",
+       "mat4 lf_scale(float s) { mat4 m = mat4(s); m[3][3] = 1.0; return m; }\n"},
+      {"lf_rotate",
+       "mat4 lf_rotate(vec3 axis, float degrees) {\n"
+       "  vec3 a = normalize(axis);\n"
+       "  float c = cos(radians(degrees)), s = sin(radians(degrees));\n"
+       "  mat3 k = mat3(0.0, a.z, -a.y, -a.z, 0.0, a.x, a.y, -a.x, 0.0);\n"
+       "  return mat4(c * mat3(1.0) + s * k + (1.0 - c) * outerProduct(a, a));\n"
+       "}\n"},
+      {"lf_plane_points",
+       "// Where the line of r meets the planes (uo, ur, uu) and (so, sr, su).\n"
+       "bool lf_plane_points(Ray r, vec3 uo, vec3 ur, vec3 uu, vec3 so, vec3 sr, vec3 su,\n"
+       "                     out vec3 pu, out vec3 ps) {\n"
+       "  vec3 nu = cross(ur, uu), ns = cross(sr, su);\n"
+       "  float du = dot(nu, r.dir), ds = dot(ns, r.dir), len = length(r.dir);\n"
+       "  if (!(abs(du) > 1e-7 * length(nu) * len) || !(abs(ds) > 1e-7 * length(ns) * len)) {\n"
+       "    pu = vec3(0.0);\n"
+       "    ps = vec3(0.0);\n"
+       "    return false;\n"
+       "  }\n"
+       "  pu = r.origin + dot(nu, uo - r.origin) / du * r.dir;\n"
+       "  ps = r.origin + dot(ns, so - r.origin) / ds * r.dir;\n"
+       "  return true;\n"
+       "}\n"},
+      {"lf_twist",
+       "// The paper's F_twist: each plane point turns about the axis by rate * its height.\n"
+       "Ray lf_twist(Ray r, inout bool ok, vec3 axis, vec3 origin, float rate, mat4 to_frame,\n"
+       "             vec3 uo, vec3 ur, vec3 uu, vec3 so, vec3 sr, vec3 su) {\n"
+       "  vec3 pu, ps;\n"
+       "  mat3 l = mat3(to_frame);\n"
+       "  if (!lf_plane_points(r, (to_frame * vec4(uo, 1.0)).xyz, l * ur, l * uu,\n"
+       "                       (to_frame * vec4(so, 1.0)).xyz, l * sr, l * su, pu, ps)) {\n"
+       "    ok = false;\n"
+       "    return r;\n"
+       "  }\n"
+       "  vec3 a = normalize(axis);\n"
+       "  vec3 turned[2];\n"
+       "  vec3 p[2] = vec3[2](pu, ps);\n"
+       "  for (int i = 0; i < 2; ++i) {\n"
+       "    vec3 v = p[i] - origin;\n"
+       "    float ang = rate * dot(v, a), c = cos(ang), s = sin(ang);\n"
+       "    turned[i] = origin + v * c + cross(a, v) * s + a * (dot(a, v) * (1.0 - c));\n"
+       "  }\n"
+       "  vec3 d = turned[1] - turned[0];\n"
+       "  if (!(dot(d, d) > 0.0)) ok = false;\n"
+       "  return Ray(turned[0], d);\n"
+       "}\n"},
+      {"lf_blend_mix",
+       "// The paper's F_look: two warped rays mixed through their plane points, F1 weighted by\n"
+       "// d2 / (d1 + d2), d the distance from w1 and w2 to the ray.\n"
+       "Ray lf_blend_mix(Ray r, Ray r1, bool ok1, Ray r2, bool ok2, vec3 w1, vec3 w2, inout bool ok,\n"
+       "                 mat4 to_frame, vec3 uo, vec3 ur, vec3 uu, vec3 so, vec3 sr, vec3 su) {\n"
+       "  if (!ok1 && !ok2) { ok = false; return r; }\n"
+       "  if (!ok1 || !ok2) return ok1 ? r1 : r2;\n"
+       "  float len = length(r.dir);\n"
+       "  float d1 = length(cross(w1 - r.origin, r.dir)) / len;\n"
+       "  float d2 = length(cross(w2 - r.origin, r.dir)) / len;\n"
+       "  float w = d1 + d2 > 0.0 ? d2 / (d1 + d2) : 0.5;\n"
+       "  mat3 l = mat3(to_frame);\n"
+       "  vec3 UO = (to_frame * vec4(uo, 1.0)).xyz, SO = (to_frame * vec4(so, 1.0)).xyz;\n"
+       "  vec3 pu1, ps1, pu2, ps2;\n"
+       "  if (!lf_plane_points(r1, UO, l * ur, l * uu, SO, l * sr, l * su, pu1, ps1) ||\n"
+       "      !lf_plane_points(r2, UO, l * ur, l * uu, SO, l * sr, l * su, pu2, ps2)) {\n"
+       "    ok = false;\n"
+       "    return r;\n"
+       "  }\n"
+       "  vec3 pu = mix(pu2, pu1, w), ps = mix(ps2, ps1, w);\n"
+       "  if (!(dot(ps - pu, ps - pu) > 0.0)) ok = false;\n"
+       "  return Ray(pu, ps - pu);\n"
+       "}\n"},
+      {"pd_over", "vec4 pd_over(vec4 a, vec4 b) { return a + b * (1.0 - a.a); }\n"},
+      {"pd_dest_over", "vec4 pd_dest_over(vec4 a, vec4 b) { return a * (1.0 - b.a) + b; }\n"},
+      {"pd_in", "vec4 pd_in(vec4 a, vec4 b) { return a * b.a; }\n"},
+      {"pd_dest_in", "vec4 pd_dest_in(vec4 a, vec4 b) { return b * a.a; }\n"},
+      {"pd_out", "vec4 pd_out(vec4 a, vec4 b) { return a * (1.0 - b.a); }\n"},
+      {"pd_dest_out", "vec4 pd_dest_out(vec4 a, vec4 b) { return b * (1.0 - a.a); }\n"},
+      {"pd_atop", "vec4 pd_atop(vec4 a, vec4 b) { return a * b.a + b * (1.0 - a.a); }\n"},
+      {"pd_dest_atop", "vec4 pd_dest_atop(vec4 a, vec4 b) { return a * (1.0 - b.a) + b * a.a; }\n"},
+      {"pd_xor", "vec4 pd_xor(vec4 a, vec4 b) { return a * (1.0 - b.a) + b * (1.0 - a.a); }\n"},
+  };
+  return lib;
+}
+
+// The order in which helpers must appear (a helper before those that call it).
+const std::vector<std::string>& helper_order() {
+  static const std::vector<std::string> order = {
+      "lf_xform", "lf_translate", "lf_scale", "lf_rotate", "lf_plane_points", "lf_twist",
+      "lf_blend_mix", "pd_over", "pd_dest_over", "pd_in", "pd_dest_in", "pd_out", "pd_dest_out",
+      "pd_atop", "pd_dest_atop", "pd_xor"};
+  return order;
+}
+
+// A ray operation on the way to a leaf, as GLSL expressions.
+struct ChainOp {
+  enum class Kind { Affine, Twist, Blend, Glsl };
+  Kind kind = Kind::Affine;
+  std::string m;                       // Affine: the mat4 applied to the ray
+  std::string axis, origin, rate;      // Twist
+  std::shared_ptr<ChainOp> f1, f2;     // Blend
+  std::string w1, w2;
+  std::string glsl;                    // Glsl: the mangled function name
+};
+
+class Generator {
+ public:
+  Generator(const Scene& scene, const std::vector<LightFieldBinding>& lfs) : scene_(scene), lfs_(lfs) {}
+
+  GeneratedProgram run(const Node& root) {
+    if (root.op == Op::Sum) out_.root_sum = &root;
+    main_ << "void main() {\n";
+    main_ << "  vec2 ndc = gl_FragCoord.xy / u_size * 2.0 - 1.0;\n";
+    std::string c = image(root, 1);
+    main_ << "  frag = " << c << ";\n}\n";
+
+    std::ostringstream s;
+    s << "#version 450 core\n";
+    s << "// Generated by lfedit from " << scene_.file.filename().string() << ".\n";
+    s << glsl::kGlslPrelude;
+    s << "out vec4 frag;\n";
+    s << "uniform vec2 u_size;  // output size in pixels\n";
+    for (size_t i = 0; i < params_.size(); ++i)
+      if (params_[i]) s << "uniform float u_param" << i << ";  // " << scene_.params[i].name << "\n";
+    for (size_t k = 0; k < out_.sums.size(); ++k) {
+      s << "layout(std430, binding = " << k << ") readonly buffer Lens" << k << " { vec4 lens" << k
+        << "[]; };  // xyz: point, w: weight\n";
+      s << "uniform int u_lens" << k << "_begin;\nuniform int u_lens" << k << "_end;\n";
+    }
+    for (size_t i = 0; i < lfs_.size(); ++i)
+      if (sampled_.count(int(i)))
+        s << "layout(binding = " << lfs_[i].unit << ") uniform sampler2DArray u_lf" << i << ";\n";
+    for (const auto& name : helper_order())
+      if (helpers_.count(name)) s << helper_library().at(name);
+    for (int i : sampled_) s << sampler_function(i);
+    for (int g : glsl_used_) {
+      s << glsl::user_function_source(scene_.glsl[size_t(g)]);
+      s << "#line " << (count_lines(s.str()) + 2) << " " << glsl::kGeneratedSource << "\n";
+    }
+    s << main_.str();
+    out_.source = s.str();
+    out_.glsl_used.assign(glsl_used_.begin(), glsl_used_.end());
+    return std::move(out_);
+  }
+
+ private:
+  static int count_lines(const std::string& s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+  }
+
+  std::string temp(const char* prefix) { return prefix + std::to_string(counter_++); }
+  void line(int depth, const std::string& text) { main_ << std::string(size_t(2 * depth), ' ') << text << "\n"; }
+  [[noreturn]] void fail(const SourceLoc& loc, const std::string& message) {
+    throw Error(scene_.diagnostic(loc, message));
+  }
+
+  // --- numbers, vectors, transforms: pure expressions ---
+  std::string num(const Node& n) {
+    switch (n.op) {
+      case Op::Constant: return n.type == ir::Type::Vec3 ? vec3_literal(n.vec) : glsl_float(n.number);
+      case Op::Param:
+        if (params_.size() < scene_.params.size()) params_.resize(scene_.params.size(), false);
+        params_[size_t(n.index)] = true;
+        return "u_param" + std::to_string(n.index);
+      case Op::LensVar: return "lv" + std::to_string(n.index);
+      case Op::Neg: return "(-" + num(*n.kids[0]) + ")";
+      case Op::Add: return "(" + num(*n.kids[0]) + " + " + num(*n.kids[1]) + ")";
+      case Op::Sub: return "(" + num(*n.kids[0]) + " - " + num(*n.kids[1]) + ")";
+      case Op::Mul: return "(" + num(*n.kids[0]) + " * " + num(*n.kids[1]) + ")";
+      case Op::Div: return "(" + num(*n.kids[0]) + " / " + num(*n.kids[1]) + ")";
+      case Op::MakeVec3:
+        return "vec3(" + num(*n.kids[0]) + ", " + num(*n.kids[1]) + ", " + num(*n.kids[2]) + ")";
+      default: internal_error(__FILE__, __LINE__, std::string("not a number: ") + ir::op_name(n.op));
+    }
+  }
+
+  std::string transform(const Node& n) {
+    switch (n.op) {
+      case Op::Translate: helpers_.insert("lf_translate"); return "lf_translate(" + num(*n.kids[0]) + ")";
+      case Op::Rotate:
+        helpers_.insert("lf_rotate");
+        return "lf_rotate(" + num(*n.kids[0]) + ", " + num(*n.kids[1]) + ")";
+      case Op::Scale: helpers_.insert("lf_scale"); return "lf_scale(" + num(*n.kids[0]) + ")";
+      case Op::Compose: return "(" + transform(*n.kids[0]) + " * " + transform(*n.kids[1]) + ")";
+      default: internal_error(__FILE__, __LINE__, std::string("not a transform: ") + ir::op_name(n.op));
+    }
+  }
+
+  ChainOp warp_op(const Node& f) {
+    ChainOp op;
+    switch (f.op) {
+      case Op::WarpTransform:
+        op.kind = ChainOp::Kind::Affine;
+        op.m = transform(*f.kids[0]);
+        break;
+      case Op::WarpTwist:
+        op.kind = ChainOp::Kind::Twist;
+        op.axis = num(*f.kids[0]);
+        op.origin = num(*f.kids[1]);
+        op.rate = "radians(" + num(*f.kids[2]) + ")";
+        helpers_.insert("lf_twist");
+        helpers_.insert("lf_plane_points");
+        break;
+      case Op::WarpBlend:
+        op.kind = ChainOp::Kind::Blend;
+        op.f1 = std::make_shared<ChainOp>(warp_op(*f.kids[0]));
+        op.f2 = std::make_shared<ChainOp>(warp_op(*f.kids[1]));
+        op.w1 = num(*f.kids[2]);
+        op.w2 = num(*f.kids[3]);
+        helpers_.insert("lf_blend_mix");
+        helpers_.insert("lf_plane_points");
+        break;
+      case Op::WarpGlsl:
+        op.kind = ChainOp::Kind::Glsl;
+        op.glsl = glsl::mangled_name(scene_.glsl[size_t(f.index)]);
+        glsl_used_.insert(f.index);
+        break;
+      case Op::WarpLut: fail(f.loc, "lut() warps are not supported yet");
+      case Op::WarpToLight: fail(f.loc, "to_light() warps are not supported yet");
+      default: internal_error(__FILE__, __LINE__, std::string("not a warp: ") + ir::op_name(f.op));
+    }
+    out_.operators.insert(ir::op_name(f.op));
+    return op;
+  }
+
+  // --- images: statements into main, returning the vec4 variable ---
+  std::string image(const Node& n, int depth) {
+    switch (n.op) {
+      case Op::ClearField: return "vec4(0.0)";
+      case Op::Project: {
+        out_.operators.insert("project");
+        std::string eye = temp("e"), ray = temp("r");
+        const Node& screen = *n.kids[1];
+        line(depth, "vec3 " + eye + " = " + num(*n.kids[0]) + ";");
+        line(depth, "Ray " + ray + " = Ray(" + eye + ", " + num(*screen.kids[0]) + " + ndc.x * " +
+                        num(*screen.kids[1]) + " + ndc.y * " + num(*screen.kids[2]) + " - " + eye + ");");
+        std::vector<ChainOp> chain;
+        return field(*n.kids[2], ray, chain, depth);
+      }
+      case Op::Sum: {
+        out_.operators.insert("sum");
+        if (detail::depends_on_lens(*n.kids[0]))
+          fail(n.kids[0]->loc,
+               "the GPU backend needs lenses that do not depend on an enclosing sum's variable");
+        int k = int(out_.sums.size());
+        out_.sums.push_back(&n);
+        std::string acc = temp("acc"), s = temp("s");
+        line(depth, "vec4 " + acc + " = vec4(0.0);");
+        line(depth, "for (int " + s + " = u_lens" + std::to_string(k) + "_begin; " + s + " < u_lens" +
+                        std::to_string(k) + "_end; ++" + s + ") {");
+        line(depth + 1, "vec3 lv" + std::to_string(n.index) + " = lens" + std::to_string(k) + "[" + s + "].xyz;");
+        std::string body = image(*n.kids[1], depth + 1);
+        line(depth + 1, acc + " += lens" + std::to_string(k) + "[" + s + "].w * " + body + ";");
+        line(depth, "}");
+        return acc;
+      }
+      case Op::PorterDuffOp:
+      case Op::Multiply:
+      case Op::Apply: {
+        std::string a = image(*n.kids[0], depth), b = image(*n.kids[1], depth);
+        return combine(n, a, b, depth);
+      }
+      case Op::Composite: {
+        std::string a = image(*n.kids[2], depth), b = image(*n.kids[3], depth);
+        return combine(n, a, b, depth);
+      }
+      default: internal_error(__FILE__, __LINE__, std::string("not an image: ") + ir::op_name(n.op));
+    }
+  }
+
+  std::string factor(const Node& f, const std::string& other) {
+    switch (f.op) {
+      case Op::BlendZero: return "0.0";
+      case Op::BlendOne: return "1.0";
+      case Op::BlendAlpha: return other + ".a";
+      case Op::BlendOneMinusAlpha: return "(1.0 - " + other + ".a)";
+      case Op::BlendGlsl: {
+        glsl_used_.insert(f.index);
+        return glsl::mangled_name(scene_.glsl[size_t(f.index)]) + "(" + other + ")";
+      }
+      default: internal_error(__FILE__, __LINE__, "composite factor");
+    }
+  }
+
+  std::string combine(const Node& n, const std::string& a, const std::string& b, int depth) {
+    std::string expr;
+    switch (n.op) {
+      case Op::PorterDuffOp: {
+        out_.operators.insert(ir::porter_duff_name(n.pd));
+        switch (n.pd) {
+          case ir::PorterDuff::Clear: expr = "vec4(0.0)"; break;
+          case ir::PorterDuff::Copy: expr = a; break;
+          case ir::PorterDuff::Dest: expr = b; break;
+          case ir::PorterDuff::Plus: expr = a + " + " + b; break;
+          default: {
+            std::string fn = std::string("pd_") + ir::porter_duff_name(n.pd);
+            helpers_.insert(fn);
+            expr = fn + "(" + a + ", " + b + ")";
+          }
+        }
+        break;
+      }
+      case Op::Composite:
+        out_.operators.insert("composite");
+        expr = a + " * " + factor(*n.kids[0], b) + " + " + b + " * " + factor(*n.kids[1], a);
+        break;
+      case Op::Multiply:
+        out_.operators.insert("multiply");
+        expr = a + " * " + b;
+        break;
+      case Op::Apply:
+        out_.operators.insert("apply");
+        switch (n.apply_fn) {
+          case ir::ApplyFn::Multiply: expr = a + " * " + b; break;
+          case ir::ApplyFn::Screen: expr = a + " + " + b + " - " + a + " * " + b; break;
+          case ir::ApplyFn::Add: expr = a + " + " + b; break;
+          case ir::ApplyFn::Min: expr = "min(" + a + ", " + b + ")"; break;
+          case ir::ApplyFn::Max: expr = "max(" + a + ", " + b + ")"; break;
+          case ir::ApplyFn::Glsl:
+            glsl_used_.insert(n.index);
+            expr = glsl::mangled_name(scene_.glsl[size_t(n.index)]) + "(" + a + ", " + b + ")";
+            break;
+        }
+        break;
+      default: internal_error(__FILE__, __LINE__, "combine");
+    }
+    std::string t = temp("t");
+    line(depth, "vec4 " + t + " = " + expr + ";");
+    return t;
+  }
+
+  // --- fields: rays pushed down to the leaves with their chain of ray operations ---
+  std::string field(const Node& n, const std::string& ray, std::vector<ChainOp>& chain, int depth) {
+    switch (n.op) {
+      case Op::ClearField: return "vec4(0.0)";
+      case Op::Load: return leaf(n, ray, chain, depth);
+      case Op::At: {
+        out_.operators.insert("at");
+        ChainOp op;
+        op.m = "inverse(" + transform(*n.kids[1]) + ")";
+        chain.push_back(op);
+        std::string r = field(*n.kids[0], ray, chain, depth);
+        chain.pop_back();
+        return r;
+      }
+      case Op::Warp: {
+        out_.operators.insert("warp");
+        chain.push_back(warp_op(*n.kids[1]));
+        std::string r = field(*n.kids[0], ray, chain, depth);
+        chain.pop_back();
+        return r;
+      }
+      case Op::PorterDuffOp:
+      case Op::Multiply:
+      case Op::Apply: {
+        std::string a = field(*n.kids[0], ray, chain, depth), b = field(*n.kids[1], ray, chain, depth);
+        return combine(n, a, b, depth);
+      }
+      case Op::Composite: {
+        std::string a = field(*n.kids[2], ray, chain, depth), b = field(*n.kids[3], ray, chain, depth);
+        return combine(n, a, b, depth);
+      }
+      default: internal_error(__FILE__, __LINE__, std::string("not a field: ") + ir::op_name(n.op));
+    }
+  }
+
+  // Applies one chain op to ray variable r (validity ok). `to_frame` maps the leaf's frame into
+  // the frame where the op applies (the inverse of the affine ops between it and the leaf).
+  void apply_op(const ChainOp& op, const std::string& r, const std::string& ok,
+                const std::string& to_frame, const std::string& planes, int depth) {
+    switch (op.kind) {
+      case ChainOp::Kind::Affine:
+        helpers_.insert("lf_xform");
+        line(depth, r + " = lf_xform(" + op.m + ", " + r + ");");
+        break;
+      case ChainOp::Kind::Twist:
+        line(depth, r + " = lf_twist(" + r + ", " + ok + ", " + op.axis + ", " + op.origin + ", " +
+                        op.rate + ", " + to_frame + ", " + planes + ");");
+        break;
+      case ChainOp::Kind::Glsl:
+        line(depth, r + " = " + op.glsl + "(" + r + ");");
+        break;
+      case ChainOp::Kind::Blend: {
+        std::string r1 = temp("r"), r2 = temp("r"), ok1 = temp("ok"), ok2 = temp("ok");
+        line(depth, "Ray " + r1 + " = " + r + ", " + r2 + " = " + r + ";");
+        line(depth, "bool " + ok1 + " = true, " + ok2 + " = true;");
+        apply_op(*op.f1, r1, ok1, to_frame, planes, depth);
+        apply_op(*op.f2, r2, ok2, to_frame, planes, depth);
+        line(depth, r + " = lf_blend_mix(" + r + ", " + r1 + ", " + ok1 + ", " + r2 + ", " + ok2 +
+                        ", " + op.w1 + ", " + op.w2 + ", " + ok + ", " + to_frame + ", " + planes + ");");
+        break;
+      }
+    }
+  }
+
+  std::string leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain, int depth) {
+    const int i = n.index;
+    LF_CHECK(i >= 0 && i < int(lfs_.size()) && lfs_[size_t(i)].lf, "leaf without a light field");
+    sampled_.insert(i);
+    const LightFieldInfo& info = lfs_[size_t(i)].lf->info();
+    std::string result = temp("t");
+    if (chain.empty()) {
+      line(depth, "vec4 " + result + " = lf_sample" + std::to_string(i) + "(" + ray + ");");
+      return result;
+    }
+    std::string r = temp("r"), ok = temp("ok");
+    line(depth, "Ray " + r + " = " + ray + ";");
+    line(depth, "bool " + ok + " = true;");
+    bool rigid = true;
+    for (const auto& op : chain) rigid &= op.kind == ChainOp::Kind::Affine;
+    helpers_.insert("lf_xform");
+    if (rigid) {
+      std::string m = chain[0].m;
+      for (size_t k = 1; k < chain.size(); ++k) m = chain[k].m + " * " + m;
+      line(depth, r + " = lf_xform(" + m + ", " + r + ");");
+    } else {
+      const std::string planes = vec3_literal(info.uv.origin) + ", " + vec3_literal(info.uv.right) +
+                                 ", " + vec3_literal(info.uv.up) + ", " + vec3_literal(info.st.origin) +
+                                 ", " + vec3_literal(info.st.right) + ", " + vec3_literal(info.st.up);
+      for (size_t k = 0; k < chain.size(); ++k) {
+        // The affine ops after k map frame k to the leaf; their inverse brings the leaf's planes
+        // into frame k.
+        std::string after = "mat4(1.0)";
+        for (size_t j = k + 1; j < chain.size(); ++j)
+          if (chain[j].kind == ChainOp::Kind::Affine) after = chain[j].m + " * " + after;
+        apply_op(chain[k], r, ok, "inverse(" + after + ")", planes, depth);
+      }
+    }
+    line(depth, "vec4 " + result + " = " + ok + " ? lf_sample" + std::to_string(i) + "(" + r +
+                    ") : vec4(0.0);");
+    return result;
+  }
+
+  // --- the per-light-field sampling function ---
+  static bool regular(const std::vector<double>& p, double* step) {
+    if (p.size() < 2) {
+      *step = 1.0;
+      return true;
+    }
+    *step = p[1] - p[0];
+    for (size_t i = 1; i < p.size(); ++i)
+      if (std::abs((p[i] - p[i - 1]) - *step) > 1e-9) return false;
+    return true;
+  }
+
+  // GLSL that sets i0, i1, f for the camera axis positions `p` (increasing along `x`).
+  static std::string axis_code(const std::string& x, const std::vector<double>& p, const std::string& i0,
+                               const std::string& i1, const std::string& f) {
+    std::ostringstream s;
+    const int n = int(p.size());
+    s << "  int " << i0 << " = 0, " << i1 << " = 0;\n  float " << f << " = 0.0;\n";
+    if (n == 1) return s.str();
+    double step;
+    if (regular(p, &step)) {
+      s << "  {\n    float g = (" << x << " - " << glsl_float(p[0]) << ") * " << glsl_float(1.0 / step)
+        << ";\n";
+      s << "    if (g >= " << (n - 1) << ".0) { " << i0 << " = " << i1 << " = " << (n - 1) << "; }\n";
+      s << "    else if (g > 0.0) { " << i0 << " = int(floor(g)); " << i1 << " = " << i0 << " + 1; " << f
+        << " = g - float(" << i0 << "); }\n  }\n";
+    } else {
+      s << "  {\n    const float p[" << n << "] = float[" << n << "](";
+      for (int k = 0; k < n; ++k) s << (k ? ", " : "") << glsl_float(p[size_t(k)]);
+      s << ");\n";
+      s << "    if (" << x << " >= p[" << (n - 1) << "]) { " << i0 << " = " << i1 << " = " << (n - 1) << "; }\n";
+      s << "    else if (" << x << " > p[0]) {\n      int k = 1;\n      while (k < " << (n - 1) << " && "
+        << x << " >= p[k]) ++k;\n";
+      s << "      " << i0 << " = k - 1; " << i1 << " = k; " << f << " = (" << x << " - p[k - 1]) / (p[k] - p[k - 1]);\n    }\n  }\n";
+    }
+    // Snap as the CPU does (weights within float precision of 0 or 1), so a ray through a camera
+    // reads that camera alone.
+    s << "  if (" << f << " < 1e-4) { " << i1 << " = " << i0 << "; " << f << " = 0.0; }\n";
+    s << "  else if (" << f << " > 1.0 - 1e-4) { " << i0 << " = " << i1 << "; " << f << " = 0.0; }\n";
+    return s.str();
+  }
+
+  // GLSL that intersects ray r with a rectangle, setting (a, b), or returning clear.
+  static std::string plane_code(const Rect& rect, const std::string& a, const std::string& b) {
+    const Vec3 n = rect.normal();
+    const double rr = glm::dot(rect.right, rect.right), uu = glm::dot(rect.up, rect.up),
+                 ru = glm::dot(rect.right, rect.up);
+    const double det = rr * uu - ru * ru;
+    // The dual basis: a = dot(p - origin, ga), b = dot(p - origin, gb) for p on the plane.
+    const Vec3 ga = (uu * rect.right - ru * rect.up) / det;
+    const Vec3 gb = (rr * rect.up - ru * rect.right) / det;
+    std::ostringstream s;
+    s << "  {\n    const vec3 n = " << vec3_literal(n) << ";\n";
+    s << "    float d = dot(n, r.dir);\n";
+    s << "    if (!(abs(d) > " << glsl_float(1e-7 * glm::length(n)) << " * length(r.dir))) return vec4(0.0);\n";
+    s << "    vec3 p = r.origin + dot(n, " << vec3_literal(rect.origin) << " - r.origin) / d * r.dir - "
+      << vec3_literal(rect.origin) << ";\n";
+    s << "    " << a << " = dot(p, " << vec3_literal(ga) << ");\n";
+    s << "    " << b << " = dot(p, " << vec3_literal(gb) << ");\n";
+    s << "    if (!(" << a << " >= -1e-6 && " << a << " <= 1.000001 && " << b << " >= -1e-6 && " << b
+      << " <= 1.000001)) return vec4(0.0);\n  }\n";
+    return s.str();
+  }
+
+  std::string sampler_function(int i) {
+    const LightFieldBinding& bind = lfs_[size_t(i)];
+    const LightFieldInfo& info = bind.lf->info();
+    const TextureLayout& L = bind.layout;
+    std::vector<double> col_a, row_neg_b;
+    for (int c = 0; c < info.cols; ++c) col_a.push_back(info.views[size_t(c)].a);
+    for (int r = 0; r < info.rows; ++r) row_neg_b.push_back(-info.views[size_t(r) * info.cols].b);
+    std::ostringstream s;
+    s << "// " << (scene_.lightfields[size_t(i)].name.empty() ? "light field" : scene_.lightfields[size_t(i)].name)
+      << ": " << info.rows << "x" << info.cols << " views of " << info.width << "x" << info.height << ", "
+      << L.layers << " layers of " << L.tiles_x << "x" << L.tiles_y << " tiles\n";
+    s << "vec4 lf_sample" << i << "(Ray r) {\n";
+    s << "  float ua, ub, sa, sb;\n";
+    s << plane_code(info.uv, "ua", "ub");
+    s << plane_code(info.st, "sa", "sb");
+    s << axis_code("ua", col_a, "c0", "c1", "fc");
+    s << axis_code("(-ub)", row_neg_b, "r0", "r1", "fr");
+    // Texel coordinates inside a view, top row first, clamped to the edge texel centres.
+    s << "  vec2 xy = clamp(vec2(sa * " << glsl_float(info.width) << ", (1.0 - sb) * "
+      << glsl_float(info.height) << ") - 0.5, vec2(0.0), vec2(" << glsl_float(info.width - 1) << ", "
+      << glsl_float(info.height - 1) << "));\n";
+    s << "  vec2 rnd = round(xy);\n  xy = mix(xy, rnd, lessThan(abs(xy - rnd), vec2(1e-3)));\n";
+    // Slot of each view (-1: not uploaded, never reached when pruning is right).
+    s << "  const int slots[" << L.slot_of_view.size() << "] = int[" << L.slot_of_view.size() << "](";
+    for (size_t k = 0; k < L.slot_of_view.size(); ++k) s << (k ? ", " : "") << L.slot_of_view[k];
+    s << ");\n";
+    s << "  int rows[2] = int[2](r0, r1), cols[2] = int[2](c0, c1);\n";
+    s << "  float wr[2] = float[2](1.0 - fr, fr), wc[2] = float[2](1.0 - fc, fc);\n";
+    s << "  vec4 acc = vec4(0.0);\n";
+    s << "  for (int j = 0; j < 2; ++j)\n    for (int k = 0; k < 2; ++k) {\n";
+    s << "      float w = wr[j] * wc[k];\n";
+    s << "      int slot = slots[rows[j] * " << info.cols << " + cols[k]];\n";
+    s << "      if (!(w > 0.0) || slot < 0) continue;\n";
+    if (L.slots_per_layer() == 1) {
+      s << "      acc += w * texture(u_lf" << i << ", vec3((xy + 0.5) / vec2(" << glsl_float(L.layer_width)
+        << ", " << glsl_float(L.layer_height) << "), float(slot)));\n";
+    } else {
+      s << "      int layer = slot / " << L.slots_per_layer() << ";\n";
+      s << "      int tile = slot - layer * " << L.slots_per_layer() << ";\n";
+      s << "      vec2 corner = vec2(float(tile % " << L.tiles_x << ") * " << glsl_float(L.tile_width)
+        << ", float(tile / " << L.tiles_x << ") * " << glsl_float(L.tile_height) << ") + "
+        << glsl_float(L.gutter) << ";\n";
+      s << "      acc += w * texture(u_lf" << i << ", vec3((corner + xy + 0.5) / vec2("
+        << glsl_float(L.layer_width) << ", " << glsl_float(L.layer_height) << "), float(layer)));\n";
+    }
+    s << "    }\n";
+    s << "  return acc;\n}\n";
+    return s.str();
+  }
+
+  const Scene& scene_;
+  const std::vector<LightFieldBinding>& lfs_;
+  GeneratedProgram out_;
+  std::ostringstream main_;
+  std::set<std::string> helpers_;
+  std::set<int> sampled_;
+  std::set<int> glsl_used_;
+  std::vector<bool> params_;
+  int counter_ = 0;
+};
+
+}  // namespace
+
+GeneratedProgram generate_program(const Scene& scene, const ir::Node& root,
+                                  const std::vector<LightFieldBinding>& lightfields) {
+  Generator g(scene, lightfields);
+  return g.run(root);
+}
+
+std::string normalize_temporaries(const std::string& source) {
+  static const std::regex temp(R"(\b(t|r|e|ok|acc|s)([0-9]+)\b)");
+  std::map<std::string, std::string> names;
+  std::map<std::string, int> counts;
+  std::string out;
+  auto begin = std::sregex_iterator(source.begin(), source.end(), temp);
+  size_t last = 0;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    out.append(source, last, size_t(m.position()) - last);
+    std::string key = m.str();
+    auto found = names.find(key);
+    if (found == names.end()) {
+      std::string prefix = m[1].str();
+      found = names.emplace(key, prefix + "_" + std::to_string(counts[prefix]++)).first;
+    }
+    out += found->second;
+    last = size_t(m.position() + m.length());
+  }
+  out.append(source, last, std::string::npos);
+  return out;
+}
+
+}  // namespace lf::gpu

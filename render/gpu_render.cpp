@@ -1,0 +1,267 @@
+// The GPU backend: start-up (context, textures, program) and drawing a frame.
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "field_program.hpp"
+#include "glsl_check.hpp"
+#include "glsl_gen.hpp"
+#include "gpu_context.hpp"
+#include "gpu_texture.hpp"
+#include "lf/error.hpp"
+#include "lf/render.hpp"
+
+namespace lf {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// The program's text with line numbers, for an internal error in generated code.
+std::string numbered(const std::string& source) {
+  std::ostringstream s;
+  std::istringstream in(source);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) s << std::setw(5) << ++n << "  " << line << "\n";
+  return s.str();
+}
+
+}  // namespace
+
+struct GpuRenderer::Impl {
+  const Scene* scene = nullptr;
+  const SceneNeeds* needs = nullptr;
+  RenderOptions options;
+  std::unique_ptr<gpu::Context> context;
+  std::vector<gpu::LightFieldBinding> bindings;
+  std::vector<gpu::ArrayTexture> textures;
+  gpu::GeneratedProgram program;
+  unsigned gl_program = 0;
+  std::vector<unsigned> lens_buffers;
+  std::vector<int> lens_sizes;
+  long long bytes_uploaded = 0;
+  int passes = 0;
+
+  ~Impl() {
+    if (!context) return;
+    context->make_current();
+    if (gl_program) glDeleteProgram(gl_program);
+    if (!lens_buffers.empty()) glDeleteBuffers(GLsizei(lens_buffers.size()), lens_buffers.data());
+    textures.clear();
+  }
+
+  void start(RenderStats* stats) {
+    auto t0 = Clock::now();
+    context = gpu::Context::create();
+    if (stats) stats->context_ms = ms_since(t0);
+
+    // Textures: the views pruning kept, one array texture per light field sampled.
+    t0 = Clock::now();
+    bindings.resize(scene->lightfields.size());
+    int unit = 0;
+    for (size_t i = 0; i < needs->lightfields.size(); ++i) {
+      const auto& need = needs->lightfields[i];
+      if (!need.lf || !need.views_read || need.views.empty()) continue;
+      std::string name = scene->lightfields[i].name.empty() ? scene->lightfields[i].path.string()
+                                                            : scene->lightfields[i].name;
+      auto& b = bindings[i];
+      b.lf = need.lf.get();
+      b.layout = gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
+      b.unit = unit++;
+      textures.push_back(gpu::ArrayTexture::upload(name, *need.lf, b.layout, context->info()));
+      bytes_uploaded += textures.back().bytes_uploaded();
+    }
+    if (stats) stats->upload_ms = ms_since(t0);
+
+    // The program: user functions checked on their own (errors at their scene place), the whole
+    // program by glslang, then by the driver.
+    t0 = Clock::now();
+    program = gpu::generate_program(*scene, *scene->render, bindings);
+    glsl::check_user_functions(*scene, program.glsl_used);
+    auto messages = glsl::check_fragment_shader(program.source);
+    if (!messages.empty()) {
+      std::ostringstream s;
+      s << "the generated GLSL program does not compile:\n";
+      for (const auto& m : messages) s << "  " << m.source << ":" << m.line << ": " << m.text << "\n";
+      s << numbered(program.source);
+      internal_error(__FILE__, __LINE__, s.str());
+    }
+    std::string log;
+    gl_program = gpu::compile_program(gpu::fullscreen_vertex_shader(), program.source, &log);
+    if (!gl_program)
+      internal_error(__FILE__, __LINE__, "the GL driver refused the generated program:\n" + log +
+                                             "\n" + numbered(program.source));
+    lens_buffers.resize(program.sums.size());
+    if (!lens_buffers.empty()) glGenBuffers(GLsizei(lens_buffers.size()), lens_buffers.data());
+    lens_sizes.assign(program.sums.size(), 0);
+    gpu::check_gl("compiling the program");
+    if (stats) stats->compile_ms = ms_since(t0);
+  }
+
+  // Lens samples of every sum, from the current params.
+  void upload_lenses() {
+    detail::EvalContext cx{scene, needs, true};
+    for (size_t k = 0; k < program.sums.size(); ++k) {
+      auto samples = detail::eval_lens(cx, *program.sums[k]->kids[0], detail::Env{});
+      std::vector<float> data;
+      data.reserve(samples.size() * 4);
+      for (const auto& s : samples) {
+        data.push_back(float(s.point.x));
+        data.push_back(float(s.point.y));
+        data.push_back(float(s.point.z));
+        data.push_back(float(s.weight));
+      }
+      if (data.empty()) data.assign(4, 0.0f);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, lens_buffers[k]);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(data.size() * sizeof(float)), data.data(),
+                   GL_DYNAMIC_DRAW);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(k), lens_buffers[k]);
+      lens_sizes[k] = int(samples.size());
+    }
+    gpu::check_gl("uploading lens samples");
+  }
+
+  void set_int(const std::string& name, int v) {
+    GLint loc = glGetUniformLocation(gl_program, name.c_str());
+    if (loc >= 0) glUniform1i(loc, v);
+  }
+
+  Image draw(RenderStats* stats) {
+    context->make_current();
+    auto t0 = Clock::now();
+    const int w = options.width, h = options.height;
+    gpu::RenderTarget target(w, h);
+    target.bind();
+    target.clear();
+    glUseProgram(gl_program);
+    GLint size_loc = glGetUniformLocation(gl_program, "u_size");
+    if (size_loc >= 0) glUniform2f(size_loc, float(w), float(h));
+    for (size_t i = 0; i < scene->params.size(); ++i) {
+      GLint loc = glGetUniformLocation(gl_program, ("u_param" + std::to_string(i)).c_str());
+      if (loc >= 0) glUniform1f(loc, float(scene->params[i].value));
+    }
+    upload_lenses();
+    for (size_t k = 0; k < program.sums.size(); ++k) {
+      set_int("u_lens" + std::to_string(k) + "_begin", 0);
+      set_int("u_lens" + std::to_string(k) + "_end", lens_sizes[k]);
+    }
+    int t = 0;  // textures were uploaded in binding order
+    for (size_t i = 0; i < bindings.size(); ++i) {
+      if (!bindings[i].lf) continue;
+      glActiveTexture(GLenum(GL_TEXTURE0 + bindings[i].unit));
+      glBindTexture(GL_TEXTURE_2D_ARRAY, textures[size_t(t++)].id());
+    }
+    gpu::check_gl("setting up the frame");
+
+    // Split the frame so that no draw takes more than max_samples_per_draw samples: the root
+    // sum's samples into passes (added up by blending), the output into tiles.
+    const long long per_pixel = std::max(1LL, needs->lens_samples_per_pixel);
+    int root_k = -1;
+    for (size_t k = 0; k < program.sums.size(); ++k)
+      if (program.sums[k] == program.root_sum) root_k = int(k);
+    const int root_samples = root_k >= 0 ? std::max(1, lens_sizes[size_t(root_k)]) : 1;
+    const long long inner = std::max(1LL, per_pixel / root_samples);
+    const long long budget = std::max(1LL, options.max_samples_per_draw);
+    int tile = w >= h ? w : h;
+    while (tile > 64 && (long long)tile * tile * inner > budget) tile /= 2;
+    const long long tile_pixels = (long long)std::min(tile, w) * std::min(tile, h);
+    const int chunk = root_k >= 0 ? int(std::clamp<long long>(budget / std::max(1LL, tile_pixels * inner), 1,
+                                                               root_samples))
+                                  : 1;
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE);
+    glEnable(GL_SCISSOR_TEST);
+    passes = 0;
+    for (int y0 = 0; y0 < h; y0 += tile)
+      for (int x0 = 0; x0 < w; x0 += tile) {
+        // Image rows count from the top, framebuffer rows from the bottom.
+        const int th = std::min(tile, h - y0), tw = std::min(tile, w - x0);
+        glScissor(x0, h - y0 - th, tw, th);
+        for (int s0 = 0; s0 < root_samples; s0 += chunk) {
+          if (root_k >= 0) {
+            set_int("u_lens" + std::to_string(root_k) + "_begin", s0);
+            set_int("u_lens" + std::to_string(root_k) + "_end", std::min(root_samples, s0 + chunk));
+          }
+          gpu::draw_fullscreen();
+          glFinish();  // one draw at a time: keeps each submission short
+          ++passes;
+        }
+      }
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_BLEND);
+    gpu::check_gl("drawing");
+    Image out = target.read();
+    double ms = ms_since(t0);
+    long long fixed = 0;
+    for (auto& p : out.pixels)
+      if (!std::isfinite(p.r) || !std::isfinite(p.g) || !std::isfinite(p.b) || !std::isfinite(p.a)) {
+        p = Rgba(0.0f);
+        ++fixed;
+      }
+    if (stats) {
+      stats->draw_ms.push_back(ms);
+      stats->passes = passes;
+      stats->seconds = ms / 1000.0;
+      stats->rays = (long long)w * h * per_pixel;
+      stats->nonfinite_fixed += fixed;
+    }
+    return out;
+  }
+};
+
+GpuRenderer::GpuRenderer(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
+                         RenderStats* stats)
+    : impl_(std::make_unique<Impl>()) {
+  options.check();
+  impl_->scene = &scene;
+  impl_->needs = &needs;
+  impl_->options = options;
+  impl_->start(stats);
+}
+
+GpuRenderer::~GpuRenderer() = default;
+
+Image GpuRenderer::draw(RenderStats* stats) { return impl_->draw(stats); }
+
+const std::string& GpuRenderer::shader_source() const { return impl_->program.source; }
+
+std::string GpuRenderer::explain() const {
+  const Impl& m = *impl_;
+  std::ostringstream s;
+  s << "gpu:\n";
+  std::istringstream dev(m.context->info().describe());
+  std::string line;
+  while (std::getline(dev, line)) s << "  " << line << "\n";
+  for (size_t i = 0; i < m.bindings.size(); ++i) {
+    const auto& b = m.bindings[i];
+    if (!b.lf) continue;
+    int uploaded = 0;
+    for (int slot : b.layout.slot_of_view) uploaded += slot >= 0;
+    s << "  texture of " << (m.scene->lightfields[i].name.empty() ? m.scene->lightfields[i].path.string()
+                                                                  : m.scene->lightfields[i].name)
+      << ": " << uploaded << " of " << b.lf->info().view_count() << " views uploaded, " << b.layout.layers
+      << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height;
+    if (b.layout.slots_per_layer() > 1)
+      s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter " << b.layout.gutter << ")";
+    s << ", " << gpu::describe_bytes(b.layout.bytes()) << "\n";
+  }
+  s << "  bytes uploaded: " << gpu::describe_bytes(m.bytes_uploaded) << "\n";
+  s << "  operators compiled in:";
+  for (const auto& op : m.program.operators) s << " " << op;
+  s << "\n  shader: " << m.program.source.size() << " characters, "
+    << std::count(m.program.source.begin(), m.program.source.end(), '\n') << " lines\n";
+  if (m.passes) s << "  draw calls per frame: " << m.passes << "\n";
+  return s.str();
+}
+
+}  // namespace lf
