@@ -76,6 +76,7 @@ std::string bench_render(const BenchOptions& options) {
   RenderOptions ro;
   ro.width = ro.height = out_size;
   ro.quiet = true;
+  ro.backend = Backend::Cpu;
   auto timed = [&](const std::string& text, int repeats, Image* image) {
     std::vector<double> ms;
     for (int k = 0; k < repeats; ++k) {

@@ -106,7 +106,8 @@ TEST(Cli, GlslBodiesAreReportedAsUnsupportedOnTheCpuAtTheirPlace) {
                      "lightfield s = load(\"s.lf\")\n"
                      "glsl apply screen2(vec4 a, vec4 b) { return a + b - a * b; }\n"
                      "render project(apply(screen2, s, s))\n");
-  auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() + "'");
+  auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() +
+                      "' --backend cpu");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("g.lfs:3:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("GPU"), std::string::npos) << r.output;

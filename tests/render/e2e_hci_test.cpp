@@ -49,17 +49,20 @@ std::filesystem::path cotton_dir() {
   return cache;
 }
 
-TEST(HciCotton, Example1ReproducesTheCentreView) {
+class HciCottonBackend : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(HciCottonBackend, Example1ReproducesTheCentreView) {
   LF_REQUIRE_DATA("hci/cotton");
   auto dir = cotton_dir();
   auto out = scratch_dir() / "example1.png";
   auto r = run_lfedit("render '" + (dir / "example1.lfs").string() + "' -o '" + out.string() +
-                      "' --size 512x512 --backend cpu --quiet");
+                      "' --size 512x512 --backend " + GetParam() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   Image got = read_image(out);
   Image want = read_image(shared_data() / "hci" / "cotton" / "input_Cam040.png");
   double psnr = psnr_srgb(got, want);
   EXPECT_GE(psnr, 50.0);
+  std::cerr << "example 1 on " << GetParam() << ": PSNR " << psnr << " dB\n";
   RecordProperty("psnr_db", std::to_string(psnr));
 }
 
@@ -84,7 +87,7 @@ Rgba bilinear(const Image& v, double x, double y) {
          float((1 - fx) * fy) * v.at(x0, y0 + 1) + float(fx * fy) * v.at(x0 + 1, y0 + 1);
 }
 
-TEST(HciCotton, Example2EqualsAnIndependentShiftAndSum) {
+TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
   LF_REQUIRE_DATA("hci/cotton");
   auto dir = cotton_dir();
   std::vector<Image> views(81);
@@ -102,7 +105,8 @@ TEST(HciCotton, Example2EqualsAnIndependentShiftAndSum) {
     set << z;
     auto out = scratch_dir() / "example2.exr";
     auto r = run_lfedit("render '" + (dir / "example2.lfs").string() + "' -o '" + out.string() +
-                        "' --size 512x512 --set z=" + set.str() + " --quiet");
+                        "' --size 512x512 --set z=" + set.str() + " --backend " + GetParam() +
+                        " --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     Image got = read_image(out);
     // Shift-and-sum: view (row, col) shows the point at p of the centre view at
@@ -119,9 +123,12 @@ TEST(HciCotton, Example2EqualsAnIndependentShiftAndSum) {
     });
     double psnr = psnr_srgb(got, want);
     EXPECT_GE(psnr, 40.0) << "disparity " << d;
-    std::cerr << "example 2 at disparity " << d << ": PSNR " << psnr << " dB\n";
+    std::cerr << "example 2 on " << GetParam() << " at disparity " << d << ": PSNR " << psnr
+              << " dB\n";
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, HciCottonBackend, ::testing::Values("cpu", "gpu"));
 
 }  // namespace
 }  // namespace lf::test
