@@ -17,6 +17,9 @@ target_link_libraries(lf_render
   PRIVATE lf_warnings OpenGL::OpenGL OpenGL::EGL)
 target_link_libraries(lf_render
   PRIVATE glslang::glslang glslang::glslang-default-resource-limits)
+# OpenCV only for the benchmark's CPU peer (an OpenCV shift-and-sum beside lfedit's refocus).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+target_link_libraries(lf_render PRIVATE opencv_core opencv_imgproc)
 
 add_executable(lfedit main.cpp)
 target_link_libraries(lfedit PRIVATE lf_render lf_ingest lf_warnings)

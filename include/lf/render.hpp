@@ -125,11 +125,14 @@ Image render_scene_text(const std::string& text, const std::filesystem::path& fi
                         RenderStats* stats = nullptr);
 
 struct BenchOptions {
-  bool quick = false;   // small sizes, for a smoke run
-  std::string csv;      // also write the table here when set
+  bool quick = false;        // small sizes, for a smoke run
+  std::string csv;           // also write the table here when set
   bool quiet = false;
+  std::string backend = "both";  // cpu, gpu or both (side by side, with their ratio)
+  bool paper_sizes = true;   // also the paper's light field sizes
+  std::string hci;           // an HCI cotton folder, for the OpenCV shift-and-sum peer
 };
-// `lfedit bench render`: CPU rendering time against error; returns the table as text.
+// `lfedit bench render`: rendering time against error on both backends; returns the table.
 std::string bench_render(const BenchOptions& options);
 
 }  // namespace lf

@@ -10,6 +10,11 @@
 int main(int argc, char** argv) {
   std::vector<std::string> args = {"render"};
   args.insert(args.end(), argv + 1, argv + argc);
+  // The HCI cotton scene beside the source tree, for the OpenCV peer, unless given.
+  bool has_hci = false;
+  for (const auto& a : args) has_hci |= a == "--hci";
+  const std::string cotton = std::string(LF_SOURCE_DIR) + "/../shared/data/hci/cotton";
+  if (!has_hci) args.insert(args.end(), {"--hci", cotton});
   try {
     return lf::run_bench(args);
   } catch (const std::exception& e) {
