@@ -298,6 +298,25 @@ std::string one_line(std::string_view text) {
   return out;
 }
 
+// `text` with the function's GLSL name replaced by the name the scene gave it, which is the only
+// one the user knows ("function does not return a value: user_f").
+std::string scene_names(std::string text, const GlslFunction& fn) {
+  const std::string mangled = mangled_name(fn);
+  size_t at = 0;
+  while ((at = text.find(mangled, at)) != std::string::npos) {
+    const size_t end = at + mangled.size();
+    const bool whole_word = (at == 0 || !is_word_char(text[at - 1])) &&
+                            (end == text.size() || !is_word_char(text[end]));
+    if (!whole_word) {
+      at = end;
+      continue;
+    }
+    text.replace(at, mangled.size(), fn.name);
+    at += fn.name.size();
+  }
+  return text;
+}
+
 [[noreturn]] void fail(const Scene& scene, const SourceLoc& loc, const std::string& message) {
   throw Error(scene.diagnostic(loc, message));
 }
@@ -306,13 +325,16 @@ std::string one_line(std::string_view text) {
 [[noreturn]] void report(const Scene& scene, const lang::SourceText& source, const GlslFunction& fn,
                          Part part, const std::vector<GlslMessage>& errors) {
   const GlslMessage& first = errors.front();
-  std::string message = "in " + label(fn) + ": " + tidy(first.text);
+  std::string message = "in " + label(fn) + ": " + scene_names(tidy(first.text), fn);
   if (first.source == kSceneSource && first.line > 0) {
-    // The only type glslang can find wrong in a return statement is the one the generator
-    // declared, which the scene never spells: say which it is.
-    if (quoted_token(first.text) == "return")
-      message += " (" + std::string("a glsl ") + signature_of(fn.kind).kind + " function returns " +
-                 signature_of(fn.kind).returns + ")";
+    // The return type is the one the generator declares, which the scene never spells: messages
+    // about returning say which it is. A missing return is the function's fault as a whole
+    // (glslang puts it on the line of the '{'), so it is shown at the name.
+    const std::string returns = std::string(" (a glsl ") + signature_of(fn.kind).kind +
+                                " function returns " + signature_of(fn.kind).returns + ")";
+    if (first.text.find("does not return a value") != std::string::npos)
+      fail(scene, fn.loc, message + returns);
+    if (quoted_token(first.text) == "return") message += returns;
     fail(scene, place_on_line(source, fn, part, first.line, first), message);
   }
   // The harness's own code is fine, so a message about it means the call in main() does not

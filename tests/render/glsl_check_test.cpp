@@ -300,10 +300,20 @@ TEST(GlslError, AssignmentIsFoundWhereItStandsAlone) {
             "                                           ^");
 }
 
+TEST(GlslError, MissingReturnIsShownAtTheName) {
+  EXPECT_EQ(glsl_error("glsl apply f(vec4 a, vec4 b) {\n"
+                       "  vec4 c = a * b;\n"
+                       "}\n"),
+            "/mem/g.lfs:1:12: error: in glsl apply 'f': function does not return a value: f (a "
+            "glsl apply function returns vec4)\n"
+            "  glsl apply f(vec4 a, vec4 b) {\n"
+            "             ^");
+}
+
 TEST(GlslError, RecursionIsShownAtTheName) {
   EXPECT_EQ(glsl_error("glsl apply f(vec4 a, vec4 b) { return user_f(a, b); }\n"),
             "/mem/g.lfs:1:12: error: in glsl apply 'f': Linking fragment stage: Recursion "
-            "detected: user_f(vf4;vf4; calling user_f(vf4;vf4;\n"
+            "detected: f(vf4;vf4; calling f(vf4;vf4;\n"
             "  glsl apply f(vec4 a, vec4 b) { return user_f(a, b); }\n"
             "             ^");
 }
