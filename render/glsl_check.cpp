@@ -1,3 +1,4 @@
+// glslang checks of user GLSL and of whole fragment shaders (glsl_check.hpp).
 #include "glsl_check.hpp"
 
 #include <glslang/Public/ResourceLimits.h>
@@ -51,8 +52,8 @@ std::string line_directive(int line, int source) {
 }
 
 // "vec4 user_f(PARAMS)" under a #line that puts it on the scene line of the function's name. The
-// parameter list starts on that line in every scene the parser accepts without a line break
-// between the name and '('; when there is one, messages about the parameters are a line early.
+// front end keeps no place for the parameter list, so it is taken to start on that line: a scene
+// that breaks the line between the name and '(' gets messages about its parameters a line early.
 std::string declaration(const GlslFunction& fn) {
   return line_directive(fn.loc.line, kSceneSource) + signature_of(fn.kind).returns + " " +
          mangled_name(fn) + "(" + fn.params + ")";
