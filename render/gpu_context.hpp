@@ -27,9 +27,9 @@ struct DeviceInfo {
   // device extension string; else "".
   std::string device;
   std::string vendor, renderer, version, glsl_version;  // glGetString
-  int max_array_layers = 0;     // GL_MAX_ARRAY_TEXTURE_LAYERS
-  int max_texture_size = 0;     // GL_MAX_TEXTURE_SIZE
-  int max_3d_texture_size = 0;  // GL_MAX_3D_TEXTURE_SIZE
+  int max_array_layers = 0;                             // GL_MAX_ARRAY_TEXTURE_LAYERS
+  int max_texture_size = 0;                             // GL_MAX_TEXTURE_SIZE
+  int max_3d_texture_size = 0;                          // GL_MAX_3D_TEXTURE_SIZE
   // Total memory the driver reports (GL_NVX_gpu_memory_info); 0 when unknown (Mesa llvmpipe,
   // and GL_ATI_meminfo, which reports free memory only).
   long long memory_bytes = 0;
@@ -63,7 +63,9 @@ class Context {
 
   const DeviceInfo& info() const { return info_; }
   // Makes this context current on the calling thread (it is current on its creating thread
-  // already; another thread must call this before issuing GL calls).
+  // already; another thread must call this before issuing GL calls). Creating a second Context
+  // makes that one current, and destroying the current one leaves none current: call this to
+  // go back to an earlier one.
   void make_current();
   // High-severity driver messages (KHR_debug) collected since the last call, one per line.
   std::string take_debug_log();
@@ -76,6 +78,7 @@ class Context {
  private:
   Context();
   friend void draw_fullscreen();
+  friend long long query_free_bytes();
 
   std::unique_ptr<State> state_;
   DeviceInfo info_;
@@ -98,6 +101,9 @@ std::string take_debug_log();
 // GL_NVX_gpu_memory_info's currently available memory, or GL_ATI_meminfo's free texture
 // memory, in bytes; 0 when the driver does not say.
 long long query_free_bytes();
+
+// "512.0 MiB", "1.5 GiB": byte counts in messages.
+std::string describe_bytes(long long bytes);
 
 // Compiles a vertex and a fragment shader and links them. Returns the program name, or 0 on
 // failure with the driver's compile or link log in *log (each part headed by the stage), so the

@@ -34,11 +34,11 @@ struct DeviceInfo;
 // Where each uploaded view of a light field lives in its array texture (see the header comment).
 struct TextureLayout {
   int view_width = 0, view_height = 0;
-  int gutter = 0;                        // texels of edge replication around each tile, per side
-  int tile_width = 0, tile_height = 0;   // view + 2 * gutter
-  int tiles_x = 1, tiles_y = 1;          // tiles per layer along x and y
-  int layers = 0;                        // array layers used
-  int layer_width = 0, layer_height = 0; // texels of one layer: tiles_x * tile_width, ...
+  int gutter = 0;                         // texels of edge replication around each tile, per side
+  int tile_width = 0, tile_height = 0;    // view + 2 * gutter
+  int tiles_x = 1, tiles_y = 1;           // tiles per layer along x and y
+  int layers = 0;                         // array layers used
+  int layer_width = 0, layer_height = 0;  // texels of one layer: tiles_x * tile_width, ...
   // Per view of the light field: its slot, or -1 when the view is not uploaded. Slot s lives in
   // layer s / (tiles_x * tiles_y), tile (s % tiles_x, (s / tiles_x) % tiles_y).
   std::vector<int> slot_of_view;
@@ -97,11 +97,11 @@ class ArrayTexture {
   ArrayTexture(const ArrayTexture&) = delete;
   ArrayTexture& operator=(const ArrayTexture&) = delete;
 
-  unsigned id() const { return id_; }                        // the GL texture name
-  unsigned internal_format() const { return format_; }       // GL_SRGB8_ALPHA8 or GL_RGBA32F
-  const TextureLayout& layout() const { return layout_; }    // bytes_per_texel as allocated
-  long long bytes() const { return layout_.bytes(); }        // texture memory allocated
-  long long bytes_uploaded() const { return uploaded_; }     // texels sent, gutters included
+  unsigned id() const { return id_; }                      // the GL texture name
+  unsigned internal_format() const { return format_; }     // GL_SRGB8_ALPHA8 or GL_RGBA32F
+  const TextureLayout& layout() const { return layout_; }  // bytes_per_texel as allocated
+  long long bytes() const { return layout_.bytes(); }      // texture memory allocated
+  long long bytes_uploaded() const { return uploaded_; }   // texels sent, gutters included
 
  private:
   unsigned id_ = 0;

@@ -38,5 +38,12 @@ int run_info(const std::vector<std::string>& args);    // lfedit info NAME.lf
 int run_render(const std::vector<std::string>& args);  // lfedit render SCENE.lfs -o OUT ...
 int run_demo(const std::vector<std::string>& args);    // lfedit demo OUTDIR
 int run_bench(const std::vector<std::string>& args);   // lfedit bench render ...
+// lfedit info [NAME.lf] [--gpu]: run_info, plus the GPU's description with --gpu. It lives in
+// render/ because ingest, which owns run_info, does not depend on the GPU layer.
+int run_info_with_gpu(const std::vector<std::string>& args);
+
+// The GPU lfedit renders on (renderer, OpenGL version, how it was reached, limits, memory), as
+// several lines of text; or "GPU: none (why)" when no OpenGL 4.5 core context can be made.
+std::string gpu_description();
 
 }  // namespace lf

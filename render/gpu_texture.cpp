@@ -1,0 +1,420 @@
+// Light field views in a GL_TEXTURE_2D_ARRAY (layout planning and upload) and the float render
+// target. The texel addressing both sides rely on is stated in gpu_texture.hpp.
+#include "gpu_texture.hpp"
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <cstring>
+#include <utility>
+
+#include "gpu_context.hpp"
+#include "lf/error.hpp"
+
+namespace lf::gpu {
+
+namespace {
+
+std::string size_text(long long w, long long h) {
+  return std::to_string(w) + "x" + std::to_string(h);
+}
+
+long long ceil_div(long long a, long long b) { return (a + b - 1) / b; }
+
+int gl_int(GLenum name) {
+  GLint v = 0;
+  glGetIntegerv(name, &v);
+  return v;
+}
+
+// Pixel transfers read and write tightly packed rows from client memory; anything the rest of
+// the program set (a bound pixel buffer, a row length) would silently reinterpret them.
+void reset_unpack_state() {
+  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
+  glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
+  glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
+  glPixelStorei(GL_UNPACK_SKIP_IMAGES, 0);
+}
+
+void reset_pack_state() {
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+  glPixelStorei(GL_PACK_IMAGE_HEIGHT, 0);
+  glPixelStorei(GL_PACK_SKIP_ROWS, 0);
+  glPixelStorei(GL_PACK_SKIP_PIXELS, 0);
+  glPixelStorei(GL_PACK_SKIP_IMAGES, 0);
+}
+
+// One tile: the view's w x h texels (4 channels, top row first) surrounded by `g` texels on
+// every side that repeat the nearest edge texel, corners included, so that bilinear taps that
+// straddle the tile's border read the edge texel twice, as GL_CLAMP_TO_EDGE would.
+template <typename T>
+void build_tile(const T* view, int w, int h, int g, std::vector<T>* tile) {
+  const size_t tw = size_t(w) + 2 * size_t(g);
+  const size_t th = size_t(h) + 2 * size_t(g);
+  tile->resize(tw * th * 4);
+  for (size_t y = 0; y < th; ++y) {
+    const int sy = std::clamp(int(y) - g, 0, h - 1);
+    const T* src = view + size_t(sy) * size_t(w) * 4;
+    T* dst = tile->data() + y * tw * 4;
+    for (int x = 0; x < g; ++x) std::copy(src, src + 4, dst + size_t(x) * 4);
+    std::copy(src, src + size_t(w) * 4, dst + size_t(g) * 4);
+    const T* last = src + size_t(w - 1) * 4;
+    for (size_t x = size_t(g) + size_t(w); x < tw; ++x) std::copy(last, last + 4, dst + x * 4);
+  }
+}
+
+const char* framebuffer_status_name(GLenum status) {
+  switch (status) {
+    case GL_FRAMEBUFFER_COMPLETE:
+      return "GL_FRAMEBUFFER_COMPLETE";
+    case GL_FRAMEBUFFER_UNDEFINED:
+      return "GL_FRAMEBUFFER_UNDEFINED";
+    case GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT:
+      return "GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT";
+    case GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT:
+      return "GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT";
+    case GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER:
+      return "GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER";
+    case GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER:
+      return "GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER";
+    case GL_FRAMEBUFFER_UNSUPPORTED:
+      return "GL_FRAMEBUFFER_UNSUPPORTED";
+    case GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE:
+      return "GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE";
+    case GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS:
+      return "GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS";
+    default:
+      return "an unknown framebuffer status";
+  }
+}
+
+// The memory a new allocation may take, in bytes: what is free now where the driver says, else
+// its total; 0 when unknown (then only the driver's GL_OUT_OF_MEMORY can refuse).
+long long memory_limit(const DeviceInfo& device) {
+  if (const long long now = query_free_bytes(); now > 0) return now;
+  return device.free_bytes > 0 ? device.free_bytes : device.memory_bytes;
+}
+
+}  // namespace
+
+TextureLayout plan_layout(const std::string& name, int w, int h, int view_count,
+                          const std::vector<int>& views, int max_layers, int max_texture_size,
+                          int gutter) {
+  LF_CHECK(w > 0 && h > 0 && view_count > 0, "plan_layout: empty views or light field");
+  LF_CHECK(max_layers > 0 && max_texture_size > 0 && gutter >= 0, "plan_layout: bad limits");
+  LF_CHECK(!views.empty(), "plan_layout: no views to upload");
+  TextureLayout layout;
+  layout.view_width = w;
+  layout.view_height = h;
+  layout.slot_of_view.assign(size_t(view_count), -1);
+  for (size_t i = 0; i < views.size(); ++i) {
+    LF_CHECK(views[i] >= 0 && views[i] < view_count, "plan_layout: view index out of range");
+    LF_CHECK(i == 0 || views[i] > views[i - 1], "plan_layout: views not sorted and distinct");
+    layout.slot_of_view[size_t(views[i])] = int(i);
+  }
+  const long long n = (long long)views.size();
+
+  if (n <= max_layers && w <= max_texture_size && h <= max_texture_size) {
+    // One view per layer: no tiling, so no gutter; GL_CLAMP_TO_EDGE does the gutter's work.
+    layout.gutter = 0;
+    layout.tile_width = layout.layer_width = w;
+    layout.tile_height = layout.layer_height = h;
+    layout.layers = int(n);
+    return layout;
+  }
+
+  const long long tile_w = (long long)w + 2LL * gutter;
+  const long long tile_h = (long long)h + 2LL * gutter;
+  const long long fit_x = max_texture_size / tile_w;  // tiles a layer can hold along x
+  const long long fit_y = max_texture_size / tile_h;
+  const long long per_layer = ceil_div(n, max_layers);  // tiles each layer needs at least
+  if (fit_x * fit_y < per_layer) {
+    const long long fit = fit_x * fit_y;
+    throw Error("light field '" + name + "': " + std::to_string(n) + " views of " +
+                size_text(w, h) + " need " + std::to_string(n) + " layers, or " +
+                std::to_string(per_layer) + " tiles of " + size_text(tile_w, tile_h) + " (gutter " +
+                std::to_string(gutter) + ") in each of " + std::to_string(max_layers) +
+                " layers; the GPU allows " + std::to_string(max_layers) + " layers of at most " +
+                size_text(max_texture_size, max_texture_size) + " texels, which hold " +
+                (fit == 0 ? std::string("no such tile")
+                          : std::to_string(fit) + (fit == 1 ? " such tile" : " such tiles")) +
+                " each");
+  }
+  // The grid with the shortest longer side holds the views in the least square-ish memory;
+  // among equals, fewest tiles wastes least.
+  long long best_x = 0, best_y = 0, best_side = 0;
+  for (long long tx = 1; tx <= std::min(fit_x, per_layer); ++tx) {
+    const long long ty = ceil_div(per_layer, tx);
+    if (ty > fit_y) continue;
+    const long long side = std::max(tx * tile_w, ty * tile_h);
+    if (best_x == 0 || side < best_side || (side == best_side && tx * ty < best_x * best_y)) {
+      best_x = tx;
+      best_y = ty;
+      best_side = side;
+    }
+  }
+  LF_CHECK(best_x > 0, "plan_layout: no grid found although one fits");
+  layout.gutter = gutter;
+  layout.tile_width = int(tile_w);
+  layout.tile_height = int(tile_h);
+  layout.tiles_x = int(best_x);
+  layout.tiles_y = int(best_y);
+  layout.layer_width = int(best_x * tile_w);
+  layout.layer_height = int(best_y * tile_h);
+  layout.layers = int(ceil_div(n, best_x * best_y));
+  return layout;
+}
+
+TextureLayout plan_layout_for(const std::string& name, const LightField& lf,
+                              const std::vector<int>& views, const DeviceInfo& device,
+                              int max_layers, int gutter) {
+  const LightFieldInfo& info = lf.info();
+  const int layers =
+      max_layers > 0 ? std::min(max_layers, device.max_array_layers) : device.max_array_layers;
+  TextureLayout layout = plan_layout(name, info.width, info.height, info.view_count(), views,
+                                     layers, device.max_texture_size, gutter);
+  layout.bytes_per_texel = info.color_space == ColorSpace::Srgb ? 4 : 16;
+  return layout;
+}
+
+ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
+                                  const TextureLayout& layout, const DeviceInfo& device) {
+  const LightFieldInfo& info = lf.info();
+  LF_CHECK(layout.view_width == info.width && layout.view_height == info.height &&
+               layout.slot_of_view.size() == size_t(info.view_count()),
+           "ArrayTexture::upload: the layout was planned for another light field");
+  LF_CHECK(layout.layers >= 1 && layout.layers <= device.max_array_layers &&
+               layout.layer_width <= device.max_texture_size &&
+               layout.layer_height <= device.max_texture_size,
+           "ArrayTexture::upload: the layout exceeds the device's limits");
+  LF_CHECK(layout.tile_width == layout.view_width + 2 * layout.gutter &&
+               layout.tile_height == layout.view_height + 2 * layout.gutter &&
+               layout.layer_width == layout.tiles_x * layout.tile_width &&
+               layout.layer_height == layout.tiles_y * layout.tile_height,
+           "ArrayTexture::upload: inconsistent layout sizes");
+
+  const bool srgb8 = info.color_space == ColorSpace::Srgb;
+  ArrayTexture texture;
+  texture.format_ = srgb8 ? GL_SRGB8_ALPHA8 : GL_RGBA32F;
+  texture.layout_ = layout;
+  texture.layout_.bytes_per_texel = srgb8 ? 4 : 16;
+  const TextureLayout& L = texture.layout_;
+  const GLenum type = srgb8 ? GL_UNSIGNED_BYTE : GL_FLOAT;
+
+  std::vector<bool> slot_used(size_t(L.layers) * size_t(L.slots_per_layer()), false);
+  for (size_t v = 0; v < L.slot_of_view.size(); ++v) {
+    const int slot = L.slot_of_view[v];
+    if (slot < 0) continue;
+    LF_CHECK(size_t(slot) < slot_used.size() && !slot_used[size_t(slot)],
+             "ArrayTexture::upload: a slot outside the layout or used twice");
+    slot_used[size_t(slot)] = true;
+    LF_CHECK(lf.view_loaded(int(v)), "ArrayTexture::upload: view " + std::to_string(v) +
+                                         " of light field '" + name + "' is not loaded");
+    const ViewTexels& t = lf.view_texels(int(v));
+    LF_CHECK(srgb8 ? !t.srgb8.empty() : !t.linear.empty(),
+             "ArrayTexture::upload: a view's storage differs from its colour space");
+  }
+
+  if (const long long limit = memory_limit(device); limit > 0 && L.bytes() > limit) {
+    throw Error("light field '" + name + "': its texture (" + std::to_string(L.layers) +
+                " layers of " + size_text(L.layer_width, L.layer_height) +
+                (srgb8 ? ", 8-bit sRGB" : ", 32-bit float") + ") needs " +
+                describe_bytes(L.bytes()) + " but the GPU has " + describe_bytes(limit) +
+                (query_free_bytes() > 0 || device.free_bytes > 0 ? " free" : " in all"));
+  }
+
+  check_gl("the GL calls before uploading a light field");  // errors below are the upload's
+  glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &texture.id_);
+  glTextureStorage3D(texture.id_, 1, texture.format_, L.layer_width, L.layer_height, L.layers);
+  if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY) {
+    throw Error("light field '" + name + "': the GPU is out of memory for its texture (" +
+                describe_bytes(L.bytes()) + ")");
+  } else if (e != GL_NO_ERROR) {
+    internal_error(__FILE__, __LINE__, gl_error_name(e) + " after glTextureStorage3D");
+  }
+  glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(texture.id_, GL_TEXTURE_BASE_LEVEL, 0);
+  glTextureParameteri(texture.id_, GL_TEXTURE_MAX_LEVEL, 0);
+  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+
+  reset_unpack_state();
+  std::vector<uint8_t> tile8;
+  std::vector<float> tile32;
+  const long long tile_bytes = (long long)L.tile_width * L.tile_height * L.bytes_per_texel;
+  for (size_t v = 0; v < L.slot_of_view.size(); ++v) {
+    const int slot = L.slot_of_view[v];
+    if (slot < 0) continue;
+    const ViewTexels& t = lf.view_texels(int(v));
+    const void* pixels = nullptr;
+    if (L.gutter == 0) {
+      pixels = srgb8 ? static_cast<const void*>(t.srgb8.data()) : t.linear.data();
+    } else if (srgb8) {
+      build_tile(t.srgb8.data(), L.view_width, L.view_height, L.gutter, &tile8);
+      pixels = tile8.data();
+    } else {
+      build_tile(t.linear.data(), L.view_width, L.view_height, L.gutter, &tile32);
+      pixels = tile32.data();
+    }
+    glTextureSubImage3D(texture.id_, 0, L.tile_x_of_slot(slot) * L.tile_width,
+                        L.tile_y_of_slot(slot) * L.tile_height, L.layer_of_slot(slot), L.tile_width,
+                        L.tile_height, 1, GL_RGBA, type, pixels);
+    texture.uploaded_ += tile_bytes;
+  }
+  // Unused tiles are never sampled; clearing them keeps the texture's content deterministic
+  // (what a read-back or a texture dump shows).
+  for (size_t slot = 0; slot < slot_used.size(); ++slot) {
+    if (slot_used[slot]) continue;
+    const int s = int(slot);
+    glClearTexSubImage(texture.id_, 0, L.tile_x_of_slot(s) * L.tile_width,
+                       L.tile_y_of_slot(s) * L.tile_height, L.layer_of_slot(s), L.tile_width,
+                       L.tile_height, 1, GL_RGBA, type, nullptr);
+  }
+  check_gl("uploading a light field texture");
+  return texture;
+}
+
+ArrayTexture::~ArrayTexture() {
+  if (id_) glDeleteTextures(1, &id_);
+}
+
+ArrayTexture::ArrayTexture(ArrayTexture&& other) noexcept
+    : id_(std::exchange(other.id_, 0)),
+      format_(other.format_),
+      layout_(std::move(other.layout_)),
+      uploaded_(other.uploaded_) {}
+
+ArrayTexture& ArrayTexture::operator=(ArrayTexture&& other) noexcept {
+  if (this != &other) {
+    if (id_) glDeleteTextures(1, &id_);
+    id_ = std::exchange(other.id_, 0);
+    format_ = other.format_;
+    layout_ = std::move(other.layout_);
+    uploaded_ = other.uploaded_;
+  }
+  return *this;
+}
+
+RenderTarget::RenderTarget(int w, int h) : width_(w), height_(h) {
+  if (w <= 0 || h <= 0) {
+    throw Error("render size " + size_text(w, h) + ": width and height must be positive");
+  }
+  const int max_texture = gl_int(GL_MAX_TEXTURE_SIZE);
+  const int max_renderbuffer = gl_int(GL_MAX_RENDERBUFFER_SIZE);
+  const int max_fb_w = gl_int(GL_MAX_FRAMEBUFFER_WIDTH);
+  const int max_fb_h = gl_int(GL_MAX_FRAMEBUFFER_HEIGHT);
+  GLint viewport[2] = {0, 0};
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
+  const int limit_w = std::min({max_texture, max_renderbuffer, max_fb_w, int(viewport[0])});
+  const int limit_h = std::min({max_texture, max_renderbuffer, max_fb_h, int(viewport[1])});
+  if (w > limit_w || h > limit_h) {
+    throw Error("render size " + size_text(w, h) + " exceeds what the GPU draws at once (" +
+                size_text(limit_w, limit_h) + "): GL_MAX_TEXTURE_SIZE " +
+                std::to_string(max_texture) + ", GL_MAX_RENDERBUFFER_SIZE " +
+                std::to_string(max_renderbuffer) + ", GL_MAX_FRAMEBUFFER_WIDTH/HEIGHT " +
+                size_text(max_fb_w, max_fb_h) + ", GL_MAX_VIEWPORT_DIMS " +
+                size_text(viewport[0], viewport[1]));
+  }
+  const long long bytes = (long long)w * h * 16;
+  if (const long long free = query_free_bytes(); free > 0 && bytes > free) {
+    throw Error("render size " + size_text(w, h) + " needs " + describe_bytes(bytes) +
+                " of GPU memory for its float framebuffer but " + describe_bytes(free) +
+                " is free");
+  }
+
+  check_gl("the GL calls before making a render target");
+  glCreateTextures(GL_TEXTURE_2D, 1, &texture_);
+  glTextureStorage2D(texture_, 1, GL_RGBA32F, w, h);
+  if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY) {
+    glDeleteTextures(1, &texture_);
+    throw Error("render size " + size_text(w, h) + ": the GPU is out of memory for its " +
+                describe_bytes(bytes) + " float framebuffer");
+  } else if (e != GL_NO_ERROR) {
+    glDeleteTextures(1, &texture_);
+    internal_error(__FILE__, __LINE__, gl_error_name(e) + " after glTextureStorage2D");
+  }
+  // A later pass reads this texture texel by texel (texelFetch or exact centres).
+  glTextureParameteri(texture_, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(texture_, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureParameteri(texture_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(texture_, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glCreateFramebuffers(1, &framebuffer_);
+  glNamedFramebufferTexture(framebuffer_, GL_COLOR_ATTACHMENT0, texture_, 0);
+  glNamedFramebufferDrawBuffer(framebuffer_, GL_COLOR_ATTACHMENT0);
+  glNamedFramebufferReadBuffer(framebuffer_, GL_COLOR_ATTACHMENT0);
+  const GLenum status = glCheckNamedFramebufferStatus(framebuffer_, GL_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE) {
+    glDeleteFramebuffers(1, &framebuffer_);
+    glDeleteTextures(1, &texture_);
+    internal_error(
+        __FILE__, __LINE__,
+        std::string("a GL_RGBA32F framebuffer is incomplete: ") + framebuffer_status_name(status));
+  }
+  check_gl("making a render target");
+}
+
+RenderTarget::~RenderTarget() {
+  if (framebuffer_) glDeleteFramebuffers(1, &framebuffer_);
+  if (texture_) glDeleteTextures(1, &texture_);
+}
+
+RenderTarget::RenderTarget(RenderTarget&& other) noexcept
+    : width_(other.width_),
+      height_(other.height_),
+      framebuffer_(std::exchange(other.framebuffer_, 0)),
+      texture_(std::exchange(other.texture_, 0)) {}
+
+RenderTarget& RenderTarget::operator=(RenderTarget&& other) noexcept {
+  if (this != &other) {
+    if (framebuffer_) glDeleteFramebuffers(1, &framebuffer_);
+    if (texture_) glDeleteTextures(1, &texture_);
+    width_ = other.width_;
+    height_ = other.height_;
+    framebuffer_ = std::exchange(other.framebuffer_, 0);
+    texture_ = std::exchange(other.texture_, 0);
+  }
+  return *this;
+}
+
+void RenderTarget::bind() {
+  LF_CHECK(framebuffer_ != 0, "RenderTarget::bind on a moved-from target");
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+  glViewport(0, 0, width_, height_);
+}
+
+void RenderTarget::clear() {
+  LF_CHECK(framebuffer_ != 0, "RenderTarget::clear on a moved-from target");
+  const GLfloat transparent[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  glClearNamedFramebufferfv(framebuffer_, GL_COLOR, 0, transparent);
+}
+
+Image RenderTarget::read() {
+  LF_CHECK(framebuffer_ != 0, "RenderTarget::read on a moved-from target");
+  static_assert(sizeof(Rgba) == 4 * sizeof(float), "Image pixels are 4 packed floats");
+  Image image(width_, height_);
+  reset_pack_state();
+  GLint previous = 0;
+  glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &previous);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
+  glReadnPixels(0, 0, width_, height_, GL_RGBA, GL_FLOAT,
+                GLsizei(image.pixels.size() * sizeof(Rgba)), image.pixels.data());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(previous));
+  check_gl("reading back a render target");
+  // GL's row 0 is the bottom of the image; lf::Image's is the top.
+  for (int y = 0; y < height_ / 2; ++y) {
+    auto top = image.pixels.begin() + ptrdiff_t(y) * width_;
+    auto bottom = image.pixels.begin() + ptrdiff_t(height_ - 1 - y) * width_;
+    std::swap_ranges(top, top + width_, bottom);
+  }
+  return image;
+}
+
+}  // namespace lf::gpu
