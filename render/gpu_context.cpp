@@ -155,12 +155,15 @@ Devices enumerate_devices(const char* client_extensions) {
     if (!file && has_word(extensions, "EGL_EXT_device_drm")) {
       file = query_string(devices[i], EGL_DRM_DEVICE_FILE_EXT);
     }
+    // A device may offer the query and have no file (Mesa's software device): that leaves an
+    // EGL error behind, which must not be mistaken for a later call's.
+    if (!file) eglGetError();
     Candidate c;
     c.label = "EGL device " + std::to_string(i) + (file ? std::string(" (") + file + ")" : "");
     c.platform = kPlatformDevice;
     c.device = file ? file : "";
     if (extensions && *extensions) {
-      c.device += (c.device.empty() ? "" : " ") + std::string("[") + extensions + "]";
+      c.device += (c.device.empty() ? "" : "; ") + std::string("extensions: ") + extensions;
     }
     c.egl_platform = EGL_PLATFORM_DEVICE_EXT;
     c.native = devices[i];

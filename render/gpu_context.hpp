@@ -23,8 +23,8 @@ struct DeviceInfo {
   // How the display was reached: "EGL device (EGL_EXT_platform_device)", "Mesa surfaceless
   // (EGL_MESA_platform_surfaceless)" or "EGL default display".
   std::string platform;
-  // For an EGL device: its DRM device file (or render node) where the driver names it, and its
-  // device extension string; else "".
+  // For an EGL device: its DRM render node (or device file) where the driver names one, then
+  // its device extensions: "/dev/dri/renderD128; extensions: EGL_EXT_device_drm ..."; else "".
   std::string device;
   std::string vendor, renderer, version, glsl_version;  // glGetString
   int max_array_layers = 0;                             // GL_MAX_ARRAY_TEXTURE_LAYERS
