@@ -536,6 +536,36 @@ class Generator {
     return s.str();
   }
 
+  // One bilinear texture tap of view `view` at texel coordinates xy (top row first).
+  static std::string tap_function(int i, const TextureLayout& L) {
+    std::ostringstream s;
+    s << "vec4 lf_tap" << i << "(int view, vec2 xy) {\n";
+    bool identity = true;
+    for (size_t k = 0; k < L.slot_of_view.size(); ++k) identity &= L.slot_of_view[k] == int(k);
+    if (identity) {
+      s << "  int slot = view;  // every view uploaded, in order\n";
+    } else {
+      // Slot of each view (-1: not uploaded, never reached when pruning is right).
+      s << "  const int slots[" << L.slot_of_view.size() << "] = int[" << L.slot_of_view.size() << "](";
+      for (size_t k = 0; k < L.slot_of_view.size(); ++k) s << (k ? ", " : "") << L.slot_of_view[k];
+      s << ");\n  int slot = slots[view];\n  if (slot < 0) return vec4(0.0);\n";
+    }
+    if (L.slots_per_layer() == 1) {
+      s << "  return texture(u_lf" << i << ", vec3((xy + 0.5) / vec2(" << glsl_float(L.layer_width) << ", "
+        << glsl_float(L.layer_height) << "), float(slot)));\n";
+    } else {
+      s << "  int layer = slot / " << L.slots_per_layer() << ";\n";
+      s << "  int tile = slot - layer * " << L.slots_per_layer() << ";\n";
+      s << "  vec2 corner = vec2(float(tile % " << L.tiles_x << ") * " << glsl_float(L.tile_width)
+        << ", float(tile / " << L.tiles_x << ") * " << glsl_float(L.tile_height) << ") + "
+        << glsl_float(L.gutter) << ";\n";
+      s << "  return texture(u_lf" << i << ", vec3((corner + xy + 0.5) / vec2(" << glsl_float(L.layer_width)
+        << ", " << glsl_float(L.layer_height) << "), float(layer)));\n";
+    }
+    s << "}\n";
+    return s.str();
+  }
+
   std::string sampler_function(int i) {
     const LightFieldBinding& bind = lfs_[size_t(i)];
     const LightFieldInfo& info = bind.lf->info();
@@ -547,6 +577,7 @@ class Generator {
     s << "// " << (scene_.lightfields[size_t(i)].name.empty() ? "light field" : scene_.lightfields[size_t(i)].name)
       << ": " << info.rows << "x" << info.cols << " views of " << info.width << "x" << info.height << ", "
       << L.layers << " layers of " << L.tiles_x << "x" << L.tiles_y << " tiles\n";
+    s << tap_function(i, L);
     s << "vec4 lf_sample" << i << "(Ray r) {\n";
     s << "  float ua, ub, sa, sb;\n";
     s << plane_code(info.uv, "ua", "ub");
@@ -558,30 +589,15 @@ class Generator {
       << glsl_float(info.height) << ") - 0.5, vec2(0.0), vec2(" << glsl_float(info.width - 1) << ", "
       << glsl_float(info.height - 1) << "));\n";
     s << "  vec2 rnd = round(xy);\n  xy = mix(xy, rnd, lessThan(abs(xy - rnd), vec2(1e-3)));\n";
-    // Slot of each view (-1: not uploaded, never reached when pruning is right).
-    s << "  const int slots[" << L.slot_of_view.size() << "] = int[" << L.slot_of_view.size() << "](";
-    for (size_t k = 0; k < L.slot_of_view.size(); ++k) s << (k ? ", " : "") << L.slot_of_view[k];
-    s << ");\n";
-    s << "  int rows[2] = int[2](r0, r1), cols[2] = int[2](c0, c1);\n";
-    s << "  float wr[2] = float[2](1.0 - fr, fr), wc[2] = float[2](1.0 - fc, fc);\n";
-    s << "  vec4 acc = vec4(0.0);\n";
-    s << "  for (int j = 0; j < 2; ++j)\n    for (int k = 0; k < 2; ++k) {\n";
-    s << "      float w = wr[j] * wc[k];\n";
-    s << "      int slot = slots[rows[j] * " << info.cols << " + cols[k]];\n";
-    s << "      if (!(w > 0.0) || slot < 0) continue;\n";
-    if (L.slots_per_layer() == 1) {
-      s << "      acc += w * texture(u_lf" << i << ", vec3((xy + 0.5) / vec2(" << glsl_float(L.layer_width)
-        << ", " << glsl_float(L.layer_height) << "), float(slot)));\n";
-    } else {
-      s << "      int layer = slot / " << L.slots_per_layer() << ";\n";
-      s << "      int tile = slot - layer * " << L.slots_per_layer() << ";\n";
-      s << "      vec2 corner = vec2(float(tile % " << L.tiles_x << ") * " << glsl_float(L.tile_width)
-        << ", float(tile / " << L.tiles_x << ") * " << glsl_float(L.tile_height) << ") + "
-        << glsl_float(L.gutter) << ";\n";
-      s << "      acc += w * texture(u_lf" << i << ", vec3((corner + xy + 0.5) / vec2("
-        << glsl_float(L.layer_width) << ", " << glsl_float(L.layer_height) << "), float(layer)));\n";
-    }
-    s << "    }\n";
+    // The four bilinear taps over the cameras; a snapped weight of 0 skips its tap, so a ray
+    // through a camera reads one texture tap, between cameras four.
+    const std::string tap = "lf_tap" + std::to_string(i);
+    s << "  vec4 acc = " << tap << "(r0 * " << info.cols << " + c0, xy) * ((1.0 - fr) * (1.0 - fc));\n";
+    s << "  if (fc > 0.0) acc += " << tap << "(r0 * " << info.cols << " + c1, xy) * ((1.0 - fr) * fc);\n";
+    s << "  if (fr > 0.0) {\n";
+    s << "    acc += " << tap << "(r1 * " << info.cols << " + c0, xy) * (fr * (1.0 - fc));\n";
+    s << "    if (fc > 0.0) acc += " << tap << "(r1 * " << info.cols << " + c1, xy) * (fr * fc);\n";
+    s << "  }\n";
     s << "  return acc;\n}\n";
     return s.str();
   }

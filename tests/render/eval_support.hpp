@@ -56,13 +56,14 @@ inline std::shared_ptr<LightField> synthetic_lightfield(const SynthScene& scene,
   return LightField::from_views(cap.info, cap.views);
 }
 
-// Renders scene text whose load("/mem/NAME.lf") resolve to the given light fields.
+// Renders scene text whose load("/mem/NAME.lf") resolve to the given light fields, on the CPU.
 inline Image render_text(const std::string& text, const LightFieldMap& lfs, int w = 16, int h = 16,
                          RenderStats* stats = nullptr) {
   RenderOptions o;
   o.width = w;
   o.height = h;
   o.quiet = true;
+  o.backend = Backend::Cpu;  // these helpers test the reference evaluator
   RenderStats local;
   Image im = render_scene_text(text, "/mem/test.lfs", lfs, o, stats ? stats : &local);
   EXPECT_EQ((stats ? stats : &local)->nonfinite_fixed, 0) << "non-finite pixels were produced";

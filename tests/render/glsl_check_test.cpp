@@ -15,14 +15,17 @@ namespace lf::glsl {
 namespace {
 
 // The front end keeps GLSL bodies with their places; these scenes have nothing else to check.
+// parse_scene_text checks the functions as the scene loads.
 Scene scene_of(const std::string& glsl_lines) {
   return parse_scene_text(glsl_lines + "render clear\n", "/mem/g.lfs");
 }
 
 // The diagnostic check_user_functions throws for `glsl_lines`; empty (and a failure) if none.
+// Loading a scene checks its functions already (parse_scene_text calls check_user_functions),
+// so the diagnostic comes from either step.
 std::string glsl_error(const std::string& glsl_lines) {
-  Scene scene = scene_of(glsl_lines);
   try {
+    Scene scene = scene_of(glsl_lines);
     check_user_functions(scene);
   } catch (const Error& e) {
     return e.what();
@@ -139,8 +142,9 @@ TEST(GlslShader, UserFunctionKeepsSceneLinesInAProgram) {
   Scene scene = scene_of(
       "\n"
       "glsl blend b(vec4 c) {\n"
-      "  return c.k;\n"
+      "  return c.a;\n"
       "}\n");
+  scene.glsl[0].body = "\n  return c.k;\n";  // broken after loading, which would refuse it
   std::string program = std::string("#version 450 core\n") + kGlslPrelude +
                         user_function_source(scene.glsl[0]) + "#line 100 0\nvoid main() {}\n";
   std::vector<GlslMessage> m = check_fragment_shader(program);
@@ -166,9 +170,11 @@ TEST(GlslCheck, FineBlend) {
 }
 
 TEST(GlslCheck, OnlyTheUsedFunctionsAreChecked) {
+  // A scene that loads, whose first function is then broken in memory (loading would refuse it).
   Scene scene = scene_of(
-      "glsl blend broken(vec4 c) { return nope; }\n"
+      "glsl blend broken(vec4 c) { return 1.0; }\n"
       "glsl blend fine(vec4 c) { return c.a; }\n");
+  scene.glsl[0].body = " return nope; ";
   EXPECT_NO_THROW(check_user_functions(scene, {1}));
   EXPECT_THROW(check_user_functions(scene, {0}), Error);
 }
