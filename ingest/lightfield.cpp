@@ -417,6 +417,16 @@ std::vector<int> LightField::views_at_uv(double a, double b) const {
   return out;
 }
 
+int LightField::uv_taps(double a, double b, int views[4], float weights[4]) const {
+  if (!std::isfinite(a) || !std::isfinite(b) || !inside_unit(a, b)) return 0;
+  const ViewTaps t = view_taps(col_a_, row_b_, info_.cols, a, b);
+  for (int k = 0; k < t.n; ++k) {
+    views[k] = t.view[k];
+    weights[k] = t.weight[k];
+  }
+  return t.n;
+}
+
 Image LightField::view_image(int view) const {
   Image image(info_.width, info_.height);
   for (int y = 0; y < info_.height; ++y) {

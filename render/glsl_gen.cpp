@@ -140,6 +140,9 @@ struct ChainOp {
   std::shared_ptr<ChainOp> f1, f2;     // Blend
   std::string w1, w2;
   std::string glsl;                    // Glsl: the mangled function name
+  const Node* transform = nullptr;     // Affine: the IR of the transform, and whether inverted
+  bool inverted = false;
+  bool lens_dependent = false;         // the op changes with the lens sample
 };
 
 class Generator {
@@ -166,12 +169,18 @@ class Generator {
         << "[]; };  // xyz: point, w: weight\n";
       s << "uniform int u_lens" << k << "_begin;\nuniform int u_lens" << k << "_end;\n";
     }
+    if (!out_.fast_leaves.empty())
+      s << "struct Taps { ivec4 slot; vec4 w; };  // slots -1: unused; slot.x -2: eye off the UV plane\n";
+    for (size_t f = 0; f < out_.fast_leaves.size(); ++f)
+      s << "layout(std430, binding = " << out_.fast_leaves[f].binding << ") readonly buffer Fast" << f
+        << " { Taps fast" << f << "[]; };\n";
     for (size_t i = 0; i < lfs_.size(); ++i)
       if (sampled_.count(int(i)))
         s << "layout(binding = " << lfs_[i].unit << ") uniform sampler2DArray u_lf" << i << ";\n";
     for (const auto& name : helper_order())
       if (helpers_.count(name)) s << helper_library().at(name);
     for (int i : sampled_) s << sampler_function(i);
+    for (int i : fast_sampled_) s << st_sampler_function(i);
     for (int g : glsl_used_) {
       s << glsl::user_function_source(scene_.glsl[size_t(g)]);
       s << "#line " << (count_lines(s.str()) + 2) << " " << glsl::kGeneratedSource << "\n";
@@ -233,6 +242,7 @@ class Generator {
       case Op::WarpTransform:
         op.kind = ChainOp::Kind::Affine;
         op.m = transform(*f.kids[0]);
+        op.transform = f.kids[0].get();
         break;
       case Op::WarpTwist:
         op.kind = ChainOp::Kind::Twist;
@@ -260,6 +270,7 @@ class Generator {
       case Op::WarpToLight: fail(f.loc, "to_light() warps are not supported yet");
       default: internal_error(__FILE__, __LINE__, std::string("not a warp: ") + ir::op_name(f.op));
     }
+    op.lens_dependent = detail::depends_on_lens(f);
     out_.operators.insert(ir::op_name(f.op));
     return op;
   }
@@ -272,11 +283,14 @@ class Generator {
         out_.operators.insert("project");
         std::string eye = temp("e"), ray = temp("r");
         const Node& screen = *n.kids[1];
+        eye_node_ = n.kids[0].get();
         line(depth, "vec3 " + eye + " = " + num(*n.kids[0]) + ";");
         line(depth, "Ray " + ray + " = Ray(" + eye + ", " + num(*screen.kids[0]) + " + ndc.x * " +
                         num(*screen.kids[1]) + " + ndc.y * " + num(*screen.kids[2]) + " - " + eye + ");");
         std::vector<ChainOp> chain;
-        return field(*n.kids[2], ray, chain, depth);
+        std::string result = field(*n.kids[2], ray, chain, depth);
+        eye_node_ = nullptr;
+        return result;
       }
       case Op::Sum: {
         out_.operators.insert("sum");
@@ -290,7 +304,9 @@ class Generator {
         line(depth, "for (int " + s + " = u_lens" + std::to_string(k) + "_begin; " + s + " < u_lens" +
                         std::to_string(k) + "_end; ++" + s + ") {");
         line(depth + 1, "vec3 lv" + std::to_string(n.index) + " = lens" + std::to_string(k) + "[" + s + "].xyz;");
+        sums_open_.push_back({k, n.index, s});
         std::string body = image(*n.kids[1], depth + 1);
+        sums_open_.pop_back();
         line(depth + 1, acc + " += lens" + std::to_string(k) + "[" + s + "].w * " + body + ";");
         line(depth, "}");
         return acc;
@@ -379,6 +395,9 @@ class Generator {
         out_.operators.insert("at");
         ChainOp op;
         op.m = "inverse(" + transform(*n.kids[1]) + ")";
+        op.transform = n.kids[1].get();
+        op.inverted = true;
+        op.lens_dependent = detail::depends_on_lens(*n.kids[1]);
         chain.push_back(op);
         std::string r = field(*n.kids[0], ray, chain, depth);
         chain.pop_back();
@@ -441,7 +460,8 @@ class Generator {
     const LightFieldInfo& info = lfs_[size_t(i)].lf->info();
     std::string result = temp("t");
     if (chain.empty()) {
-      line(depth, "vec4 " + result + " = lf_sample" + std::to_string(i) + "(" + ray + ");");
+      if (!fast_leaf(n, ray, chain, depth, result))
+        line(depth, "vec4 " + result + " = lf_sample" + std::to_string(i) + "(" + ray + ");");
       return result;
     }
     std::string r = temp("r"), ok = temp("ok");
@@ -454,6 +474,7 @@ class Generator {
       std::string m = chain[0].m;
       for (size_t k = 1; k < chain.size(); ++k) m = chain[k].m + " * " + m;
       line(depth, r + " = lf_xform(" + m + ", " + r + ");");
+      if (fast_leaf(n, r, chain, depth, result)) return result;
     } else {
       const std::string planes = vec3_literal(info.uv.origin) + ", " + vec3_literal(info.uv.right) +
                                  ", " + vec3_literal(info.uv.up) + ", " + vec3_literal(info.st.origin) +
@@ -470,6 +491,47 @@ class Generator {
     line(depth, "vec4 " + result + " = " + ok + " ? lf_sample" + std::to_string(i) + "(" + r +
                     ") : vec4(0.0);");
     return result;
+  }
+
+  // Reads leaf n through the fast path (see FastLeaf) into a new variable t, or returns false
+  // when it does not apply: the leaf must sit in a sum, behind affine ops that do not change with the sample, and
+  // the eye may depend on the innermost sum's variable only. `ray` is already in the leaf's
+  // frame.
+  bool fast_leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain, int depth,
+                 const std::string& t) {
+    if (sums_open_.empty() || !eye_node_) return false;
+    for (const auto& op : chain)
+      if (op.kind != ChainOp::Kind::Affine || op.lens_dependent || !op.transform) return false;
+    const OpenSum& sum = sums_open_.back();
+    struct Vars : ir::Visitor {
+      std::set<int> depths;
+      void visit(const Node& k) override {
+        if (k.op == Op::LensVar) depths.insert(k.index);
+        ir::Visitor::visit(k);
+      }
+    } vars;
+    vars.visit(*eye_node_);
+    for (int d : vars.depths)
+      if (d != sum.depth) return false;
+    FastLeaf f;
+    f.sum = sum.k;
+    f.depth = sum.depth;
+    f.eye = eye_node_;
+    for (const auto& op : chain) f.chain.push_back({op.transform, op.inverted});
+    f.lightfield = n.index;
+    const int id = int(out_.fast_leaves.size());
+    f.binding = fast_leaf_binding(id);
+    out_.fast_leaves.push_back(f);
+    fast_sampled_.insert(n.index);
+    std::string q = temp("q");
+    line(depth, "Taps " + q + " = fast" + std::to_string(id) + "[" + sum.loop + "];");
+    // An if, not ?:, so that a SIMD rasterizer runs only the branch its lanes take (the
+    // condition is the same for every pixel of a sample).
+    line(depth, "vec4 " + t + ";");
+    line(depth, "if (" + q + ".slot.x == -2) " + t + " = lf_sample" + std::to_string(n.index) + "(" + ray +
+                    ");");
+    line(depth, "else " + t + " = lf_sample_st" + std::to_string(n.index) + "(" + ray + ", " + q + ");");
+    return true;
   }
 
   // --- the per-light-field sampling function ---
@@ -536,33 +598,68 @@ class Generator {
     return s.str();
   }
 
-  // One bilinear texture tap of view `view` at texel coordinates xy (top row first).
-  static std::string tap_function(int i, const TextureLayout& L) {
+  // One bilinear texture tap at texel coordinates xy (top row first) of the view in `slot`
+  // (lf_slot_tap), or of view `view` (lf_tap). textureLod: there are no mipmaps, and taps in
+  // loops and branches need no derivatives (which cost a software rasterizer dearly).
+  static std::string tap_functions(int i, const TextureLayout& L) {
     std::ostringstream s;
-    s << "vec4 lf_tap" << i << "(int view, vec2 xy) {\n";
-    bool identity = true;
-    for (size_t k = 0; k < L.slot_of_view.size(); ++k) identity &= L.slot_of_view[k] == int(k);
-    if (identity) {
-      s << "  int slot = view;  // every view uploaded, in order\n";
-    } else {
-      // Slot of each view (-1: not uploaded, never reached when pruning is right).
-      s << "  const int slots[" << L.slot_of_view.size() << "] = int[" << L.slot_of_view.size() << "](";
-      for (size_t k = 0; k < L.slot_of_view.size(); ++k) s << (k ? ", " : "") << L.slot_of_view[k];
-      s << ");\n  int slot = slots[view];\n  if (slot < 0) return vec4(0.0);\n";
-    }
+    s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
     if (L.slots_per_layer() == 1) {
-      s << "  return texture(u_lf" << i << ", vec3((xy + 0.5) / vec2(" << glsl_float(L.layer_width) << ", "
-        << glsl_float(L.layer_height) << "), float(slot)));\n";
+      s << "  return textureLod(u_lf" << i << ", vec3((xy + 0.5) / vec2(" << glsl_float(L.layer_width) << ", "
+        << glsl_float(L.layer_height) << "), float(slot)), 0.0);\n";
     } else {
       s << "  int layer = slot / " << L.slots_per_layer() << ";\n";
       s << "  int tile = slot - layer * " << L.slots_per_layer() << ";\n";
       s << "  vec2 corner = vec2(float(tile % " << L.tiles_x << ") * " << glsl_float(L.tile_width)
         << ", float(tile / " << L.tiles_x << ") * " << glsl_float(L.tile_height) << ") + "
         << glsl_float(L.gutter) << ";\n";
-      s << "  return texture(u_lf" << i << ", vec3((corner + xy + 0.5) / vec2(" << glsl_float(L.layer_width)
-        << ", " << glsl_float(L.layer_height) << "), float(layer)));\n";
+      s << "  return textureLod(u_lf" << i << ", vec3((corner + xy + 0.5) / vec2(" << glsl_float(L.layer_width)
+        << ", " << glsl_float(L.layer_height) << "), float(layer)), 0.0);\n";
     }
     s << "}\n";
+    s << "vec4 lf_tap" << i << "(int view, vec2 xy) {\n";
+    bool identity = true;
+    for (size_t k = 0; k < L.slot_of_view.size(); ++k) identity &= L.slot_of_view[k] == int(k);
+    if (identity) {
+      s << "  return lf_slot_tap" << i << "(view, xy);  // every view uploaded, in order\n";
+    } else {
+      // Slot of each view (-1: not uploaded, never reached when pruning is right).
+      s << "  const int slots[" << L.slot_of_view.size() << "] = int[" << L.slot_of_view.size() << "](";
+      for (size_t k = 0; k < L.slot_of_view.size(); ++k) s << (k ? ", " : "") << L.slot_of_view[k];
+      s << ");\n  int slot = slots[view];\n  return slot < 0 ? vec4(0.0) : lf_slot_tap" << i
+        << "(slot, xy);\n";
+    }
+    s << "}\n";
+    return s.str();
+  }
+
+  // Texel coordinates inside a view from ST coordinates (sa, sb), top row first, clamped to the
+  // edge texel centres, snapped to a texel centre within float precision.
+  static std::string xy_code(const LightFieldInfo& info) {
+    std::ostringstream s;
+    s << "  vec2 xy = clamp(vec2(sa * " << glsl_float(info.width) << ", (1.0 - sb) * "
+      << glsl_float(info.height) << ") - 0.5, vec2(0.0), vec2(" << glsl_float(info.width - 1) << ", "
+      << glsl_float(info.height - 1) << "));\n";
+    s << "  vec2 rnd = round(xy);\n  xy = mix(xy, rnd, lessThan(abs(xy - rnd), vec2(1e-3)));\n";
+    return s.str();
+  }
+
+  // The fast path's sampler: the cameras and weights come from the table (q), so only the ST
+  // plane is intersected. A ray parallel to the UV plane still reads clear.
+  std::string st_sampler_function(int i) {
+    const LightFieldInfo& info = lfs_[size_t(i)].lf->info();
+    const Vec3 n = info.uv.normal();
+    std::ostringstream s;
+    s << "vec4 lf_sample_st" << i << "(Ray r, Taps q) {\n";
+    s << "  if (!(abs(dot(" << vec3_literal(n) << ", r.dir)) > " << glsl_float(1e-7 * glm::length(n))
+      << " * length(r.dir))) return vec4(0.0);\n";
+    s << "  float sa, sb;\n";
+    s << plane_code(info.st, "sa", "sb");
+    s << xy_code(info);
+    s << "  vec4 acc = vec4(0.0);\n";
+    s << "  for (int k = 0; k < 4; ++k) {\n    if (q.slot[k] < 0) break;\n";
+    s << "    acc += q.w[k] * lf_slot_tap" << i << "(q.slot[k], xy);\n  }\n";
+    s << "  return acc;\n}\n";
     return s.str();
   }
 
@@ -577,18 +674,14 @@ class Generator {
     s << "// " << (scene_.lightfields[size_t(i)].name.empty() ? "light field" : scene_.lightfields[size_t(i)].name)
       << ": " << info.rows << "x" << info.cols << " views of " << info.width << "x" << info.height << ", "
       << L.layers << " layers of " << L.tiles_x << "x" << L.tiles_y << " tiles\n";
-    s << tap_function(i, L);
+    s << tap_functions(i, L);
     s << "vec4 lf_sample" << i << "(Ray r) {\n";
     s << "  float ua, ub, sa, sb;\n";
     s << plane_code(info.uv, "ua", "ub");
     s << plane_code(info.st, "sa", "sb");
     s << axis_code("ua", col_a, "c0", "c1", "fc");
     s << axis_code("(-ub)", row_neg_b, "r0", "r1", "fr");
-    // Texel coordinates inside a view, top row first, clamped to the edge texel centres.
-    s << "  vec2 xy = clamp(vec2(sa * " << glsl_float(info.width) << ", (1.0 - sb) * "
-      << glsl_float(info.height) << ") - 0.5, vec2(0.0), vec2(" << glsl_float(info.width - 1) << ", "
-      << glsl_float(info.height - 1) << "));\n";
-    s << "  vec2 rnd = round(xy);\n  xy = mix(xy, rnd, lessThan(abs(xy - rnd), vec2(1e-3)));\n";
+    s << xy_code(info);
     // The four bilinear taps over the cameras; a snapped weight of 0 skips its tap, so a ray
     // through a camera reads one texture tap, between cameras four.
     const std::string tap = "lf_tap" + std::to_string(i);
@@ -611,6 +704,14 @@ class Generator {
   std::set<int> glsl_used_;
   std::vector<bool> params_;
   int counter_ = 0;
+  struct OpenSum {
+    int k;            // index into out_.sums
+    int depth;        // its lens variable's depth
+    std::string loop; // its loop variable
+  };
+  std::vector<OpenSum> sums_open_;
+  const Node* eye_node_ = nullptr;
+  std::set<int> fast_sampled_;
 };
 
 }  // namespace
@@ -622,7 +723,7 @@ GeneratedProgram generate_program(const Scene& scene, const ir::Node& root,
 }
 
 std::string normalize_temporaries(const std::string& source) {
-  static const std::regex temp(R"(\b(t|r|e|ok|acc|s)([0-9]+)\b)");
+  static const std::regex temp(R"(\b(t|r|e|ok|acc|s|q)([0-9]+)\b)");
   std::map<std::string, std::string> names;
   std::map<std::string, int> counts;
   std::string out;

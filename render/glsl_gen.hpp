@@ -33,13 +33,34 @@ struct LightFieldBinding {
   int unit = -1;                   // texture unit of its sampler u_lf<index>
 };
 
+// A light field seen from eyes that may sit on its UV plane: every ray of such an eye meets the
+// UV plane at the eye, so the cameras it blends and their weights are the same for the whole
+// image. The renderer works them out on the CPU for each lens sample (a table in a storage
+// buffer, `binding`), and the program skips the UV intersection and reads one texture tap per
+// camera with a non-zero weight — one tap, not four, for an eye on a camera. Samples whose eye
+// is off the plane are marked and take the general path.
+struct FastLeaf {
+  int sum = -1;                    // index into GeneratedProgram::sums: whose samples index the table
+  int depth = 0;                   // the lens variable the eye may depend on
+  const ir::Node* eye = nullptr;   // the projection's eye
+  // The affine ray operations between the projection and the light field, in the order they
+  // apply: (transform, inverted) — `L at T` applies T^-1, `warp(L, transform(T))` applies T.
+  std::vector<std::pair<const ir::Node*, bool>> chain;
+  int lightfield = -1;
+  int binding = 0;
+};
+
 struct GeneratedProgram {
   std::string source;                  // the complete fragment shader
   std::vector<const ir::Node*> sums;   // Sum nodes; sum k reads buffer binding k, range u_lens<k>
   const ir::Node* root_sum = nullptr;  // the root, when it is a Sum: passes split its range
   std::set<std::string> operators;     // the operators compiled in
   std::vector<int> glsl_used;          // indices of the user functions the program calls
+  std::vector<FastLeaf> fast_leaves;   // tables to fill before each frame
 };
+
+// Storage-buffer binding of fast leaf f's table (lens buffers take 0 .. sums - 1).
+inline int fast_leaf_binding(int f) { return 16 + f; }
 
 // Generates the fragment program of `root` (a scene's unbound render tree: params stay
 // symbolic). `lightfields` is indexed like Scene::lightfields. Throws lf::Error at the place of

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <sstream>
 
@@ -48,6 +49,9 @@ struct GpuRenderer::Impl {
   unsigned gl_program = 0;
   std::vector<unsigned> lens_buffers;
   std::vector<int> lens_sizes;
+  std::vector<std::vector<detail::LensSample>> lens_samples;
+  std::vector<unsigned> fast_buffers;
+  std::unique_ptr<gpu::RenderTarget> target;
   long long bytes_uploaded = 0;
   int passes = 0;
 
@@ -56,6 +60,8 @@ struct GpuRenderer::Impl {
     context->make_current();
     if (gl_program) glDeleteProgram(gl_program);
     if (!lens_buffers.empty()) glDeleteBuffers(GLsizei(lens_buffers.size()), lens_buffers.data());
+    if (!fast_buffers.empty()) glDeleteBuffers(GLsizei(fast_buffers.size()), fast_buffers.data());
+    target.reset();
     textures.clear();
   }
 
@@ -103,6 +109,9 @@ struct GpuRenderer::Impl {
     lens_buffers.resize(program.sums.size());
     if (!lens_buffers.empty()) glGenBuffers(GLsizei(lens_buffers.size()), lens_buffers.data());
     lens_sizes.assign(program.sums.size(), 0);
+    lens_samples.resize(program.sums.size());
+    fast_buffers.resize(program.fast_leaves.size());
+    if (!fast_buffers.empty()) glGenBuffers(GLsizei(fast_buffers.size()), fast_buffers.data());
     gpu::check_gl("compiling the program");
     if (stats) stats->compile_ms = ms_since(t0);
   }
@@ -126,8 +135,66 @@ struct GpuRenderer::Impl {
                    GL_DYNAMIC_DRAW);
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(k), lens_buffers[k]);
       lens_sizes[k] = int(samples.size());
+      lens_samples[k] = std::move(samples);
     }
+    upload_fast_tables(cx);
     gpu::check_gl("uploading lens samples");
+  }
+
+  // The cameras and weights each lens sample's eye reads, where the eye sits on the light
+  // field's UV plane (glsl_gen.hpp, FastLeaf); slot.x = -2 where it does not.
+  void upload_fast_tables(const detail::EvalContext& cx) {
+    for (size_t f = 0; f < program.fast_leaves.size(); ++f) {
+      const gpu::FastLeaf& leaf = program.fast_leaves[f];
+      const auto& binding = bindings[size_t(leaf.lightfield)];
+      const LightField& lf = *binding.lf;
+      const Rect& uv = lf.info().uv;
+      const Vec3 normal = glm::normalize(uv.normal());
+      Mat4 m(1.0);
+      detail::Env fixed;
+      for (const auto& [node, inverted] : leaf.chain) {
+        Mat4 t = detail::eval_transform(cx, *node, fixed);
+        m = (inverted ? glm::inverse(t) : t) * m;
+      }
+      std::vector<int32_t> slots;
+      std::vector<float> weights;
+      detail::Env env;
+      env.lens.assign(size_t(leaf.depth) + 1, Vec3(0.0));
+      for (const auto& sample : lens_samples[size_t(leaf.sum)]) {
+        env.lens[size_t(leaf.depth)] = sample.point;
+        const Vec3 eye = transform_point(m, detail::eval_vec(cx, *leaf.eye, env));
+        const double extent =
+            std::max({glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin), 1.0});
+        int views[4] = {-1, -1, -1, -1}, slot[4] = {-1, -1, -1, -1};
+        float w[4] = {0, 0, 0, 0};
+        bool fast = std::abs(glm::dot(eye - uv.origin, normal)) <= 1e-9 * extent;
+        if (fast) {
+          auto hit = intersect_plane(Ray{eye, normal}, uv);
+          int n = hit ? lf.uv_taps(hit->a, hit->b, views, w) : 0;
+          for (int k = 0; k < n; ++k) {
+            slot[k] = binding.layout.slot_of_view[size_t(views[k])];
+            fast &= slot[k] >= 0;  // pruning keeps these; if not, the general path decides
+          }
+        }
+        if (!fast) slot[0] = -2;
+        slots.insert(slots.end(), slot, slot + 4);
+        weights.insert(weights.end(), w, w + 4);
+      }
+      std::vector<int32_t> data;  // std430 Taps: ivec4 slot, vec4 w
+      for (size_t k = 0; k < slots.size() / 4; ++k) {
+        for (int j = 0; j < 4; ++j) data.push_back(slots[4 * k + size_t(j)]);
+        for (int j = 0; j < 4; ++j) {
+          int32_t bits;
+          std::memcpy(&bits, &weights[4 * k + size_t(j)], 4);
+          data.push_back(bits);
+        }
+      }
+      if (data.empty()) data.assign(8, 0);
+      glBindBuffer(GL_SHADER_STORAGE_BUFFER, fast_buffers[f]);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(data.size() * sizeof(int32_t)), data.data(),
+                   GL_DYNAMIC_DRAW);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(leaf.binding), fast_buffers[f]);
+    }
   }
 
   void set_int(const std::string& name, int v) {
@@ -139,9 +206,10 @@ struct GpuRenderer::Impl {
     context->make_current();
     auto t0 = Clock::now();
     const int w = options.width, h = options.height;
-    gpu::RenderTarget target(w, h);
-    target.bind();
-    target.clear();
+    if (!target || target->width() != w || target->height() != h)
+      target = std::make_unique<gpu::RenderTarget>(w, h);
+    target->bind();
+    target->clear();
     glUseProgram(gl_program);
     GLint size_loc = glGetUniformLocation(gl_program, "u_size");
     if (size_loc >= 0) glUniform2f(size_loc, float(w), float(h));
@@ -200,7 +268,7 @@ struct GpuRenderer::Impl {
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_BLEND);
     gpu::check_gl("drawing");
-    Image out = target.read();
+    Image out = target->read();
     double ms = ms_since(t0);
     long long fixed = 0;
     for (auto& p : out.pixels)

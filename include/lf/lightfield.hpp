@@ -147,6 +147,9 @@ class LightField {
   // The views whose texels a ray meeting the UV rectangle at (a, b) can touch: up to four.
   // Used by pruning; empty when (a, b) is outside the rectangle.
   std::vector<int> views_at_uv(double a, double b) const;
+  // The same views with the weights sample() gives them (summing to 1); returns how many (0 to
+  // 4). The GPU backend precomputes these for eyes on the UV plane.
+  int uv_taps(double a, double b, int views[4], float weights[4]) const;
 
   // Decoded view as an Image (for writing, tests and packing).
   Image view_image(int view) const;

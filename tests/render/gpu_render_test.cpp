@@ -180,11 +180,17 @@ TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {
             "    vec3 e_0 = lv0;\n"
             "    Ray r_0 = Ray(e_0, vec3(0.0, 0.0, (-u_param0)) + ndc.x * vec3((0.5 * u_param0), 0.0, 0.0) + "
             "ndc.y * vec3(0.0, (0.5 * u_param0), 0.0) - e_0);\n"
-            "    vec4 t_0 = lf_sample0(r_0);\n"
+            "    Taps q_0 = fast0[s_0];\n"
+            "    vec4 t_0;\n"
+            "    if (q_0.slot.x == -2) t_0 = lf_sample0(r_0);\n"
+            "    else t_0 = lf_sample_st0(r_0, q_0);\n"
             "    Ray r_1 = r_0;\n"
             "    bool ok_0 = true;\n"
             "    r_1 = lf_xform(inverse(lf_translate(vec3(0.100000001, 0.0, 0.0))), r_1);\n"
-            "    vec4 t_1 = ok_0 ? lf_sample0(r_1) : vec4(0.0);\n"
+            "    Taps q_1 = fast1[s_0];\n"
+            "    vec4 t_1;\n"
+            "    if (q_1.slot.x == -2) t_1 = lf_sample0(r_1);\n"
+            "    else t_1 = lf_sample_st0(r_1, q_1);\n"
             "    vec4 t_2 = pd_over(t_0, t_1);\n"
             "    acc_0 += lens0[s_0].w * t_2;\n"
             "  }\n"
@@ -192,6 +198,10 @@ TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {
             "}\n");
   EXPECT_NE(p.source.find("uniform float u_param0;  // z"), std::string::npos);
   EXPECT_EQ(p.operators, (std::set<std::string>{"at", "over", "project", "sum"}));
+  // Both leaves sit behind rigid, sample-independent transforms: both take the fast path.
+  ASSERT_EQ(p.fast_leaves.size(), 2u);
+  EXPECT_EQ(p.fast_leaves[1].chain.size(), 1u);
+  EXPECT_TRUE(p.fast_leaves[1].chain[0].second);
 }
 
 }  // namespace
