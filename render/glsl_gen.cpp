@@ -147,7 +147,8 @@ struct ChainOp {
 
 class Generator {
  public:
-  Generator(const Scene& scene, const std::vector<LightFieldBinding>& lfs) : scene_(scene), lfs_(lfs) {}
+  Generator(const Scene& scene, const std::vector<LightFieldBinding>& lfs, const std::vector<int>& shapes)
+      : scene_(scene), lfs_(lfs), shapes_(shapes) {}
 
   GeneratedProgram run(const Node& root) {
     if (root.op == Op::Sum) out_.root_sum = &root;
@@ -170,7 +171,7 @@ class Generator {
       s << "uniform int u_lens" << k << "_begin;\nuniform int u_lens" << k << "_end;\n";
     }
     if (!out_.fast_leaves.empty())
-      s << "struct Taps { ivec4 slot; vec4 w; };  // slots -1: unused; slot.x -2: eye off the UV plane\n";
+      s << "struct Taps { ivec4 slot; vec4 w; };  // unused: weight 0; slot.x -2: eye off the UV plane\n";
     for (size_t f = 0; f < out_.fast_leaves.size(); ++f)
       s << "layout(std430, binding = " << out_.fast_leaves[f].binding << ") readonly buffer Fast" << f
         << " { Taps fast" << f << "[]; };\n";
@@ -180,7 +181,8 @@ class Generator {
     for (const auto& name : helper_order())
       if (helpers_.count(name)) s << helper_library().at(name);
     for (int i : sampled_) s << sampler_function(i);
-    for (int i : fast_sampled_) s << st_sampler_function(i);
+    for (int i : fast_sampled_) s << st_sampler_function(i, false);
+    for (int i : fast_one_sampled_) s << st_sampler_function(i, true);
     for (int g : glsl_used_) {
       s << glsl::user_function_source(scene_.glsl[size_t(g)]);
       s << "#line " << (count_lines(s.str()) + 2) << " " << glsl::kGeneratedSource << "\n";
@@ -522,15 +524,22 @@ class Generator {
     const int id = int(out_.fast_leaves.size());
     f.binding = fast_leaf_binding(id);
     out_.fast_leaves.push_back(f);
-    fast_sampled_.insert(n.index);
     std::string q = temp("q");
+    const std::string i = std::to_string(n.index);
     line(depth, "Taps " + q + " = fast" + std::to_string(id) + "[" + sum.loop + "];");
-    // An if, not ?:, so that a SIMD rasterizer runs only the branch its lanes take (the
-    // condition is the same for every pixel of a sample).
-    line(depth, "vec4 " + t + ";");
-    line(depth, "if (" + q + ".slot.x == -2) " + t + " = lf_sample" + std::to_string(n.index) + "(" + ray +
-                    ");");
-    line(depth, "else " + t + " = lf_sample_st" + std::to_string(n.index) + "(" + ray + ", " + q + ");");
+    const int shape = size_t(id) < shapes_.size() ? shapes_[size_t(id)] : kFastAny;
+    if (shape == kFastOneTap) {
+      fast_one_sampled_.insert(n.index);
+      line(depth, "vec4 " + t + " = lf_sample_st1_" + i + "(" + ray + ", " + q + ");");
+    } else if (shape == kFastFourTaps) {
+      fast_sampled_.insert(n.index);
+      line(depth, "vec4 " + t + " = lf_sample_st" + i + "(" + ray + ", " + q + ");");
+    } else {
+      fast_sampled_.insert(n.index);
+      line(depth, "vec4 " + t + ";");
+      line(depth, "if (" + q + ".slot.x == -2) " + t + " = lf_sample" + i + "(" + ray + ");");
+      line(depth, "else " + t + " = lf_sample_st" + i + "(" + ray + ", " + q + ");");
+    }
     return true;
   }
 
@@ -585,16 +594,18 @@ class Generator {
     // The dual basis: a = dot(p - origin, ga), b = dot(p - origin, gb) for p on the plane.
     const Vec3 ga = (uu * rect.right - ru * rect.up) / det;
     const Vec3 gb = (rr * rect.up - ru * rect.right) / det;
+    // Straight-line code: a miss clears `inside` instead of returning, because a SIMD rasterizer
+    // runs every lane through both sides of a branch that its lanes disagree on anyway.
     std::ostringstream s;
     s << "  {\n    const vec3 n = " << vec3_literal(n) << ";\n";
     s << "    float d = dot(n, r.dir);\n";
-    s << "    if (!(abs(d) > " << glsl_float(1e-7 * glm::length(n)) << " * length(r.dir))) return vec4(0.0);\n";
-    s << "    vec3 p = r.origin + dot(n, " << vec3_literal(rect.origin) << " - r.origin) / d * r.dir - "
+    s << "    bool hit = abs(d) > " << glsl_float(1e-7 * glm::length(n)) << " * length(r.dir);\n";
+    s << "    vec3 p = r.origin + dot(n, " << vec3_literal(rect.origin) << " - r.origin) / (hit ? d : 1.0) * r.dir - "
       << vec3_literal(rect.origin) << ";\n";
     s << "    " << a << " = dot(p, " << vec3_literal(ga) << ");\n";
     s << "    " << b << " = dot(p, " << vec3_literal(gb) << ");\n";
-    s << "    if (!(" << a << " >= -1e-6 && " << a << " <= 1.000001 && " << b << " >= -1e-6 && " << b
-      << " <= 1.000001)) return vec4(0.0);\n  }\n";
+    s << "    inside = inside && hit && " << a << " >= -1e-6 && " << a << " <= 1.000001 && " << b
+      << " >= -1e-6 && " << b << " <= 1.000001;\n  }\n";
     return s.str();
   }
 
@@ -646,20 +657,24 @@ class Generator {
 
   // The fast path's sampler: the cameras and weights come from the table (q), so only the ST
   // plane is intersected. A ray parallel to the UV plane still reads clear.
-  std::string st_sampler_function(int i) {
+  std::string st_sampler_function(int i, bool one_tap) {
     const LightFieldInfo& info = lfs_[size_t(i)].lf->info();
     const Vec3 n = info.uv.normal();
     std::ostringstream s;
-    s << "vec4 lf_sample_st" << i << "(Ray r, Taps q) {\n";
-    s << "  if (!(abs(dot(" << vec3_literal(n) << ", r.dir)) > " << glsl_float(1e-7 * glm::length(n))
-      << " * length(r.dir))) return vec4(0.0);\n";
+    s << "vec4 lf_sample_st" << (one_tap ? "1_" : "") << i << "(Ray r, Taps q) {\n";
+    s << "  bool inside = abs(dot(" << vec3_literal(n) << ", r.dir)) > " << glsl_float(1e-7 * glm::length(n))
+      << " * length(r.dir);\n";
     s << "  float sa, sb;\n";
     s << plane_code(info.st, "sa", "sb");
     s << xy_code(info);
-    s << "  vec4 acc = vec4(0.0);\n";
-    s << "  for (int k = 0; k < 4; ++k) {\n    if (q.slot[k] < 0) break;\n";
-    s << "    acc += q.w[k] * lf_slot_tap" << i << "(q.slot[k], xy);\n  }\n";
-    s << "  return acc;\n}\n";
+    // The table repeats the first camera with weight 0 in unused entries: one tap at a camera
+    // (the branch is the same for every pixel of a sample), four between cameras.
+    s << "  vec4 acc = q.w.x * lf_slot_tap" << i << "(q.slot.x, xy);\n";
+    if (!one_tap) s << "  if (q.w.y + q.w.z + q.w.w > 0.0)\n";
+    if (!one_tap)
+      s << "    acc += q.w.y * lf_slot_tap" << i << "(q.slot.y, xy) + q.w.z * lf_slot_tap" << i
+        << "(q.slot.z, xy) + q.w.w * lf_slot_tap" << i << "(q.slot.w, xy);\n";
+    s << "  return inside ? acc : vec4(0.0);\n}\n";
     return s.str();
   }
 
@@ -676,7 +691,7 @@ class Generator {
       << L.layers << " layers of " << L.tiles_x << "x" << L.tiles_y << " tiles\n";
     s << tap_functions(i, L);
     s << "vec4 lf_sample" << i << "(Ray r) {\n";
-    s << "  float ua, ub, sa, sb;\n";
+    s << "  float ua, ub, sa, sb;\n  bool inside = true;\n";
     s << plane_code(info.uv, "ua", "ub");
     s << plane_code(info.st, "sa", "sb");
     s << axis_code("ua", col_a, "c0", "c1", "fc");
@@ -691,7 +706,7 @@ class Generator {
     s << "    acc += " << tap << "(r1 * " << info.cols << " + c0, xy) * (fr * (1.0 - fc));\n";
     s << "    if (fc > 0.0) acc += " << tap << "(r1 * " << info.cols << " + c1, xy) * (fr * fc);\n";
     s << "  }\n";
-    s << "  return acc;\n}\n";
+    s << "  return inside ? acc : vec4(0.0);\n}\n";
     return s.str();
   }
 
@@ -711,14 +726,16 @@ class Generator {
   };
   std::vector<OpenSum> sums_open_;
   const Node* eye_node_ = nullptr;
-  std::set<int> fast_sampled_;
+  std::set<int> fast_sampled_, fast_one_sampled_;
+  const std::vector<int>& shapes_;
 };
 
 }  // namespace
 
 GeneratedProgram generate_program(const Scene& scene, const ir::Node& root,
-                                  const std::vector<LightFieldBinding>& lightfields) {
-  Generator g(scene, lightfields);
+                                  const std::vector<LightFieldBinding>& lightfields,
+                                  const std::vector<int>& fast_shapes) {
+  Generator g(scene, lightfields, fast_shapes);
   return g.run(root);
 }
 

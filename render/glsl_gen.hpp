@@ -66,8 +66,18 @@ inline int fast_leaf_binding(int f) { return 16 + f; }
 // symbolic). `lightfields` is indexed like Scene::lightfields. Throws lf::Error at the place of
 // a form the GPU backend cannot compile (lut(), to_light(), a lens that depends on an enclosing
 // sum's variable).
+//
+// `fast_shapes`, when given, specializes the fast leaves (in the order generate_program finds
+// them): kFastOneTap where every sample's eye sits on a camera, kFastFourTaps where every eye is
+// on the UV plane, kFastAny (or a missing entry) where some may be off it. A SIMD rasterizer
+// runs both sides of a branch whatever the lanes take, so code that no sample needs must not be
+// in the program at all.
+inline constexpr int kFastAny = 0;
+inline constexpr int kFastOneTap = 1;
+inline constexpr int kFastFourTaps = 4;
 GeneratedProgram generate_program(const Scene& scene, const ir::Node& root,
-                                  const std::vector<LightFieldBinding>& lightfields);
+                                  const std::vector<LightFieldBinding>& lightfields,
+                                  const std::vector<int>& fast_shapes = {});
 
 // Replaces generated temporaries (t12, r7, ok3, …) by names numbered in order of appearance, so
 // golden tests do not depend on the generator's counters.

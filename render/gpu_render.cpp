@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <iomanip>
+#include <map>
 #include <sstream>
 
 #include "field_program.hpp"
@@ -51,6 +52,9 @@ struct GpuRenderer::Impl {
   std::vector<int> lens_sizes;
   std::vector<std::vector<detail::LensSample>> lens_samples;
   std::vector<unsigned> fast_buffers;
+  std::vector<std::vector<int32_t>> fast_tables;
+  std::vector<int> shapes;                        // of the compiled program's fast leaves
+  std::map<std::vector<int>, unsigned> program_cache;
   std::unique_ptr<gpu::RenderTarget> target;
   long long bytes_uploaded = 0;
   int passes = 0;
@@ -58,7 +62,7 @@ struct GpuRenderer::Impl {
   ~Impl() {
     if (!context) return;
     context->make_current();
-    if (gl_program) glDeleteProgram(gl_program);
+    for (const auto& [key, p] : program_cache) glDeleteProgram(p);
     if (!lens_buffers.empty()) glDeleteBuffers(GLsizei(lens_buffers.size()), lens_buffers.data());
     if (!fast_buffers.empty()) glDeleteBuffers(GLsizei(fast_buffers.size()), fast_buffers.data());
     target.reset();
@@ -91,7 +95,29 @@ struct GpuRenderer::Impl {
     // The program: user functions checked on their own (errors at their scene place), the whole
     // program by glslang, then by the driver.
     t0 = Clock::now();
-    program = gpu::generate_program(*scene, *scene->render, bindings);
+    build_program();
+    if (stats) stats->compile_ms = ms_since(t0);
+  }
+
+  std::vector<detail::LensSample> samples_of(const detail::EvalContext& cx, const gpu::GeneratedProgram& prog,
+                                             int k) {
+    return detail::eval_lens(cx, *prog.sums[size_t(k)]->kids[0], detail::Env{});
+  }
+
+  // Generates and compiles the program for the fast-leaf shapes the current params give, unless
+  // the compiled one already has them.
+  void build_program() {
+    detail::EvalContext cx{scene, needs, true};
+    gpu::GeneratedProgram probe = gpu::generate_program(*scene, *scene->render, bindings, shapes);
+    std::vector<int> wanted = compute_fast_tables(cx, probe);
+    if (gl_program && wanted == shapes) return;
+    shapes = wanted;
+    program = gpu::generate_program(*scene, *scene->render, bindings, shapes);
+    compute_fast_tables(cx, program);
+    if (program_cache.count(shapes)) {
+      gl_program = program_cache[shapes];
+      return;
+    }
     glsl::check_user_functions(*scene, program.glsl_used);
     auto messages = glsl::check_fragment_shader(program.source);
     if (!messages.empty()) {
@@ -106,14 +132,20 @@ struct GpuRenderer::Impl {
     if (!gl_program)
       internal_error(__FILE__, __LINE__, "the GL driver refused the generated program:\n" + log +
                                              "\n" + numbered(program.source));
-    lens_buffers.resize(program.sums.size());
-    if (!lens_buffers.empty()) glGenBuffers(GLsizei(lens_buffers.size()), lens_buffers.data());
+    program_cache[shapes] = gl_program;
+    if (lens_buffers.size() < program.sums.size()) {
+      size_t old = lens_buffers.size();
+      lens_buffers.resize(program.sums.size());
+      glGenBuffers(GLsizei(lens_buffers.size() - old), lens_buffers.data() + old);
+    }
+    if (fast_buffers.size() < program.fast_leaves.size()) {
+      size_t old = fast_buffers.size();
+      fast_buffers.resize(program.fast_leaves.size());
+      glGenBuffers(GLsizei(fast_buffers.size() - old), fast_buffers.data() + old);
+    }
     lens_sizes.assign(program.sums.size(), 0);
     lens_samples.resize(program.sums.size());
-    fast_buffers.resize(program.fast_leaves.size());
-    if (!fast_buffers.empty()) glGenBuffers(GLsizei(fast_buffers.size()), fast_buffers.data());
     gpu::check_gl("compiling the program");
-    if (stats) stats->compile_ms = ms_since(t0);
   }
 
   // Lens samples of every sum, from the current params.
@@ -137,15 +169,18 @@ struct GpuRenderer::Impl {
       lens_sizes[k] = int(samples.size());
       lens_samples[k] = std::move(samples);
     }
-    upload_fast_tables(cx);
+    upload_fast_tables();
     gpu::check_gl("uploading lens samples");
   }
 
   // The cameras and weights each lens sample's eye reads, where the eye sits on the light
-  // field's UV plane (glsl_gen.hpp, FastLeaf); slot.x = -2 where it does not.
-  void upload_fast_tables(const detail::EvalContext& cx) {
-    for (size_t f = 0; f < program.fast_leaves.size(); ++f) {
-      const gpu::FastLeaf& leaf = program.fast_leaves[f];
+  // field's UV plane (glsl_gen.hpp, FastLeaf); slot.x = -2 where it does not. Fills fast_tables (std430 Taps records) and returns each leaf's shape (glsl_gen.hpp).
+  std::vector<int> compute_fast_tables(const detail::EvalContext& cx, const gpu::GeneratedProgram& prog) {
+    std::vector<int> found;
+    fast_tables.assign(prog.fast_leaves.size(), {});
+    for (size_t f = 0; f < prog.fast_leaves.size(); ++f) {
+      const gpu::FastLeaf& leaf = prog.fast_leaves[f];
+      int shape = gpu::kFastOneTap;
       const auto& binding = bindings[size_t(leaf.lightfield)];
       const LightField& lf = *binding.lf;
       const Rect& uv = lf.info().uv;
@@ -160,7 +195,7 @@ struct GpuRenderer::Impl {
       std::vector<float> weights;
       detail::Env env;
       env.lens.assign(size_t(leaf.depth) + 1, Vec3(0.0));
-      for (const auto& sample : lens_samples[size_t(leaf.sum)]) {
+      for (const auto& sample : samples_of(cx, prog, leaf.sum)) {
         env.lens[size_t(leaf.depth)] = sample.point;
         const Vec3 eye = transform_point(m, detail::eval_vec(cx, *leaf.eye, env));
         const double extent =
@@ -177,6 +212,17 @@ struct GpuRenderer::Impl {
           }
         }
         if (!fast) slot[0] = -2;
+        if (!fast)
+          shape = gpu::kFastAny;
+        else if (shape == gpu::kFastOneTap && (w[1] > 0.0f || w[2] > 0.0f || w[3] > 0.0f))
+          shape = gpu::kFastFourTaps;
+        // Unused entries repeat the first camera with weight 0, so the program may read them.
+        for (int k = 1; k < 4; ++k)
+          if (slot[k] < 0) {
+            slot[k] = std::max(slot[0], 0);
+            w[k] = 0.0f;
+          }
+        if (fast && slot[0] < 0) slot[0] = 0;  // no camera: every weight is 0, the tap reads clear
         slots.insert(slots.end(), slot, slot + 4);
         weights.insert(weights.end(), w, w + 4);
       }
@@ -190,10 +236,18 @@ struct GpuRenderer::Impl {
         }
       }
       if (data.empty()) data.assign(8, 0);
+      fast_tables[f] = std::move(data);
+      found.push_back(shape);
+    }
+    return found;
+  }
+
+  void upload_fast_tables() {
+    for (size_t f = 0; f < program.fast_leaves.size(); ++f) {
       glBindBuffer(GL_SHADER_STORAGE_BUFFER, fast_buffers[f]);
-      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(data.size() * sizeof(int32_t)), data.data(),
-                   GL_DYNAMIC_DRAW);
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(leaf.binding), fast_buffers[f]);
+      glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(fast_tables[f].size() * sizeof(int32_t)),
+                   fast_tables[f].data(), GL_DYNAMIC_DRAW);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(program.fast_leaves[f].binding), fast_buffers[f]);
     }
   }
 
@@ -204,6 +258,7 @@ struct GpuRenderer::Impl {
 
   Image draw(RenderStats* stats) {
     context->make_current();
+    build_program();  // params may have moved an eye off a camera plane
     auto t0 = Clock::now();
     const int w = options.width, h = options.height;
     if (!target || target->width() != w || target->height() != h)

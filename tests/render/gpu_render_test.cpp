@@ -100,6 +100,14 @@ TEST_F(GpuVsCpu, LensesAndRefocus) {
   expect_same("sum(i in cameras(S)) sum(j in points((0, 0, 0), (0.01, 0, 0))) project(i + j, focal, W)");
 }
 
+TEST_F(GpuVsCpu, StabilityScenes) {
+  // Rays parallel to the planes, an eye on the ST plane, focal planes at 1 micron and 1000 km.
+  expect_same("project((0, 0, -0.5), plane(center: (1, 0, -0.5), right: (0, 0.5, 0), up: (0, 0, 0.5)), S)");
+  expect_same("project((0, 0, -1), plane(center: (0, 0, -2), right: (0.5, 0, 0), up: (0, 0.5, 0)), W)");
+  expect_same("sum(i in cameras(S)) project(i, plane(center: (0, 0, -1e-6), right: (5e-7, 0, 0), up: (0, 5e-7, 0)), S)");
+  expect_same("sum(i in cameras(S)) project(i, plane(center: (0, 0, -1e6), right: (5e5, 0, 0), up: (0, 5e5, 0)), W)");
+}
+
 TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
   LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 3, 16)},
                        {"/mem/w.lf", srgb_lightfield(synth_backdrop(), 3, 16)}};
