@@ -108,6 +108,21 @@ TEST_F(GpuVsCpu, StabilityScenes) {
   expect_same("sum(i in cameras(S)) project(i, plane(center: (0, 0, -1e6), right: (5e5, 0, 0), up: (0, 5e5, 0)), W)");
 }
 
+TEST(GpuBackend, OneByOneOneByNAndOnePixelGrids) {
+  LightFieldMap lfs = {
+      {"/mem/one.lf", make_lightfield(1, 1, 4, 4, [](int, int x, int y) { return Rgba(0.1f * x, 0.2f * y, 0.3f, 1.0f); })},
+      {"/mem/row.lf", make_lightfield(1, 3, 4, 4, [](int v, int x, int) { return Rgba(0.25f * v, 0.1f * x, 0.0f, 1.0f); })},
+      {"/mem/dot.lf", make_lightfield(2, 2, 1, 1, [](int v, int, int) { return Rgba(0.2f * v, 0.5f, 0.1f, 1.0f); })}};
+  for (const char* name : {"one", "row", "dot"})
+    for (const char* eye : {"(0, 0, 0)", "(0.01, 0, 0)", "(-0.01, 0.01, 0)", "(0.003, 0.002, 0.4)"}) {
+      const std::string text = std::string("lightfield L = load(\"/mem/") + name + ".lf\")\nrender project(" + eye +
+                               ", plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0)), L)\n";
+      EXPECT_GE(psnr_srgb(render_backend(text, lfs, Backend::Gpu, 8), render_backend(text, lfs, Backend::Cpu, 8)),
+                45.0)
+          << name << " " << eye;
+    }
+}
+
 TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
   LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 3, 16)},
                        {"/mem/w.lf", srgb_lightfield(synth_backdrop(), 3, 16)}};
