@@ -1,0 +1,91 @@
+// The packed light field texture on disk: KTX 2.0 (Khronos) files holding one 2D array texture
+// (NAME.lf/texture.ktx2), and a CPU decoder for its S3TC blocks.
+//
+// A file holds exactly one mip level of a 2D array: pixelDepth 0, layerCount = layers (written
+// even for one layer, so the GPU always sees GL_TEXTURE_2D_ARRAY), faceCount 1, levelCount 1,
+// no supercompression. Formats (vkFormat numbers from the Vulkan registry):
+//   Bc1Srgb   VK_FORMAT_BC1_RGBA_SRGB_BLOCK (134): BC1 with 1-bit alpha. lfedit uses BC1 for
+//             opaque light fields, whose encoder never emits the transparent index; choosing
+//             the RGBA variant keeps the file, the CPU decoder below and the GPU upload
+//             (GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT) in agreement on what index 3 of a
+//             3-colour block means (transparent black, which is also premultiplied-correct).
+//   Bc3Srgb   VK_FORMAT_BC3_SRGB_BLOCK (138).
+//   Rgba8Srgb VK_FORMAT_R8G8B8A8_SRGB (43).
+// Colour is sRGB-encoded; alpha is linear (the DFD says so with the LINEAR qualifier).
+//
+// The reader trusts nothing: every header field, offset and length is checked against the file
+// and against the format before a byte of texel data is touched. Its errors are lf::Error
+// "FILE: KTX2 FIELD: what is wrong (expected X, found Y)".
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace lf {
+
+enum class TextureFormat { Bc1Srgb, Bc3Srgb, Rgba8Srgb };
+
+// The VkFormat number a KTX2 file stores for `f` (see the table above).
+int vk_format(TextureFormat f);
+// "bc1", "bc3", "rgba8": the name lightfield.json and the command line use.
+const char* format_name(TextureFormat f);
+// Bytes of one 4x4 block (BC1: 8, BC3: 16) or, for RGBA8, of one texel (4).
+int block_bytes(TextureFormat f);
+// Texels per block side: 4 for the BC formats, 1 for RGBA8.
+int block_size(TextureFormat f);
+
+struct Ktx2Texture {
+  TextureFormat format = TextureFormat::Rgba8Srgb;
+  // Texels of one layer; multiples of 4 for the BC formats.
+  int width = 0, height = 0;
+  // Array layers (views, or tiles of views, one per layer).
+  int layers = 1;
+  // Whether colour is premultiplied by alpha (the DFD's KHR_DF_FLAG_ALPHA_PREMULTIPLIED).
+  bool alpha_premultiplied = false;
+  // Level 0: all layers one after the other, each layer row-major blocks (BC) or texels (RGBA8),
+  // top row first.
+  std::vector<uint8_t> data;
+  // Key/value metadata, e.g. {"lfedit.lightfield", "<manifest JSON>"}. The writer adds
+  // KTXwriter when it is absent and writes the entries sorted by key; the reader returns every
+  // entry of the file (KTXwriter included), sorted, with the value's terminating NUL removed.
+  std::vector<std::pair<std::string, std::string>> key_values;
+
+  // Bytes of one layer, implied by format and size.
+  size_t layer_bytes() const;
+};
+
+// Writes `tex` as a KTX 2.0 file, atomically. A texture whose fields disagree (size not
+// block-aligned, data not layers * layer_bytes(), empty or duplicate keys) is a bug of the
+// caller and fails LF_CHECK.
+void write_ktx2(const std::filesystem::path& file, const Ktx2Texture& tex);
+// The bytes write_ktx2 writes.
+std::string encode_ktx2(const Ktx2Texture& tex);
+
+// Reads and checks a KTX 2.0 file; throws lf::Error for anything wrong with it.
+Ktx2Texture read_ktx2(const std::filesystem::path& file);
+// The same on bytes in memory; `name_for_errors` stands for the file in messages.
+Ktx2Texture parse_ktx2(const std::string& bytes, const std::string& name_for_errors);
+
+// S3TC decoding, the CPU reference: one 4x4 block to 16 RGBA8 texels, row-major, values as
+// stored (sRGB-encoded colour, no transfer function applied).
+//
+// Endpoints expand from 5/6 bits by bit replication. The interpolated values follow Mesa
+// llvmpipe's sampler (gallivm's S3TC decoder), the GPU lfedit's GPU tests run on, so that both
+// backends see identical texels; the S3TC specification leaves the rounding open:
+//   4-colour mode: c2 = c0 + floor(85 * (c1 - c0) / 256), c3 = c0 + floor(170 * (c1 - c0) / 256)
+//   3-colour mode (BC1, c0 <= c1): c2 = (c0 + c1 + 1) / 2, index 3 transparent black
+//   BC3 alpha, a0 > a1 (8 values): a_k = a0 + floor((a1 - a0) * w / 256) for codes 2..7 with
+//     w = floor(2331 * (code - 1) / 64), i.e. 36, 72, 109, 145, 182, 218 (≈ 256 * (code-1) / 7)
+//   BC3 alpha, a0 <= a1 (6 values): w = 51 * (code - 1) for codes 2..5, code 6 = 0, 7 = 255.
+// These differ from the exact fractions by up to 1.33 (colour) and 2.29 (alpha) codes.
+void decode_bc1_block(const uint8_t block[8], uint8_t rgba[64]);
+// BC3: the alpha block (first 8 bytes) and a BC1 colour block always in 4-colour mode.
+void decode_bc3_block(const uint8_t block[16], uint8_t rgba[64]);
+// Decodes layer `layer` of `tex` into width * height * 4 RGBA8 bytes (sRGB-encoded colour).
+std::vector<uint8_t> decode_layer(const Ktx2Texture& tex, int layer);
+
+}  // namespace lf
