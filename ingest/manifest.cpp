@@ -198,6 +198,82 @@ std::string pretty_json(const ordered_json& j, int indent) {
   return inline_json(j);
 }
 
+
+// The optional "texture" object: every field is checked alone and against the light field, so a
+// renderer can address the texture from the manifest without opening it.
+TextureLayoutInfo read_texture_layout(const ManifestReader& r, const json& t,
+                                      const LightFieldInfo& info) {
+  const std::string at = "texture";
+  if (!t.is_object()) r.fail(at, "expected an object, got " + ManifestReader::found(t));
+  TextureLayoutInfo tex;
+  tex.file = r.string(t, at, "file");
+  if (!is_safe_relative(tex.file)) {
+    r.fail("texture.file",
+           "expected a relative path inside the light field folder, got \"" + tex.file + "\"");
+  }
+  tex.format = r.string(t, at, "format");
+  if (tex.format != "bc1" && tex.format != "bc3" && tex.format != "rgba8") {
+    r.fail("texture.format", "expected one of \"bc1\", \"bc3\", \"rgba8\", got \"" +
+                                 tex.format + "\"");
+  }
+  tex.encoder = r.string(t, at, "encoder");
+  if (tex.encoder.empty()) r.fail("texture.encoder", "expected an encoder name, got \"\"");
+  auto positive = [&](const char* key) {
+    const int v = r.integer(t, at, key);
+    if (v < 1) r.fail(ManifestReader::join(at, key), "expected at least 1, got " + std::to_string(v));
+    return v;
+  };
+  tex.layers = positive("layers");
+  tex.tiles_x = positive("tiles_x");
+  tex.tiles_y = positive("tiles_y");
+  tex.tile_width = positive("tile_width");
+  tex.tile_height = positive("tile_height");
+  tex.gutter = r.integer(t, at, "gutter");
+  if (tex.gutter < 0) r.fail("texture.gutter", "expected 0 or more, got " + std::to_string(tex.gutter));
+  tex.layer_width = positive("layer_width");
+  tex.layer_height = positive("layer_height");
+
+  // Consistency with the views: each tile holds a view and its gutters, the layers hold every
+  // view and no layer is empty.
+  auto n = [](long long v) { return std::to_string(v); };
+  if (tex.tile_width < info.width + 2 * tex.gutter) {
+    r.fail("texture.tile_width", n(tex.tile_width) + " cannot hold a view of width " +
+                                     n(info.width) + " with a gutter of " + n(tex.gutter));
+  }
+  if (tex.tile_height < info.height + 2 * tex.gutter) {
+    r.fail("texture.tile_height", n(tex.tile_height) + " cannot hold a view of height " +
+                                      n(info.height) + " with a gutter of " + n(tex.gutter));
+  }
+  if (tex.layer_width != tex.tiles_x * tex.tile_width) {
+    r.fail("texture.layer_width", "expected tiles_x * tile_width = " +
+                                      n(tex.tiles_x * tex.tile_width) + ", got " + n(tex.layer_width));
+  }
+  if (tex.layer_height != tex.tiles_y * tex.tile_height) {
+    r.fail("texture.layer_height", "expected tiles_y * tile_height = " +
+                                       n(tex.tiles_y * tex.tile_height) + ", got " +
+                                       n(tex.layer_height));
+  }
+  const long long per_layer = (long long)tex.tiles_x * tex.tiles_y;
+  const long long needed = (info.view_count() + per_layer - 1) / per_layer;
+  if (tex.layers != needed) {
+    r.fail("texture.layers", n(info.view_count()) + " views in " + std::to_string(per_layer) +
+                                 " tiles per layer need " + std::to_string(needed) +
+                                 " layers, got " + n(tex.layers));
+  }
+  // BC textures are whole 4x4 blocks, and a tiled one keeps every block inside one view.
+  if (tex.format != "rgba8") {
+    if (tex.tile_width % 4 || tex.tile_height % 4) {
+      r.fail("texture", "BC tiles must be multiples of 4 texels, got " + n(tex.tile_width) + "x" +
+                            n(tex.tile_height));
+    }
+    if (per_layer > 1 && tex.gutter % 4) {
+      r.fail("texture.gutter", "tiled BC layers need a gutter that is a multiple of 4 (so no "
+                               "block spans two views), got " + n(tex.gutter));
+    }
+  }
+  return tex;
+}
+
 }  // namespace
 
 LightFieldInfo read_manifest(const fs::path& manifest_file) {
@@ -283,6 +359,9 @@ LightFieldInfo read_manifest(const fs::path& manifest_file) {
       info.provenance.matting_json = r.object(p, "provenance", "matting").dump();
   }
   info.validate(name);
+  if (auto it = root.find("texture"); it != root.end()) {
+    info.texture = read_texture_layout(r, *it, info);
+  }
   return info;
 }
 
@@ -314,6 +393,20 @@ std::string manifest_to_json(const LightFieldInfo& info) {
     prov["matting"] = std::move(matting);
   }
   doc["provenance"] = std::move(prov);
+  if (info.texture) {
+    const TextureLayoutInfo& t = *info.texture;
+    doc["texture"] = {{"file", t.file},
+                      {"format", t.format},
+                      {"encoder", t.encoder},
+                      {"layers", t.layers},
+                      {"tiles_x", t.tiles_x},
+                      {"tiles_y", t.tiles_y},
+                      {"tile_width", t.tile_width},
+                      {"tile_height", t.tile_height},
+                      {"gutter", t.gutter},
+                      {"layer_width", t.layer_width},
+                      {"layer_height", t.layer_height}};
+  }
 
   return pretty_json(doc, 0) + "\n";
 }
@@ -337,6 +430,8 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
     throw Error(where + ": expected a folder name such as NAME.lf");
   }
   info.validate(where);
+  // The new folder has new views and no packed texture yet.
+  info.texture.reset();
   for (ViewInfo& v : info.views) v.file = view_file_name(v.row, v.col, info.color_space);
   // PNG holds straight alpha, EXR premultiplied: the manifest says what the files hold.
   if (info.alpha != AlphaMode::Opaque) {
