@@ -9,3 +9,6 @@ target_include_directories(lf_ingest
 target_link_libraries(lf_ingest
   PUBLIC glm::glm Threads::Threads
   PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json lf_warnings)
+# OpenCV: the perspective warps (and SVDs) of `lfedit ingest rig`'s rectification.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+target_link_libraries(lf_ingest PRIVATE opencv_core opencv_imgproc opencv_calib3d)

@@ -1,6 +1,8 @@
 // `lfedit ingest` and `lfedit info`: parse, call the library, print.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <stdexcept>
 
 #include "lf/cli.hpp"
 #include "lf/error.hpp"
@@ -13,31 +15,97 @@ namespace {
 
 constexpr const char* kIngestUsage =
     "usage: lfedit ingest hci DIR -o OUT.lf [--quiet]\n"
-    "  hci   an HCI 4D light field benchmark scene (parameters.cfg, input_CamNNN.png)\n";
+    "       lfedit ingest grid MANIFEST.json -o OUT.lf [--alpha DIR] [--quiet]\n"
+    "       lfedit ingest stanford DIR -o OUT.lf [--units mm|cm|m|METRES_PER_UNIT]\n"
+    "                              [--st-depth METRES] [--st-half-width METRES] [--alpha DIR]\n"
+    "       lfedit ingest rig RIG.json IMAGES_DIR -o OUT.lf [--alpha DIR] [--quiet]\n"
+    "  hci       an HCI 4D light field benchmark scene (parameters.cfg, input_CamNNN.png)\n"
+    "  grid      rectified views named by a capture manifest (schema in lf/ingest.hpp)\n"
+    "  stanford  a Stanford archive folder of out_RR_CC_Y_X_.png views; positions in mm unless\n"
+    "            --units; ST plane at --st-depth (1 m) with half width --st-half-width\n"
+    "            (default half the depth)\n"
+    "  rig       raw camera images rectified by the homographies of RIG.json (schema in\n"
+    "            lf/ingest.hpp), cropped to the ST rectangle every camera sees\n"
+    "  --alpha DIR  mattes with the views' file names (grey, linear coverage) as alpha\n";
+
+constexpr const char* kKinds = "lfedit ingest knows: hci, grid, stanford, rig";
+
+double parse_number(const std::string& text, const std::string& option) {
+  size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw Error(option + ": expected a number, got '" + text + "'");
+  return v;
+}
+
+double parse_units(const std::string& text) {
+  if (text == "mm") return 0.001;
+  if (text == "cm") return 0.01;
+  if (text == "m") return 1.0;
+  const double v = parse_number(text, "--units");
+  if (!(v > 0.0))
+    throw Error("--units: expected mm, cm, m or a positive number of metres per unit");
+  return v;
+}
 
 }  // namespace
 
 int run_ingest(const std::vector<std::string>& argv) {
-  const Args args(argv, {"-o", "--output"}, {"-q", "--quiet", "-h", "--help"});
+  const Args args(argv, {"-o", "--output", "--alpha", "--units", "--st-depth", "--st-half-width"},
+                  {"-q", "--quiet", "-h", "--help"});
   if (args.flag("-h") || args.flag("--help")) {
     std::cout << kIngestUsage;
     return 0;
   }
-  const std::string& kind = args.need(0, "capture kind (lfedit ingest knows: hci)");
-  if (kind != "hci") {
-    throw Error("unknown capture kind '" + kind + "' (lfedit ingest knows: hci)");
+  const std::string& kind = args.need(0, std::string("capture kind (") + kKinds + ")");
+  if (kind != "hci" && kind != "grid" && kind != "stanford" && kind != "rig") {
+    throw Error("unknown capture kind '" + kind + "' (" + kKinds + ")");
   }
-  const std::string& dir = args.need(1, "the HCI scene folder (lfedit ingest hci DIR -o OUT.lf)");
-  if (args.positional().size() > 2) {
-    throw Error("unexpected argument '" + args.positional()[2] + "'");
+  const std::string& input = args.need(
+      1, kind == "hci"        ? "the HCI scene folder (lfedit ingest hci DIR -o OUT.lf)"
+         : kind == "grid"     ? "the capture manifest (lfedit ingest grid MANIFEST.json -o OUT.lf)"
+         : kind == "stanford" ? "the archive folder (lfedit ingest stanford DIR -o OUT.lf)"
+                              : "the rig file (lfedit ingest rig RIG.json IMAGES_DIR -o OUT.lf)");
+  const size_t positionals = kind == "rig" ? 3 : 2;
+  if (kind == "rig")
+    args.need(2, "the camera images folder (lfedit ingest rig RIG.json IMAGES_DIR)");
+  if (args.positional().size() > positionals) {
+    throw Error("unexpected argument '" + args.positional()[positionals] + "'");
   }
   auto out = args.value("-o");
   if (!out) out = args.value("--output");
   if (!out) throw Error("missing option -o OUT.lf (where to write the light field)");
+  for (const char* option : {"--units", "--st-depth", "--st-half-width"}) {
+    if (kind != "stanford" && args.value(option))
+      throw Error(std::string(option) + ": only for lfedit ingest stanford");
+  }
+  if (kind == "hci" && args.value("--alpha")) throw Error("--alpha: not for lfedit ingest hci");
 
   IngestOptions options;
   options.quiet = args.flag("-q") || args.flag("--quiet");
-  const LightFieldInfo info = ingest_hci(dir, *out, options);
+  if (auto alpha = args.value("--alpha")) options.alpha_dir = *alpha;
+  LightFieldInfo info;
+  if (kind == "hci") {
+    info = ingest_hci(input, *out, options);
+  } else if (kind == "rig") {
+    RigReport report;
+    info = ingest_rig(input, args.positional()[2], *out, options, &report);
+    std::cout << report.summary();
+  } else if (kind == "grid") {
+    info = ingest_grid(input, *out, options);
+  } else {
+    StanfordOptions stanford;
+    if (auto u = args.value("--units")) stanford.metres_per_unit = parse_units(*u);
+    if (auto d = args.value("--st-depth")) stanford.st_depth = parse_number(*d, "--st-depth");
+    if (auto w = args.value("--st-half-width"))
+      stanford.st_half_width = parse_number(*w, "--st-half-width");
+    info = ingest_stanford(input, *out, stanford, options);
+  }
   std::printf(
       "wrote %s: %dx%d views of %dx%d (%s, %s) from %s\n", out->c_str(), info.rows, info.cols,
       info.width, info.height, info.color_space == ColorSpace::Srgb ? "sRGB" : "linear",

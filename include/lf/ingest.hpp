@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "lf/lightfield.hpp"
 
@@ -30,6 +31,10 @@ LightFieldInfo hci_geometry(const HciParameters& p);
 
 struct IngestOptions {
   bool quiet = false;  // no progress output
+  // Optional folder of mattes: for each view file, a grey image of the same file name whose
+  // value (red channel, read linearly, 0..1) is the view's alpha; the view's colour is then read
+  // as opaque and premultiplied by it. Empty: alpha comes from the view files themselves.
+  std::filesystem::path alpha_dir;
 };
 
 // `lfedit ingest hci DIR -o OUT.lf`: reads DIR/parameters.cfg and DIR/input_CamNNN.png
@@ -37,5 +42,113 @@ struct IngestOptions {
 // stated size), and writes OUT.lf atomically. Returns the written manifest.
 LightFieldInfo ingest_hci(const std::filesystem::path& dir, const std::filesystem::path& out,
                           const IngestOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// `lfedit ingest grid MANIFEST.json -o OUT.lf [--alpha DIR]`: an already-rectified grid of views
+// described by a hand-written capture manifest. Every view covers the same ST rectangle. Schema
+// (JSON object; fields required unless marked optional; unknown fields are ignored):
+//   {
+//     "format": "lfedit-grid",                      // optional; when present, exactly this
+//     "images": "views/img_{row:02}_{col:02}.png",  // relative to the manifest's folder
+//     "grid": {"rows": 4, "cols": 4},
+//     "spacing": 0.05,          // metres between neighbouring cameras, or [x, y]; or instead:
+//     "positions": [[x, y], ...],  // rows*cols camera positions (metres), row-major
+//     "st": {"depth": 1.0,      // the ST plane is z = -depth (metres, > 0)
+//            "half_width": 0.5, // half extents in metres; or "fov_deg": the full horizontal
+//            "half_height": 0.5 // field of view (half_width = depth * tan(fov/2)); optional:
+//           },                  //   half_width * view height / view width (square texels)
+//     "color_space": "srgb",    // optional: "srgb" | "linear"; default by file extension
+//     "alpha": "opaque"         // optional: "opaque" | "straight" | "premultiplied" (how the
+//   }                           //   files hold alpha; default "opaque"; --alpha DIR overrides)
+// The image pattern's fields are {row}, {col} and {index} (= row * cols + col), each optionally
+// zero padded as {row:02} (width 1 to 9); other braces are an error. Cameras sit on z = 0,
+// x to the right, y up, row 0 the top row: with "spacing" camera (row, col) is at
+// x = (col - (cols-1)/2) * sx, y = ((rows-1)/2 - row) * sy, as in the HCI and synthetic captures.
+// Positions are snapped to a rectilinear grid (column mean x, row mean y; more than a quarter
+// cell off is an error). Every error names the manifest file and the JSON field.
+LightFieldInfo ingest_grid(const std::filesystem::path& manifest, const std::filesystem::path& out,
+                           const IngestOptions& options = {});
+
+// The image file name a grid pattern gives view (row, col) of a grid with `cols` columns;
+// errors name `where` (the manifest and field).
+std::string expand_grid_pattern(const std::string& pattern, int row, int col, int cols,
+                                const std::string& where);
+
+// `lfedit ingest stanford DIR -o OUT.lf`: the Stanford (New) Light Field Archive layout, files
+// out_RR_CC_Y_X_.png (or .jpg/.jpeg), Y and X the gantry's camera position in `units`. Rows are
+// the RR indices in order (row 0 first). Columns are placed by X, not by CC, so lawnmower-ordered
+// rows (CC running backwards on alternate rows) come out right: the first row fixes which way X
+// runs (CC increasing there), and every row is sorted by X that way. Positions are mirrored as
+// needed so that x grows with col and y falls with row (the model's convention), scaled to
+// metres and snapped to a rectilinear grid as for ingest_grid. The views are already rectified.
+// A hole in the grid, two files for one view, or views of different sizes are lf::Errors naming
+// the files; nothing is written then.
+struct StanfordOptions {
+  double metres_per_unit = 0.001;  // the archive's gantry positions are in millimetres
+  double st_depth = 1.0;           // metres; the ST plane is z = -st_depth
+  // Half width of the ST rectangle in metres; 0: st_depth / 2 (a 53 degree field of view).
+  // The half height follows from the view aspect (square texels).
+  double st_half_width = 0.0;
+};
+LightFieldInfo ingest_stanford(const std::filesystem::path& dir, const std::filesystem::path& out,
+                               const StanfordOptions& stanford = {},
+                               const IngestOptions& options = {});
+
+// `lfedit ingest rig RIG.json IMAGES_DIR -o OUT.lf [--alpha DIR]`: raw camera images and the
+// homographies that rectify them onto the ST plane (what calibration produces). RIG.json (JSON
+// object; fields required unless marked optional; unknown fields are ignored):
+//   {
+//     "format": "lfedit-rig",                 // optional; when present, exactly this
+//     "grid": {"rows": 3, "cols": 3},
+//     "st": {"depth": 1.0, "half_width": 0.5, "half_height": 0.5},  // metres, centred on z
+//     "view_size": {"width": 512, "height": 512},  // texels of the whole ST rectangle
+//     "color_space": "srgb",                  // optional, of the images; default by extension
+//     "alpha": "straight",                    // optional, how the images hold alpha; default:
+//                                             //   the file's own convention (opaque if none)
+//     "filter": "lanczos4",                   // optional: "lanczos4" (default) | "cubic"
+//     "calibration_rms_px": 0.41,             // optional, copied to the provenance
+//     "cameras": [                            // rows*cols entries, any order
+//       {"name": "cam00",                     // optional; default: the image file name
+//        "image": "cam00.png",                // relative to IMAGES_DIR
+//        "row": 0, "col": 0,                  // grid place (row 0 the top row)
+//        "position": [x, y],                  // camera on the UV plane z = 0, metres
+//        "homography": [[h00, h01, h02], [h10, h11, h12], [h20, h21, h22]]}, ...
+//     ]
+//   }
+// The homography maps a camera image point (x, y) to the ST texel point (s, t) (homogeneous,
+// row-major 3x3): both in pixel units with (0, 0) at the top-left corner of the top-left pixel
+// (pixel centres at +0.5), y down; (s, t) = (0, 0) is the ST rectangle's top-left corner and
+// (width, height) of view_size its bottom-right, so ST coordinates a = s / width,
+// b = 1 - t / height. Cameras sit on z = 0 as in ingest_grid (positions snapped to the grid).
+//
+// Each image is read to premultiplied linear RGBA (alpha from its own channel, or from the
+// matte of the same file name in --alpha DIR) and warped by its homography with a Lanczos (or
+// bicubic) filter, premultiplied so that soft alpha edges take no dark fringe. The views are
+// then cropped to the common ST rectangle, the largest texel-aligned rectangle every camera
+// covers (each texel centre maps inside every image's pixel-centre hull), which becomes the
+// light field's ST rectangle and view size. A homography that is not finite, singular or
+// ill-conditioned (condition number above 1e12 after scaling to unit norm), or that sends part
+// of the ST rectangle to infinity (the homography's horizon crosses it) is an lf::Error naming
+// RIG.json, the camera and the field; as are missing images and cameras that share no region.
+struct RigCameraReport {
+  std::string name;
+  double condition = 0.0;       // condition number of the (unit-norm) homography
+  double coverage = 0.0;        // fraction of the whole ST rectangle the camera covers
+  // How far (texels) the camera's covered region reaches past the common rectangle at its
+  // nearest side: 0 for the cameras that bound it. A camera far from all others is misplaced
+  // or mis-calibrated.
+  int margin = 0;
+};
+struct RigReport {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // common rectangle in texels of the whole ST rectangle
+  int full_width = 0, full_height = 0;  // view_size
+  Rect st;                              // the common rectangle in the light field's frame
+  std::vector<RigCameraReport> cameras;
+  std::string summary() const;          // several lines for the command to print
+};
+LightFieldInfo ingest_rig(const std::filesystem::path& rig_json,
+                          const std::filesystem::path& images_dir,
+                          const std::filesystem::path& out, const IngestOptions& options = {},
+                          RigReport* report = nullptr);
 
 }  // namespace lf

@@ -74,14 +74,19 @@ Ktx2Texture parse_ktx2(const std::string& bytes, const std::string& name_for_err
 // stored (sRGB-encoded colour, no transfer function applied).
 //
 // Endpoints expand from 5/6 bits by bit replication. The interpolated values follow Mesa
-// llvmpipe's sampler (gallivm's S3TC decoder), the GPU lfedit's GPU tests run on, so that both
+// llvmpipe's sampler (gallivm's S3TC decoder), on which lfedit's GPU tests run, so that both
 // backends see identical texels; the S3TC specification leaves the rounding open:
 //   4-colour mode: c2 = c0 + floor(85 * (c1 - c0) / 256), c3 = c0 + floor(170 * (c1 - c0) / 256)
 //   3-colour mode (BC1, c0 <= c1): c2 = (c0 + c1 + 1) / 2, index 3 transparent black
 //   BC3 alpha, a0 > a1 (8 values): a_k = a0 + floor((a1 - a0) * w / 256) for codes 2..7 with
 //     w = floor(2331 * (code - 1) / 64), i.e. 36, 72, 109, 145, 182, 218 (≈ 256 * (code-1) / 7)
 //   BC3 alpha, a0 <= a1 (6 values): w = 51 * (code - 1) for codes 2..5, code 6 = 0, 7 = 255.
-// These differ from the exact fractions by up to 1.33 (colour) and 2.29 (alpha) codes.
+// These differ from the exact fractions by up to 1.33 (colour) and 2.29 (alpha) codes. They were
+// checked texel for texel against llvmpipe (Mesa 22.3, LLVM 15, 256-bit) sampling 4096 random
+// blocks of each format (both BC1 modes, both BC3 alpha modes; the GL sRGB and non-sRGB S3TC
+// formats), by texelFetch and by texture() with nearest filtering. (The 3-colour midpoint rounds up
+// because gallivm averages with pavgb; other GPUs may round it down, and differ by a code elsewhere
+// too.)
 void decode_bc1_block(const uint8_t block[8], uint8_t rgba[64]);
 // BC3: the alpha block (first 8 bytes) and a BC1 colour block always in 4-colour mode.
 void decode_bc3_block(const uint8_t block[16], uint8_t rgba[64]);

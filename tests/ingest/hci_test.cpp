@@ -304,7 +304,8 @@ TEST(HciCommands, IngestAndInfoThroughTheProgram) {
 
   r = run_lfedit("ingest lytro '" + scene.string() + "' -o '" + (dir / "x.lf").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("unknown capture kind 'lytro' (lfedit ingest knows: hci)"),
+  EXPECT_NE(r.output.find("unknown capture kind 'lytro' (lfedit ingest knows: hci, grid, "
+                          "stanford, rig)"),
             std::string::npos)
       << r.output;
   r = run_lfedit("ingest hci '" + scene.string() + "'");
