@@ -3,6 +3,7 @@
 #include "lf/ktx2.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <iterator>

@@ -207,6 +207,16 @@ TEST(Ktx2, RoundTripEveryFormatAndLayerCount) {
   }
 }
 
+TEST(Ktx2, LayerCountZeroIsOneLayer) {
+  // KTX 2.0 writes 0 for a texture that is not an array; lfedit reads it as one layer.
+  Ktx2Texture tex = make_texture(TextureFormat::Bc3Srgb, 4, 8, 1, 9);
+  std::string bytes = encode_ktx2(tex);
+  for (int i = 0; i < 4; ++i) bytes[32 + i] = 0;
+  const Ktx2Texture back = parse_ktx2(bytes, "plain.ktx2");
+  EXPECT_EQ(back.layers, 1);
+  EXPECT_EQ(back.data, tex.data);
+}
+
 TEST(Ktx2, MissingFileIsAnError) {
   const std::string msg = error_of([] { read_ktx2(scratch_dir() / "none.ktx2"); });
   EXPECT_NE(msg.find("none.ktx2"), std::string::npos) << msg;
