@@ -2,6 +2,7 @@
 // rectified, whose names carry the gantry's camera positions. The positions, not the CC index,
 // place each view in its row, because some captures ran the gantry back and forth.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -113,6 +114,15 @@ LightFieldInfo ingest_stanford(const fs::path& dir, const fs::path& out,
                  "%s: %d of %d rows are lawnmower-ordered (CC runs backwards); placed by X\n",
                  where.c_str(), reversed_rows, rows);
   }
+
+  // The gantry's origin is arbitrary, and the archive's views are rectified to a region in front
+  // of the grid's centre: centre the grid on the z axis, where the ST rectangle is.
+  std::array<double, 2> mean{0.0, 0.0};
+  for (const auto& p : xy) {
+    mean[0] += p[0] / double(xy.size());
+    mean[1] += p[1] / double(xy.size());
+  }
+  for (auto& p : xy) p = {p[0] - mean[0], p[1] - mean[1]};
 
   ReadOptions read;
   read.color_space = ColorSpace::Srgb;

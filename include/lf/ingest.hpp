@@ -80,7 +80,9 @@ std::string expand_grid_pattern(const std::string& pattern, int row, int col, in
 // rows (CC running backwards on alternate rows) come out right: the first row fixes which way X
 // runs (CC increasing there), and every row is sorted by X that way. Positions are mirrored as
 // needed so that x grows with col and y falls with row (the model's convention), scaled to
-// metres and snapped to a rectilinear grid as for ingest_grid. The views are already rectified.
+// metres, taken relative to the grid's centre (the gantry's origin is arbitrary; the ST
+// rectangle is centred in front of the grid) and snapped to a rectilinear grid as for
+// ingest_grid. The views are already rectified.
 // A hole in the grid, two files for one view, or views of different sizes are lf::Errors naming
 // the files; nothing is written then.
 struct StanfordOptions {

@@ -50,6 +50,22 @@ fs::path write_stanford(const Capture& cap, const fs::path& dir, bool lawnmower)
   return dir;
 }
 
+// The same capture with the archive's other conventions: JPEG files, X falling with CC and Y
+// falling with RR, positions with a gantry offset (negative numbers in the names).
+fs::path write_stanford_jpeg(const Capture& cap, const fs::path& dir) {
+  fs::create_directories(dir);
+  const LightFieldInfo& info = cap.info;
+  for (int v = 0; v < info.view_count(); ++v) {
+    const Vec3 p = info.camera_position(v);
+    char name[96];
+    std::snprintf(name, sizeof name, "out_%02d_%02d_%f_%f_.jpg", info.views[size_t(v)].row,
+                  info.views[size_t(v)].col, p.y * 1000.0 - 859.738525,
+                  -p.x * 1000.0 - 1022.898743);
+    write_image(dir / name, cap.views[size_t(v)]);
+  }
+  return dir;
+}
+
 fs::path stanford_file(const fs::path& dir, int rr, int cc) {
   char prefix[32];
   std::snprintf(prefix, sizeof prefix, "out_%02d_%02d_", rr, cc);
@@ -136,6 +152,21 @@ TEST(ReadersTest, StanfordAndGridRoundTripToTheSameLightField) {
   lf->load_all_views(Channels::Rgba);
   for (int v = 0; v < cap.info.view_count(); ++v)
     EXPECT_GT(psnr_srgb(lf->view_image(v), cap.views[size_t(v)]), 45.0) << "view " << v;
+}
+
+TEST(ReadersTest, StanfordTakesJpegOffsetsAndEitherDirection) {
+  const fs::path dir = scratch_dir();
+  const Capture cap = small_capture();
+  const fs::path in = write_stanford_jpeg(cap, dir / "in");
+  EXPECT_TRUE(fs::exists(in / "out_00_00_-809.738525_-947.898743_.jpg"));
+  const LightFieldInfo info = ingest_stanford(in, dir / "out.lf", {}, IngestOptions{true, {}});
+  // The gantry's origin is arbitrary: the grid is centred in front of the ST rectangle.
+  expect_same_geometry(info, cap.info);
+  auto lf = LightField::open(dir / "out.lf");
+  lf->load_all_views(Channels::Rgb);
+  for (int v = 0; v < cap.info.view_count(); ++v)
+    // Lossy JPEG (the writer's default quality) of a textured backdrop at 32 x 24 texels.
+    EXPECT_GT(psnr_srgb(lf->view_image(v), cap.views[size_t(v)]), 24.0) << "view " << v;
 }
 
 TEST(ReadersTest, GridTakesPositionsFieldOfViewAndMattes) {
