@@ -85,9 +85,15 @@ struct GpuRenderer::Impl {
                                                             : scene->lightfields[i].name;
       auto& b = bindings[i];
       b.lf = need.lf.get();
-      b.layout = gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
       b.unit = unit++;
-      textures.push_back(gpu::ArrayTexture::upload(name, *need.lf, b.layout, context->info()));
+      if (need.lf->packed()) {
+        // Compressed layers go up as they are, in the pack's tiling.
+        textures.push_back(gpu::ArrayTexture::upload_packed(name, *need.lf, need.views, context->info()));
+        b.layout = textures.back().layout();
+      } else {
+        b.layout = gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
+        textures.push_back(gpu::ArrayTexture::upload(name, *need.lf, b.layout, context->info()));
+      }
       bytes_uploaded += textures.back().bytes_uploaded();
     }
     if (stats) stats->upload_ms = ms_since(t0);

@@ -11,6 +11,7 @@
 
 #include "gpu_context.hpp"
 #include "lf/error.hpp"
+#include "lf/ktx2.hpp"
 
 namespace lf::gpu {
 
@@ -181,6 +182,85 @@ TextureLayout plan_layout_for(const std::string& name, const LightField& lf,
                                      layers, device.max_texture_size, gutter);
   layout.bytes_per_texel = info.color_space == ColorSpace::Srgb ? 4 : 16;
   return layout;
+}
+
+// EXT_texture_sRGB's S3TC formats (glcorearb.h leaves them out). BC1 is the RGBA variant, as the
+// KTX2 file says (VK_FORMAT_BC1_RGBA_SRGB_BLOCK): index 3 of a 3-colour block is transparent
+// black, which the CPU decoder reads the same way.
+constexpr GLenum kSrgbAlphaDxt1 = 0x8C4D;  // GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT
+constexpr GLenum kSrgbAlphaDxt5 = 0x8C4F;  // GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
+
+ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightField& lf,
+                                         const std::vector<int>& views, const DeviceInfo& device) {
+  const LightFieldInfo& info = lf.info();
+  LF_CHECK(info.texture.has_value(), "upload_packed of a light field that is not packed");
+  const TextureLayoutInfo& p = *info.texture;
+  const std::filesystem::path file = lf.dir() / p.file;
+  const Ktx2Texture tex = read_ktx2(file);  // checked field by field
+  if (tex.width != p.layer_width || tex.height != p.layer_height || tex.layers != p.layers ||
+      format_name(tex.format) != p.format)
+    throw Error(file.string() + ": the texture does not match lightfield.json's \"texture\" object");
+  if (p.layers > device.max_array_layers || p.layer_width > device.max_texture_size ||
+      p.layer_height > device.max_texture_size)
+    throw Error("light field '" + name + "': its packed texture has " + std::to_string(p.layers) +
+                " layers of " + size_text(p.layer_width, p.layer_height) + " but the GPU allows " +
+                std::to_string(device.max_array_layers) + " layers of at most " +
+                size_text(device.max_texture_size, device.max_texture_size) + "; pack it again with --max-layers");
+  ArrayTexture texture;
+  TextureLayout& L = texture.layout_;
+  L.view_width = info.width;
+  L.view_height = info.height;
+  L.gutter = p.gutter;
+  L.tile_width = p.tile_width;
+  L.tile_height = p.tile_height;
+  L.tiles_x = p.tiles_x;
+  L.tiles_y = p.tiles_y;
+  L.layers = p.layers;
+  L.layer_width = p.layer_width;
+  L.layer_height = p.layer_height;
+  L.slot_of_view.resize(size_t(info.view_count()));
+  for (size_t v = 0; v < L.slot_of_view.size(); ++v) L.slot_of_view[v] = int(v);
+  L.bytes_per_texel = 4;
+  switch (tex.format) {
+    case TextureFormat::Bc1Srgb: texture.format_ = kSrgbAlphaDxt1; break;
+    case TextureFormat::Bc3Srgb: texture.format_ = kSrgbAlphaDxt5; break;
+    case TextureFormat::Rgba8Srgb: texture.format_ = GL_SRGB8_ALPHA8; break;
+  }
+  const long long bytes = (long long)tex.layer_bytes() * p.layers;
+  if (const long long limit = memory_limit(device); limit > 0 && bytes > limit)
+    throw Error("light field '" + name + "': its packed texture needs " + describe_bytes(bytes) +
+                " but the GPU has " + describe_bytes(limit));
+  check_gl("the GL calls before uploading a packed light field");
+  glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &texture.id_);
+  glTextureStorage3D(texture.id_, 1, texture.format_, L.layer_width, L.layer_height, L.layers);
+  if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY)
+    throw Error("light field '" + name + "': the GPU is out of memory for its texture (" + describe_bytes(bytes) + ")");
+  else if (e != GL_NO_ERROR)
+    throw Error("light field '" + name + "': the GPU refuses its " + p.format + " texture (" + gl_error_name(e) +
+                " from glTextureStorage3D)");
+  glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(texture.id_, GL_TEXTURE_BASE_LEVEL, 0);
+  glTextureParameteri(texture.id_, GL_TEXTURE_MAX_LEVEL, 0);
+  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+  reset_unpack_state();
+  std::vector<bool> wanted(size_t(p.layers), false);
+  for (int v : views) wanted[size_t(v / L.slots_per_layer())] = true;
+  for (int layer = 0; layer < p.layers; ++layer) {
+    if (!wanted[size_t(layer)]) continue;
+    const uint8_t* data = tex.data.data() + tex.layer_bytes() * size_t(layer);
+    if (tex.format == TextureFormat::Rgba8Srgb)
+      glTextureSubImage3D(texture.id_, 0, 0, 0, layer, L.layer_width, L.layer_height, 1, GL_RGBA,
+                          GL_UNSIGNED_BYTE, data);
+    else
+      glCompressedTextureSubImage3D(texture.id_, 0, 0, 0, layer, L.layer_width, L.layer_height, 1,
+                                    texture.format_, GLsizei(tex.layer_bytes()), data);
+    texture.uploaded_ += (long long)tex.layer_bytes();
+  }
+  check_gl("uploading a packed light field");
+  return texture;
 }
 
 ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,

@@ -234,6 +234,7 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
                          const LightFieldMap* in_memory) {
   options.check();
   SceneNeeds needs;
+  needs.backend = options.backend;
   needs.lightfields.resize(scene.lightfields.size());
   ir::NodePtr root = bind_params(scene, scene.render);
   std::set<int> with_views, any;
@@ -299,8 +300,13 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
 
 void load_needed_views(SceneNeeds& needs, bool quiet) {
   (void)quiet;
-  for (auto& need : needs.lightfields)
-    if (need.lf && need.views_read) need.lf->load_views(need.views, need.channels);
+  for (auto& need : needs.lightfields) {
+    if (!need.lf || !need.views_read) continue;
+    // The GPU backend uploads a packed light field's compressed layers as they are: nothing to
+    // decode on the CPU.
+    if (needs.backend == Backend::Gpu && need.lf->packed()) continue;
+    need.lf->load_views(need.views, need.channels);
+  }
 }
 
 std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options) {

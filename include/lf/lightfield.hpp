@@ -183,6 +183,10 @@ class LightField {
 
   // Decoded view as an Image (for writing, tests and packing).
   Image view_image(int view) const;
+  // True when the light field is packed (lightfield.json has a "texture" and the file is there):
+  // load_views() then decodes views from the texture (BC1/BC3/RGBA8) rather than the view files,
+  // so every backend reads the texels a GPU samples.
+  bool packed() const;
   // The stored texels of a view (for uploading to a GPU texture as they are).
   const ViewTexels& view_texels(int view) const { return texels_[size_t(view)]; }
 
@@ -195,6 +199,7 @@ class LightField {
   PlaneIntersector uv_hit_;    // sample()'s intersections with info_.uv and info_.st
   PlaneIntersector st_hit_;
   void init_grid();
+  void load_packed_views(const std::vector<int>& views);
 };
 
 // Reads and validates a manifest; every error names the file and the JSON field.

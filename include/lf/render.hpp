@@ -40,6 +40,7 @@ struct RenderOptions {
   void check() const;
 };
 
+
 // What the scene reads, worked out from the geometry before any view is decoded.
 struct LightFieldNeeds {
   int index = -1;                  // into Scene::lightfields
@@ -56,6 +57,7 @@ struct SceneNeeds {
   std::set<std::string> operators;           // IR operators of the bound render expression
   long long lens_samples_per_pixel = 1;      // rays per pixel: lens samples x projections
   bool all_views_reason_warp = false;        // a non-rigid warp forced reading every view
+  Backend backend = Backend::Gpu;            // the backend the views are read for
 };
 
 // Light fields already in memory, by the path a scene's load() resolves to (tests, benchmarks).
