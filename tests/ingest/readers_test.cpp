@@ -358,9 +358,8 @@ struct RigCase {
 
 // Raw images are the analytic scene seen through each homography (the inverse warp of the
 // ground truth, made without any resampling), and RIG.json holds the forward homographies.
-RigCase write_rig(const fs::path& dir) {
+RigCase write_rig(const fs::path& dir, const SynthScene& scene = rig_scene()) {
   RigCase rc;
-  const SynthScene scene = rig_scene();
   CaptureOptions o;
   o.rows = o.cols = 3;
   o.spacing = 0.05;
@@ -447,6 +446,32 @@ TEST(ReadersTest, RigRectifiesKnownHomographiesToTheGroundTruth) {
   std::printf("rig: common rectangle %dx%d of %dx%d, worst view PSNR %.1f dB\n", w, h, kView, kView,
               worst);
   EXPECT_NE(report.summary().find("common ST rectangle"), std::string::npos);
+}
+
+// Warping premultiplied colour filters colour and coverage with the same weights, so a white
+// card's soft edge stays white wherever it has coverage: no dark fringe from the clear (and
+// colourless) pixels around it, which a warp of straight colour would blend in.
+TEST(ReadersTest, RigSoftEdgesTakeNoDarkFringe) {
+  SynthScene scene;
+  SynthPlane card;
+  card.rect = Rect::from_center(Vec3(0.0, 0.0, -1.0), Vec3(0.3, 0.0, 0.0), Vec3(0.0, 0.3, 0.0));
+  card.soft_edge = 0.15;
+  scene.planes.push_back(card);  // solid white
+  const fs::path dir = scratch_dir();
+  const RigCase rc = write_rig(dir, scene);
+  ingest_rig(rc.rig, rc.images, dir / "out.lf", IngestOptions{true, {}});
+  auto lf = LightField::open(dir / "out.lf");
+  lf->load_all_views(Channels::Rgba);
+  int edge_texels = 0;
+  for (int v = 0; v < lf->info().view_count(); ++v) {
+    const Image view = lf->view_image(v);
+    for (const Rgba& p : view.pixels) {
+      if (p.a < 0.05f || p.a > 0.95f) continue;
+      ++edge_texels;
+      EXPECT_GT(p.r / p.a, 0.97f) << "view " << v << " alpha " << p.a;
+    }
+  }
+  EXPECT_GT(edge_texels, 100);
 }
 
 TEST(ReadersTest, RigBadHomographiesAreNamed) {
