@@ -8,6 +8,7 @@
 #include "lf/error.hpp"
 #include "lf/ingest.hpp"
 #include "lf/lightfield.hpp"
+#include "lf/pack.hpp"
 
 namespace lf {
 
@@ -53,7 +54,78 @@ double parse_units(const std::string& text) {
   return v;
 }
 
+constexpr const char* kPackUsage =
+    "usage: lfedit pack NAME.lf [--format auto|bc1|bc3|rgba8]\n"
+    "                   [--encoder squish-range|squish-cluster|squish-iterative|stb|stb-hq]\n"
+    "                   [--max-layers N] [--quiet]\n"
+    "  writes NAME.lf/texture.ktx2 (views as layers of a 2D array texture, tiled when they\n"
+    "  outnumber N, default 2048) and records its layout in NAME.lf/lightfield.json.\n"
+    "  auto: BC1 when every alpha is 1, else BC3. Default encoder: squish-cluster.\n";
+
+constexpr const char* kBenchPackUsage =
+    "usage: lfedit bench pack [--hci DIR] [--csv FILE] [--plot FILE.png] [--size N] [--quiet]\n"
+    "  every encoder on 9x9 synthetic spheres of NxN (default 256) and, with --hci, an HCI\n"
+    "  scene: RGB and alpha PSNR, Mpix/s total and per core. The plot needs gnuplot.\n";
+
+// An integer option value, or lf::Error naming the option.
+int int_value(const std::string& text, const std::string& option) {
+  size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size()) {
+    throw Error(option + ": expected an integer, got '" + text + "'");
+  }
+  return v;
+}
+
 }  // namespace
+
+int run_pack(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--format", "--encoder", "--max-layers"},
+                  {"-q", "--quiet", "-h", "--help"});
+  if (args.flag("-h") || args.flag("--help")) {
+    std::cout << kPackUsage;
+    return 0;
+  }
+  const std::string& dir = args.need(0, "a light field folder (lfedit pack NAME.lf)");
+  if (args.positional().size() > 1) {
+    throw Error("unexpected argument '" + args.positional()[1] + "'");
+  }
+  PackOptions options;
+  if (auto v = args.value("--format")) options.format = parse_pack_format(*v);
+  if (auto v = args.value("--encoder")) options.encoder = parse_encoder(*v);
+  if (auto v = args.value("--max-layers")) options.max_layers = int_value(*v, "--max-layers");
+  options.quiet = args.flag("-q") || args.flag("--quiet");
+  options.check();
+  const PackReport report = pack_lightfield(dir, options);
+  std::printf("packed %s/%s: %s\n", dir.c_str(), report.layout.file.c_str(),
+              report.summary().c_str());
+  return 0;
+}
+
+int run_bench_pack(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--hci", "--csv", "--plot", "--size"},
+                  {"-q", "--quiet", "-h", "--help"});
+  if (args.flag("-h") || args.flag("--help")) {
+    std::cout << kBenchPackUsage;
+    return 0;
+  }
+  if (!args.positional().empty()) {
+    throw Error("unexpected argument '" + args.positional()[0] + "'");
+  }
+  BenchPackOptions options;
+  if (auto v = args.value("--hci")) options.hci_dir = *v;
+  if (auto v = args.value("--csv")) options.csv = *v;
+  if (auto v = args.value("--plot")) options.plot = *v;
+  if (auto v = args.value("--size")) options.synthetic_size = int_value(*v, "--size");
+  options.quiet = args.flag("-q") || args.flag("--quiet");
+  std::cout << bench_pack(options);
+  return 0;
+}
 
 int run_ingest(const std::vector<std::string>& argv) {
   const Args args(argv, {"-o", "--output", "--alpha", "--units", "--st-depth", "--st-half-width"},

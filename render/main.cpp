@@ -20,6 +20,7 @@ struct Command {
 const Command kCommands[] = {
     {"ingest", lf::run_ingest, "turn a capture into a light field: ingest hci DIR -o NAME.lf"},
     {"info", lf::run_info_with_gpu, "describe a light field or the GPU: info NAME.lf, info --gpu"},
+    {"pack", lf::run_pack, "tile and compress the views into NAME.lf/texture.ktx2: pack NAME.lf"},
     {"render", lf::run_render, "render a scene: render SCENE.lfs -o OUT.png --size WxH"},
     {"demo", lf::run_demo, "run the whole pipeline on a built-in synthetic capture: demo OUTDIR"},
     {"bench", lf::run_bench, "measure error against run time: bench render [--quick]"},

@@ -38,6 +38,9 @@ int run_info(const std::vector<std::string>& args);    // lfedit info NAME.lf
 int run_render(const std::vector<std::string>& args);  // lfedit render SCENE.lfs -o OUT ...
 int run_demo(const std::vector<std::string>& args);    // lfedit demo OUTDIR
 int run_bench(const std::vector<std::string>& args);   // lfedit bench render ...
+int run_pack(const std::vector<std::string>& args);    // lfedit pack NAME.lf [--format F] ...
+// lfedit bench pack [--hci DIR] [--csv FILE]: the arguments after "pack"; run_bench calls it.
+int run_bench_pack(const std::vector<std::string>& args);
 // lfedit info [NAME.lf] [--gpu]: run_info, plus the GPU's description with --gpu. It lives in
 // render/ because ingest, which owns run_info, does not depend on the GPU layer.
 int run_info_with_gpu(const std::vector<std::string>& args);

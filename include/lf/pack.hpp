@@ -1,0 +1,122 @@
+// `lfedit pack`: a light field's views tiled into the layers of a 2D array texture, S3TC
+// compressed (BC1 / BC3) or kept as RGBA8, written as NAME.lf/texture.ktx2 with its layout in
+// the manifest (the "texture" object, see lf/lightfield.hpp).
+//
+// Texels are the views' 8-bit storage as it is: sRGB-encoded premultiplied colour and linear
+// alpha, what an sRGB texture holds. A linear (float) light field is converted to that form
+// first (colour clamped to [0, 1]): the texture formats are 8-bit sRGB, so the GPU would read the
+// same values from an 8-bit light field.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lf/ktx2.hpp"
+#include "lf/lightfield.hpp"
+
+namespace lf {
+
+// Texture format asked for; Auto picks BC1 when every alpha is 1 (255), else BC3.
+enum class PackFormat { Auto, Bc1, Bc3, Rgba8 };
+// The S3TC block encoders lfedit can call, fastest first within each library.
+enum class BlockEncoder { SquishRange, SquishCluster, SquishIterative, Stb, StbHq };
+
+// Names as on the command line and in the manifest: "auto", "bc1", ...; "squish-range", ...
+const char* pack_format_name(PackFormat f);
+const char* encoder_name(BlockEncoder e);
+// Parse a name; an unknown one is an lf::Error naming `option` and the names known.
+PackFormat parse_pack_format(const std::string& name, const std::string& option = "--format");
+BlockEncoder parse_encoder(const std::string& name, const std::string& option = "--encoder");
+// Every encoder, in the order of the enum (the benchmark's rows).
+std::vector<BlockEncoder> all_encoders();
+
+struct PackOptions {
+  // Texture format; Auto chooses BC1 for opaque views and BC3 for views with alpha.
+  PackFormat format = PackFormat::Auto;
+  // S3TC encoder for BC1/BC3 (ignored for RGBA8). Cluster fit is squish's default: far better
+  // than range fit at a few times its cost.
+  BlockEncoder encoder = BlockEncoder::SquishCluster;
+  // Most array layers the texture may have (GL_MAX_ARRAY_TEXTURE_LAYERS is 2048 on most
+  // drivers; the paper used 512). More views than this are tiled several to a layer.
+  int max_layers = 2048;
+  // Edge texels replicated around each tiled view, per side, against bleeding under bilinear
+  // filtering; a multiple of 4 so that no BC block holds texels of two views. Unused when each
+  // view has its own layer (the sampler's clamp to edge does the same there).
+  int gutter = 4;
+  // Largest layer side in texels (GL 4.5 guarantees 16384).
+  int max_layer_size = 16384;
+  // No progress on stderr.
+  bool quiet = false;
+
+  // Throws lf::Error naming the bad field: by its command-line option where it has one
+  // ("--max-layers"), else by its name ("gutter").
+  void check() const;
+};
+
+// The layout of `view_count` views of w x h in layers: one view per layer (tiles 1x1, gutter
+// 0, tiles of w x h, rounded up to multiples of 4 when `block_aligned`, as BC textures must be)
+// while view_count <= max_layers; else tiles of round_up4(w) + 2 gutter by round_up4(h) + 2
+// gutter in the most nearly square grid per layer (smallest longer side, then fewest tiles)
+// that needs no more than max_layers layers. lf::Error naming --max-layers when no grid fits
+// max_layer_size. file, format and encoder are left for the caller.
+TextureLayoutInfo plan_pack_layout(int w, int h, int view_count, const PackOptions& options,
+                                   bool block_aligned = true);
+
+// Texels of one layer row `y` (layer_width * 4 bytes, sRGB8 RGBA premultiplied) as the layout
+// places the views: each tile repeats its view's edge texels in its gutter and padding (so
+// bilinear filtering at a view's edge reads the edge, as clamp to edge would); slots
+// without a view are transparent black. `views[i]` are view i's srgb8 texels (w*h*4).
+void layer_row(const TextureLayoutInfo& layout, int w, int h,
+               const std::vector<const uint8_t*>& views, int layer, int y, uint8_t* out);
+
+// Compresses one 4x4 block of RGBA8 texels (row-major, 64 bytes) to BC1 (8 bytes) or BC3 (16
+// bytes) with `encoder`. Alpha is not used to weight colour: the texels are premultiplied, so a
+// faint texel's colour is already small. (encode.cpp)
+void encode_block(BlockEncoder encoder, TextureFormat format, const uint8_t rgba[64],
+                  uint8_t* block);
+
+struct PackReport {
+  TextureLayoutInfo layout;  // as recorded in the manifest
+  TextureFormat format = TextureFormat::Bc1Srgb;
+  BlockEncoder encoder = BlockEncoder::SquishCluster;
+  bool converted_from_linear = false;  // the views were float and were converted to sRGB8
+  double rgb_psnr = 0.0;        // dB over the views' premultiplied sRGB-encoded RGB (peak 255)
+  double alpha_psnr = 0.0;      // dB over alpha; both +infinity when exact
+  long long texels = 0;         // view texels encoded (gutters not counted)
+  double encode_seconds = 0.0;  // tiling and compression only
+  double seconds = 0.0;         // everything: load, encode, measure, write
+  int threads = 1;
+  double mpix_per_s() const { return texels / 1e6 / encode_seconds; }
+  double mpix_per_s_per_core() const { return mpix_per_s() / threads; }
+  // "bc1 squish-cluster: 81 layers (1x1 tiles of 512x512), RGB 41.2 dB, alpha inf, ..."
+  std::string summary() const;
+};
+
+// Packs a light field already in memory (all views loaded) into a texture; fills `report`
+// (when not null) with everything but `seconds`. The texture's key "lfedit.lightfield" is left
+// for the caller.
+Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackReport* report);
+
+// `lfedit pack NAME.lf`: loads every view, packs, writes NAME.lf/texture.ktx2 (the updated
+// manifest's JSON under the key "lfedit.lightfield") and then NAME.lf/lightfield.json with the
+// "texture" object, each atomically and texture first: a pack that fails or is interrupted
+// before the texture is in place leaves NAME.lf as it was.
+PackReport pack_lightfield(const std::filesystem::path& dir, const PackOptions& options);
+
+struct BenchPackOptions {
+  std::filesystem::path hci_dir;  // an HCI scene (e.g. cotton) to add rows for; empty: none
+  std::filesystem::path csv;      // where to write the rows as CSV; empty: none
+  std::filesystem::path plot;     // PNG of PSNR against Mpix/s via gnuplot; empty: beside csv
+  int synthetic_size = 256;       // views of the synthetic light field (9x9 of size^2)
+  bool quiet = true;              // no progress on stderr
+};
+
+// `lfedit bench pack`: every encoder on the synthetic spheres (soft alpha, BC3) and, when given,
+// the HCI scene (opaque, BC1). Returns a table: light field, format, encoder, RGB and alpha PSNR,
+// Mpix/s total and per core, seconds. The plot is skipped (said in the table's last line) when
+// gnuplot is not on PATH.
+std::string bench_pack(const BenchPackOptions& options);
+
+}  // namespace lf
