@@ -303,9 +303,11 @@ std::string bench_render(const BenchOptions& options) {
 }
 
 int run_bench(const std::vector<std::string>& argv) {
+  // `lfedit bench pack ...` is the encoders' benchmark (ingest/).
+  if (!argv.empty() && argv[0] == "pack") return run_bench_pack({argv.begin() + 1, argv.end()});
   Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes"});
-  const std::string& what = args.need(0, "what to measure (render)");
-  if (what != "render") throw Error("bench: unknown benchmark '" + what + "'; available: render");
+  const std::string& what = args.need(0, "what to measure (render or pack)");
+  if (what != "render") throw Error("bench: unknown benchmark '" + what + "'; available: render, pack");
   BenchOptions options;
   options.quick = args.flag("--quick");
   options.csv = args.value("--csv").value_or("");

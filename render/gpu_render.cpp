@@ -8,6 +8,7 @@
 #include <cstring>
 #include <iomanip>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "field_program.hpp"
@@ -375,14 +376,30 @@ std::string GpuRenderer::explain() const {
     const auto& b = m.bindings[i];
     if (!b.lf) continue;
     int uploaded = 0;
-    for (int slot : b.layout.slot_of_view) uploaded += slot >= 0;
+    if (b.lf->packed()) {
+      // Whole layers of the packed texture go up: the views in layers some wanted view is in.
+      std::set<int> layers;
+      for (int v : m.needs->lightfields[i].views) layers.insert(b.layout.layer_of_slot(v));
+      for (int v = 0; v < b.lf->info().view_count(); ++v) uploaded += layers.count(b.layout.layer_of_slot(v)) > 0;
+    } else {
+      for (int slot : b.layout.slot_of_view) uploaded += slot >= 0;
+    }
     s << "  texture of " << (m.scene->lightfields[i].name.empty() ? m.scene->lightfields[i].path.string()
                                                                   : m.scene->lightfields[i].name)
       << ": " << uploaded << " of " << b.lf->info().view_count() << " views uploaded, " << b.layout.layers
-      << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height;
+      << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height
+      << (b.lf->packed() ? " (packed " + b.lf->info().texture->format + ", uploaded as stored)" : std::string());
     if (b.layout.slots_per_layer() > 1)
       s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter " << b.layout.gutter << ")";
-    s << ", " << gpu::describe_bytes(b.layout.bytes()) << "\n";
+    long long bytes = b.layout.bytes();
+    if (b.lf->packed()) {
+      const std::string& f = b.lf->info().texture->format;
+      const long long per_layer = f == "rgba8" ? 4LL * b.layout.layer_width * b.layout.layer_height
+                                               : (f == "bc1" ? 8LL : 16LL) * (b.layout.layer_width / 4) *
+                                                     (b.layout.layer_height / 4);
+      bytes = per_layer * b.layout.layers;
+    }
+    s << ", " << gpu::describe_bytes(bytes) << "\n";
   }
   s << "  bytes uploaded: " << gpu::describe_bytes(m.bytes_uploaded) << "\n";
   s << "  operators compiled in:";

@@ -23,7 +23,7 @@ const Command kCommands[] = {
     {"pack", lf::run_pack, "tile and compress the views into NAME.lf/texture.ktx2: pack NAME.lf"},
     {"render", lf::run_render, "render a scene: render SCENE.lfs -o OUT.png --size WxH"},
     {"demo", lf::run_demo, "run the whole pipeline on a built-in synthetic capture: demo OUTDIR"},
-    {"bench", lf::run_bench, "measure error against run time: bench render [--quick]"},
+    {"bench", lf::run_bench, "measure error against run time: bench render|pack [...]"},
 };
 
 void usage(FILE* to) {
