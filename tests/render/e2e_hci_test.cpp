@@ -130,5 +130,30 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
 
 INSTANTIATE_TEST_SUITE_P(Backends, HciCottonBackend, ::testing::Values("cpu", "gpu"));
 
+TEST(HciCotton, PackedWithBc1RendersExample1OnBothBackends) {
+  LF_REQUIRE_DATA("hci/cotton");
+  auto cache = cotton_dir();
+  auto dir = scratch_dir();
+  std::filesystem::copy(cache / "cotton.lf", dir / "cotton.lf", std::filesystem::copy_options::recursive);
+  std::filesystem::copy_file(cache / "example1.lfs", dir / "example1.lfs");
+  auto p = run_lfedit("pack '" + (dir / "cotton.lf").string() + "' --format bc1 --encoder squish-cluster --quiet");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  ASSERT_TRUE(std::filesystem::exists(dir / "cotton.lf" / "texture.ktx2"));
+  Image want = read_image(shared_data() / "hci" / "cotton" / "input_Cam040.png");
+  Image got[2];
+  const char* backends[2] = {"cpu", "gpu"};
+  for (int k = 0; k < 2; ++k) {
+    auto out = dir / (std::string(backends[k]) + ".exr");
+    auto r = run_lfedit("render '" + (dir / "example1.lfs").string() + "' -o '" + out.string() +
+                        "' --size 512x512 --quiet --backend " + backends[k]);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    got[k] = read_image(out);
+    double psnr = psnr_srgb(got[k], want);
+    EXPECT_GE(psnr, 33.0) << backends[k];
+    std::cerr << "packed bc1 example 1 on " << backends[k] << ": PSNR " << psnr << " dB\n";
+  }
+  EXPECT_GE(psnr_srgb(got[1], got[0]), 45.0);
+}
+
 }  // namespace
 }  // namespace lf::test
