@@ -42,6 +42,39 @@ void collect_loads(const Node& n, bool under_cameras, std::set<int>& views, std:
   for (const auto& k : n.kids) collect_loads(*k, cams, views, any);
 }
 
+// Light fields whose alpha some operator reads: an operand of a Porter-Duff operator that weighs
+// by alpha, of composite() with an alpha factor on the other side, of a GLSL function (which may
+// read anything), or under a multiplication (its alpha scales the other's). A light field that is
+// only projected, summed, added or copied has its alpha passed through to the output and nothing
+// else: for a BC3 light field, --explain says so.
+void collect_alpha_readers(const Node& n, bool reading, std::set<int>& out) {
+  if (n.op == Op::Load) {
+    if (reading) out.insert(n.index);
+    return;
+  }
+  bool here = reading;
+  switch (n.op) {
+    case Op::PorterDuffOp:
+      here = reading || (n.pd != ir::PorterDuff::Plus && n.pd != ir::PorterDuff::Copy &&
+                         n.pd != ir::PorterDuff::Dest && n.pd != ir::PorterDuff::Clear);
+      break;
+    case Op::Composite:
+      for (int k = 0; k < 2; ++k)
+        here = here || (n.kids[size_t(k)]->op != Op::BlendZero && n.kids[size_t(k)]->op != Op::BlendOne);
+      break;
+    case Op::Multiply:
+      here = true;
+      break;
+    case Op::Apply:
+      here = reading || n.apply_fn == ir::ApplyFn::Glsl || n.apply_fn == ir::ApplyFn::Multiply ||
+             n.apply_fn == ir::ApplyFn::Screen;
+      break;
+    default:
+      break;
+  }
+  for (const auto& k : n.kids) collect_alpha_readers(*k, here, out);
+}
+
 void collect_ops(const Node& n, std::set<std::string>& ops) {
   switch (n.type) {
     case ir::Type::LightField:
@@ -256,6 +289,9 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
     need.channels = need.lf->info().alpha == AlphaMode::Opaque ? Channels::Rgb : Channels::Rgba;
   }
   collect_ops(*root, needs.operators);
+  std::set<int> alpha_readers;
+  collect_alpha_readers(*root, false, alpha_readers);
+  for (auto& need : needs.lightfields) need.alpha_read_by_operators = alpha_readers.count(need.index) > 0;
 
   EvalContext cx{&scene, &needs, options.backend == Backend::Gpu};
   if (options.backend == Backend::Cpu) detail::reject_cpu_unsupported(cx, *root);
@@ -349,6 +385,11 @@ std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOpt
     }
     s << "\n    channels: "
       << (need.channels == Channels::Rgb ? "RGB (opaque: alpha is never read)" : "RGBA") << "\n";
+    if (need.channels == Channels::Rgba && !need.alpha_read_by_operators) {
+      const bool bc3 = info.texture && info.texture->format == "bc3";
+      s << "    alpha: read by no operator, only passed on to the output's alpha"
+        << (bc3 ? " (its BC3 texture's alpha blocks serve nothing else)" : "") << "\n";
+    }
     s << "    bytes read: " << human_bytes(double(need.file_bytes)) << " from disk, "
       << human_bytes(double(need.decoded_bytes)) << " decoded\n";
     total_file += need.file_bytes;

@@ -50,6 +50,9 @@ struct LightFieldNeeds {
   Channels channels = Channels::Rgba;  // Rgb for opaque light fields: alpha is never read
   size_t file_bytes = 0;           // size on disk of those view files
   size_t decoded_bytes = 0;        // their texels in memory
+  // Whether an operator reads its alpha (over, in, composite with alpha factors, *, GLSL, …);
+  // false when alpha is only carried to the output.
+  bool alpha_read_by_operators = false;
 };
 
 struct SceneNeeds {

@@ -41,6 +41,23 @@ TEST(Pruning, OpaqueLightFieldsNeverReadAlpha) {
   EXPECT_EQ(n.lightfields[0].channels, Channels::Rgb);
 }
 
+TEST(Pruning, AlphaReadByOperatorsOnlyWhereOneWeighsByIt) {
+  LightFieldMap lfs = {{"/mem/a.lf", make_lightfield(2, 2, 4, 4, [](int, int, int) {
+                          return Rgba(0.2f, 0.1f, 0.1f, 0.5f);
+                        })}};
+  auto read = [&](const std::string& expr) {
+    return analyze("lightfield A = load(\"/mem/a.lf\")\nrender project(" + expr + ")\n", lfs)
+        .lightfields[0]
+        .alpha_read_by_operators;
+  };
+  EXPECT_FALSE(read("A"));
+  EXPECT_FALSE(read("A + A"));
+  EXPECT_FALSE(read("warp(A, transform(translate(0.01, 0, 0)))"));
+  EXPECT_TRUE(read("A over A"));
+  EXPECT_TRUE(read("A * A"));
+  EXPECT_TRUE(read("composite(1, 1-alpha, A, A)"));
+}
+
 TEST(Pruning, UnreferencedLightFieldsAreNeverOpened) {
   auto lfs = grid5();
   // The second file does not exist: opening it would fail.
