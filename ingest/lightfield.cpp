@@ -281,6 +281,12 @@ std::shared_ptr<LightField> LightField::open(const fs::path& dir) {
   return lf;
 }
 
+std::shared_ptr<LightField> LightField::open_view_files(const fs::path& dir) {
+  std::shared_ptr<LightField> lf = open(dir);
+  lf->info_.texture.reset();  // packed() is then false: load_views() reads the view files
+  return lf;
+}
+
 std::shared_ptr<LightField> LightField::from_views(LightFieldInfo info, std::vector<Image> views) {
   const std::string where =
       info.provenance.source.empty() ? "in-memory light field" : info.provenance.source;

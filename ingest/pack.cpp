@@ -368,7 +368,8 @@ PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
   options.check();
   const auto start = std::chrono::steady_clock::now();
   const fs::path folder = detail::without_trailing_slash(dir);
-  std::shared_ptr<LightField> lf = LightField::open(folder);
+  // The view files, not an earlier pack's texture: a repack starts from the source again.
+  std::shared_ptr<LightField> lf = LightField::open_view_files(folder);
   lf->load_all_views(Channels::Rgba);
 
   PackReport report;

@@ -152,6 +152,10 @@ class LightField {
  public:
   // Reads and validates NAME.lf/lightfield.json. Views are not decoded until load_views().
   static std::shared_ptr<LightField> open(const std::filesystem::path& dir);
+  // The same, but the views always come from the view files, as if the light field were not
+  // packed (info().texture is empty): what `lfedit pack` compresses, since packing a decoded
+  // texture again would compound the compression error with every pack.
+  static std::shared_ptr<LightField> open_view_files(const std::filesystem::path& dir);
   // An in-memory light field (synthetic captures, tests). Views are all loaded.
   static std::shared_ptr<LightField> from_views(LightFieldInfo info, std::vector<Image> views);
 

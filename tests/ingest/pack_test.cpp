@@ -184,6 +184,18 @@ TEST(Pack, LinearLightFieldsAreConvertedToTheSrgbTexels8BitStorageHolds) {
   }
 }
 
+TEST(Pack, RepackingStartsFromTheViewFilesNotTheTexture) {
+  const fs::path dir = write_lf(scratch_dir(), 2, 2, 16, 16, soft_texel);
+  const PackOptions options = quiet_options(PackFormat::Auto, BlockEncoder::SquishRange);
+  const Packed first = pack_and_read(dir, options);
+  const Packed second = pack_and_read(dir, options);
+  EXPECT_EQ(second.tex.data, first.tex.data);
+  EXPECT_EQ(second.report.rgb_psnr, first.report.rgb_psnr);
+  // A packed light field reads its views from the texture; open_view_files from the files.
+  EXPECT_TRUE(LightField::open(dir)->packed());
+  EXPECT_FALSE(LightField::open_view_files(dir)->packed());
+}
+
 TEST(Pack, TilesViewsWithGuttersThatRepeatTheEdges) {
   // 25 views of 10x6 in at most 4 layers: 7 tiles per layer, tiles of 12+8 x 8+8.
   const fs::path dir = write_lf(scratch_dir(), 5, 5, 10, 6, soft_texel);
