@@ -22,6 +22,7 @@
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/ingest.hpp"
+#include "lf/pack.hpp"
 #include "lf/parallel.hpp"
 #include "lf/render.hpp"
 #include "lf/synthetic.hpp"
@@ -302,9 +303,63 @@ std::string bench_render(const BenchOptions& options) {
   return t.str();
 }
 
+namespace {
+
+// What compression adds to a rendered image: LANGUAGE.md example 2 (the 81-camera refocus of
+// cotton at disparity 0.5) from each encoder's packed light field, against the unpacked one.
+std::string bench_pack_render(const std::filesystem::path& hci) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = fs::temp_directory_path() / "lfedit-bench-pack-render";
+  fs::remove_all(tmp);
+  IngestOptions io;
+  io.quiet = true;
+  ingest_hci(hci, tmp / "unpacked.lf", io);
+  const double d = 0.5, z = 4.25 / (1.0 + d / 8.605);
+  auto scene_for = [&](const fs::path& lf) {
+    std::ostringstream text;
+    text << std::setprecision(17) << "lightfield cotton = load(\"" << lf.string() << "\")\n"
+         << "render sum(i in cameras(cotton)) project(i, plane(center: (0,0,-" << z << "), right: ("
+         << 0.175 * z << ",0,0), up: (0," << 0.175 * z << ",0)), cotton)\n";
+    return text.str();
+  };
+  RenderOptions ro;
+  ro.width = ro.height = 512;
+  ro.quiet = true;
+  ro.backend = Backend::Gpu;
+  LightFieldMap none;
+  Image reference = time_scene(scene_for(tmp / "unpacked.lf"), none, ro, 1).image;
+  std::ostringstream s;
+  s << "\nWhat compression adds to a rendered image: example 2 (81-camera refocus of cotton, "
+       "disparity 0.5, GPU), packed against unpacked\n";
+  for (BlockEncoder e : all_encoders()) {
+    const fs::path dir = tmp / (std::string(encoder_name(e)) + ".lf");
+    fs::copy(tmp / "unpacked.lf", dir, fs::copy_options::recursive);
+    PackOptions po;
+    po.format = PackFormat::Bc1;
+    po.encoder = e;
+    po.quiet = true;
+    PackReport report = pack_lightfield(dir, po);
+    Timed t = time_scene(scene_for(dir), none, ro, 3);
+    s << "  bc1 " << std::left << std::setw(18) << encoder_name(e) << std::right << " texture "
+      << fmt(report.rgb_psnr, 2) << " dB, rendered image " << fmt(psnr_srgb(t.image, reference), 2)
+      << " dB, " << fmt(t.ms, 1) << " ms/frame\n";
+  }
+  fs::remove_all(tmp);
+  return s.str();
+}
+
+}  // namespace
+
 int run_bench(const std::vector<std::string>& argv) {
-  // `lfedit bench pack ...` is the encoders' benchmark (ingest/).
-  if (!argv.empty() && argv[0] == "pack") return run_bench_pack({argv.begin() + 1, argv.end()});
+  // `lfedit bench pack ...` is the encoders' benchmark (ingest/), followed, when given the HCI
+  // scene, by the error packing adds to a rendered image.
+  if (!argv.empty() && argv[0] == "pack") {
+    std::vector<std::string> rest(argv.begin() + 1, argv.end());
+    int rc = run_bench_pack(rest);
+    for (size_t k = 0; k + 1 < rest.size(); ++k)
+      if (rest[k] == "--hci") std::fputs(bench_pack_render(rest[k + 1]).c_str(), stdout);
+    return rc;
+  }
   Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes"});
   const std::string& what = args.need(0, "what to measure (render or pack)");
   if (what != "render") throw Error("bench: unknown benchmark '" + what + "'; available: render, pack");
