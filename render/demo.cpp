@@ -1,7 +1,7 @@
 // `lfedit demo OUTDIR`: the whole pipeline on a built-in synthetic capture, so a fresh machine
 // can show what lfedit does without any downloaded data. Each stage of the pipeline joins the
-// demo as it lands; today: synthetic capture -> NAME.lf -> scenes -> composited, refocused and
-// deformed renders on the CPU reference evaluator.
+// demo as it lands; today: synthetic capture -> NAME.lf -> pack (S3TC into texture.ktx2) ->
+// scenes -> composited, refocused and deformed renders (GPU backend by default).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +10,7 @@
 #include "lf/cli.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
+#include "lf/pack.hpp"
 #include "lf/render.hpp"
 #include "lf/synthetic.hpp"
 
@@ -96,7 +97,18 @@ int run_demo(const std::vector<std::string>& argv) {
   say("capture: 2 synthetic light fields of 9x9 views at %dx%d (%.2f s)", size, size,
       seconds_since(t0));
 
-  // 2. Scenes in the compositing language, written beside the light fields so a person can
+  // 2. Pack: views tiled and S3TC-compressed into NAME.lf/texture.ktx2 (BC1 for the opaque
+  //    backdrop, BC3 for the spheres' alpha); the renders below read the packed textures.
+  for (const char* name : {"backdrop.lf", "spheres.lf"}) {
+    PackOptions po;
+    po.format = PackFormat::Auto;
+    po.encoder = BlockEncoder::StbHq;
+    po.quiet = true;
+    PackReport report = pack_lightfield(dir / name, po);
+    say("pack: %s/texture.ktx2: %s", name, report.summary().c_str());
+  }
+
+  // 3. Scenes in the compositing language, written beside the light fields so a person can
   //    open, edit and re-render them with `lfedit render`.
   const std::string decls =
       "lightfield backdrop = load(\"backdrop.lf\")\n"
@@ -123,7 +135,7 @@ int run_demo(const std::vector<std::string>& argv) {
                  "render sum(i in disk(center: (0, 0, 0), right: (0.08, 0, 0), up: (0, 0.08, 0), "
                  "samples: 64)) project(i, " + focal_plane("depth") + ", spheres over backdrop)\n");
 
-  // 3. Render.
+  // 4. Render.
   RenderOptions ro;
   ro.width = size;
   ro.height = size;

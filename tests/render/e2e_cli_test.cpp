@@ -131,7 +131,7 @@ TEST(Cli, BadOptionsAreErrors) {
 
 TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
   auto dir = scratch_dir() / "demo";
-  auto r = run_lfedit("demo '" + dir.string() + "' --size 48 --quiet");
+  auto r = run_lfedit("demo '" + dir.string() + "' --size 96 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"composite.png", "twist.png", "aperture.png", "refocus_0.8.png",
                         "refocus_1.3.png", "refocus_2.0.png", "refocus_sweep.png", "composite.lfs",
@@ -142,20 +142,26 @@ TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
   CaptureOptions c;
   c.rows = c.cols = 9;
   c.spacing = 0.02;
-  c.width = c.height = 48;
+  c.width = c.height = 96;
   Capture spheres = render_capture(synth_spheres(), c);
   Capture backdrop = render_capture(synth_backdrop(), c);
-  Image want(48, 48);
+  Image want(96, 96);
   for (size_t k = 0; k < want.pixels.size(); ++k) {
     Rgba a = spheres.views[40].pixels[k], b = backdrop.views[40].pixels[k];
     want.pixels[k] = a + b * (1.0f - a.a);
   }
   Image got = read_image(dir / "composite.png");
-  EXPECT_GE(psnr_srgb(got, want), 40.0);
+  // The demo packs its light fields (BC1 and BC3, stb_dxt high quality) before rendering, so the
+  // composite carries the compression's error: about 4x4-texel blocks of 96x96 views.
+  const double psnr = psnr_srgb(got, want);
+  EXPECT_GE(psnr, 30.0);
+  std::cerr << "demo composite against the exact scene: " << psnr << " dB\n";
   // Refocusing at different depths gives different pictures; the sweep holds all three.
   Image near = read_image(dir / "refocus_0.8.png"), far = read_image(dir / "refocus_2.0.png");
   EXPECT_LT(psnr_srgb(near, far), 35.0);
-  EXPECT_EQ(read_image(dir / "refocus_sweep.png").width, 3 * 48);
+  EXPECT_EQ(read_image(dir / "refocus_sweep.png").width, 3 * 96);
+  EXPECT_TRUE(std::filesystem::exists(dir / "spheres.lf" / "texture.ktx2"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "backdrop.lf" / "texture.ktx2"));
 }
 
 }  // namespace
