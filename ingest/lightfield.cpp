@@ -389,7 +389,7 @@ void LightField::load_packed_views(const std::vector<int>& views) {
     for (int v : jobs[j].second) {
       const int slot = v % per_layer;
       const int x0 = (slot % layout.tiles_x) * layout.tile_width + layout.gutter;
-      const int y0 = (slot / layout.tiles_x) * layout.tile_height + layout.gutter;
+      const int y0 = ((slot / layout.tiles_x) % layout.tiles_y) * layout.tile_height + layout.gutter;
       ViewTexels t;
       t.srgb8.resize(size_t(info_.width) * info_.height * 4);
       for (int y = 0; y < info_.height; ++y)

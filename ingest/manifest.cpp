@@ -592,6 +592,15 @@ std::string describe_lightfield(const LightField& lf) {
   s << "  decoded       " << bytes(decoded) << " as "
     << (in.color_space == ColorSpace::Srgb ? "8-bit sRGB" : "float linear") << " RGBA ("
     << lf.views_loaded() << " of " << in.view_count() << " views loaded)\n";
+  if (in.texture) {
+    const TextureLayoutInfo& t = *in.texture;
+    s << "  packed        " << t.file << ": " << t.format << " (" << t.encoder << "), " << t.layers
+      << " layers of " << t.layer_width << " x " << t.layer_height;
+    if (t.tiles_x * t.tiles_y > 1)
+      s << ", " << t.tiles_x << " x " << t.tiles_y << " tiles of " << t.tile_width << " x "
+        << t.tile_height << " (gutter " << t.gutter << ")";
+    s << (lf.packed() ? "" : " — the file is missing") << "\n";
+  }
   if (!in.provenance.source.empty()) s << "  source        " << in.provenance.source << "\n";
   if (!in.provenance.tool.empty()) s << "  tool          " << in.provenance.tool << "\n";
   if (in.provenance.calibration_rms_px) {

@@ -162,6 +162,13 @@ TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
   EXPECT_EQ(read_image(dir / "refocus_sweep.png").width, 3 * 96);
   EXPECT_TRUE(std::filesystem::exists(dir / "spheres.lf" / "texture.ktx2"));
   EXPECT_TRUE(std::filesystem::exists(dir / "backdrop.lf" / "texture.ktx2"));
+  // lfedit info shows the packed texture: BC3 for the spheres' alpha, BC1 for the opaque wall.
+  auto info = run_lfedit("info '" + (dir / "spheres.lf").string() + "'");
+  EXPECT_NE(info.output.find("packed        texture.ktx2: bc3 (stb-hq), 81 layers of 96 x 96"),
+            std::string::npos)
+      << info.output;
+  info = run_lfedit("info '" + (dir / "backdrop.lf").string() + "'");
+  EXPECT_NE(info.output.find("packed        texture.ktx2: bc1 (stb-hq)"), std::string::npos) << info.output;
 }
 
 }  // namespace
