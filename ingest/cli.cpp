@@ -1,6 +1,7 @@
 // The argument parser shared by every subcommand.
 #include "lf/cli.hpp"
 
+#include <cmath>
 #include <algorithm>
 #include <cctype>
 
@@ -115,6 +116,39 @@ void parse_size(const std::string& text, const std::string& option, int* width, 
   const int h = parse(text.substr(x + 1));
   *width = w;
   *height = h;
+}
+
+
+double parse_number(const std::string& text, const std::string& option) {
+  size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw Error(option + ": expected a number, got '" + text + "'");
+  return v;
+}
+
+int parse_int(const std::string& text, const std::string& option) {
+  size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw Error(option + ": expected an integer, got '" + text + "'");
+  return v;
+}
+
+int parse_positive_int(const std::string& text, const std::string& option) {
+  const int v = parse_int(text, option);
+  if (v < 1) throw Error(option + ": expected a positive whole number, got '" + text + "'");
+  return v;
 }
 
 }  // namespace lf

@@ -31,18 +31,6 @@ constexpr const char* kIngestUsage =
 
 constexpr const char* kKinds = "lfedit ingest knows: hci, grid, stanford, rig";
 
-double parse_number(const std::string& text, const std::string& option) {
-  size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw Error(option + ": expected a number, got '" + text + "'");
-  return v;
-}
 
 double parse_units(const std::string& text) {
   if (text == "mm") return 0.001;
@@ -67,20 +55,6 @@ constexpr const char* kBenchPackUsage =
     "  every encoder on 9x9 synthetic spheres of NxN (default 256) and, with --hci, an HCI\n"
     "  scene: RGB and alpha PSNR, Mpix/s total and per core. The plot needs gnuplot.\n";
 
-// An integer option value, or lf::Error naming the option.
-int int_value(const std::string& text, const std::string& option) {
-  size_t used = 0;
-  int v = 0;
-  try {
-    v = std::stoi(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size()) {
-    throw Error(option + ": expected an integer, got '" + text + "'");
-  }
-  return v;
-}
 
 }  // namespace
 
@@ -98,7 +72,7 @@ int run_pack(const std::vector<std::string>& argv) {
   PackOptions options;
   if (auto v = args.value("--format")) options.format = parse_pack_format(*v);
   if (auto v = args.value("--encoder")) options.encoder = parse_encoder(*v);
-  if (auto v = args.value("--max-layers")) options.max_layers = int_value(*v, "--max-layers");
+  if (auto v = args.value("--max-layers")) options.max_layers = parse_int(*v, "--max-layers");
   options.quiet = args.flag("-q") || args.flag("--quiet");
   options.check();
   const PackReport report = pack_lightfield(dir, options);
@@ -121,7 +95,7 @@ int run_bench_pack(const std::vector<std::string>& argv) {
   if (auto v = args.value("--hci")) options.hci_dir = *v;
   if (auto v = args.value("--csv")) options.csv = *v;
   if (auto v = args.value("--plot")) options.plot = *v;
-  if (auto v = args.value("--size")) options.synthetic_size = int_value(*v, "--size");
+  if (auto v = args.value("--size")) options.synthetic_size = parse_int(*v, "--size");
   options.quiet = args.flag("-q") || args.flag("--quiet");
   std::cout << bench_pack(options);
   return 0;

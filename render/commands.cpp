@@ -22,18 +22,6 @@ void check_output_name(const std::filesystem::path& out) {
     throw Error(out.string() + ": the folder " + parent.string() + " does not exist");
 }
 
-int positive_int(const std::string& text, const std::string& option) {
-  size_t used = 0;
-  int v = 0;
-  try {
-    v = std::stoi(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || v < 1)
-    throw Error(option + ": expected a positive whole number, got '" + text + "'");
-  return v;
-}
 
 }  // namespace
 
@@ -48,9 +36,9 @@ int run_render(const std::vector<std::string>& argv) {
   if (backend != "cpu" && backend != "gpu")
     throw Error("--backend: expected cpu or gpu, got '" + backend + "'");
   options.backend = backend == "cpu" ? Backend::Cpu : Backend::Gpu;
-  if (auto m = args.value("--max-layers")) options.max_layers = positive_int(*m, "--max-layers");
+  if (auto m = args.value("--max-layers")) options.max_layers = parse_positive_int(*m, "--max-layers");
   int repeat = 0;
-  if (auto r = args.value("--repeat")) repeat = positive_int(*r, "--repeat");
+  if (auto r = args.value("--repeat")) repeat = parse_positive_int(*r, "--repeat");
   auto out = args.value("-o");
   if (!out && !args.flag("--explain") && !repeat) throw Error("missing -o OUT.png|OUT.exr");
   if (out) check_output_name(*out);

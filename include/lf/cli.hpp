@@ -29,6 +29,12 @@ class Args {
   std::map<std::string, bool> flags_;
 };
 
+// Option values: the whole text must be a finite number / a whole number (/ one >= 1), else an
+// lf::Error names the option and what was given.
+double parse_number(const std::string& text, const std::string& option);
+int parse_int(const std::string& text, const std::string& option);
+int parse_positive_int(const std::string& text, const std::string& option);
+
 // Parses "WxH" (e.g. "512x512"); an lf::Error names the option otherwise.
 void parse_size(const std::string& text, const std::string& option, int* width, int* height);
 
