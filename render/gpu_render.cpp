@@ -115,12 +115,13 @@ struct GpuRenderer::Impl {
   // the compiled one already has them.
   void build_program() {
     detail::EvalContext cx{scene, needs, true};
-    gpu::GeneratedProgram probe = gpu::generate_program(*scene, *scene->render, bindings, shapes);
-    std::vector<int> wanted = compute_fast_tables(cx, probe);
+    // The fast leaves come out in the same order whatever the shapes, so once a program exists its
+    // own list serves to measure them; only the first frame generates a program just to find them.
+    if (!gl_program) program = gpu::generate_program(*scene, *scene->render, bindings, shapes);
+    std::vector<int> wanted = compute_fast_tables(cx, program);
     if (gl_program && wanted == shapes) return;
     shapes = wanted;
     program = gpu::generate_program(*scene, *scene->render, bindings, shapes);
-    compute_fast_tables(cx, program);
     if (program_cache.count(shapes)) {
       gl_program = program_cache[shapes];
       return;
