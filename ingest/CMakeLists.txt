@@ -1,17 +1,19 @@
-# lf_ingest: the light field model and directory format, image I/O, capture readers, synthetic
-# captures, and the ingest/info commands.
-file(GLOB lf_ingest_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER lf_ingest_sources EXCLUDE REGEX "main\\.cpp$")
-add_library(lf_ingest ${lf_ingest_sources})
-target_include_directories(lf_ingest
-  PUBLIC ${PROJECT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lf_ingest
-  PUBLIC glm::glm Threads::Threads
-  PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json lf_warnings)
-# libsquish (Debian libsquish-dev) ships no CMake config; it is one library, -lsquish, for the
-# S3TC encoders of `lfedit pack`. stb_dxt is header-only.
-target_link_libraries(lf_ingest PRIVATE squish)
-# OpenCV: the perspective warps (and SVDs) of `lfedit ingest rig`'s rectification.
+# The ingest side of lfedit: one library per folder, each listing its sources by name. A
+# folder's own headers are private to it; a folder whose private headers another library (or
+# a test) needs exports them through an INTERFACE target lf_<name>_private.
+#
+#   base        lf_base        image I/O, geometry, the parallel loop and progress, arguments
+#   texture     lf_texture     KTX2 container, S3TC decoding (below lightfield: a packed light
+#                              field is decoded by the loader)
+#   lightfield  lf_lightfield  the light field model, manifest, directory format, synthetic captures
+#   readers     lf_readers     capture readers: HCI, grid manifest, Stanford, rig rectification
+#   pack        lf_pack        tiling and S3TC encoders, `pack`, the pack benchmark
+#   commands    lf_ingest_commands  `ingest`, `pack`, `bench pack`, `info` of a light field
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
-target_link_libraries(lf_ingest PRIVATE opencv_core opencv_imgproc opencv_calib3d)
+
+add_subdirectory(base)
+add_subdirectory(texture)
+add_subdirectory(lightfield)
+add_subdirectory(readers)
+add_subdirectory(pack)
+add_subdirectory(commands)

@@ -1,25 +1,29 @@
-# lf_render: the compositing language (lexer, parser, checker, IR), the CPU reference evaluator,
-# pruning and --explain, and the render/demo/bench commands. The lfedit program lives here
-# because render is the top of the dependency graph. The GPU backend reaches OpenGL 4.5 core
-# through EGL (a device display, else Mesa's surfaceless platform); GLVND's libOpenGL exports the
-# core entry points, so no loader is needed.
+# The render side of lfedit: one library per folder, sources listed by name. Folder-private
+# headers reach other libraries and tests through INTERFACE targets lf_<name>_private.
+#
+#   lang      lf_lang      lexer, parser, syntax tree, diagnostics, checker, the typed IR, glslang
+#                          checks of GLSL (user bodies when a scene loads, whole programs), the
+#                          language reference (LANGUAGE.md)
+#   analysis  lf_analysis  lowering (numbers, lenses, field programs with warps at the leaves),
+#                          what a scene needs (pruning), --explain
+#   cpu       lf_cpu       the reference evaluator
+#   glsl      lf_glsl      fragment program generation
+#   gpu       lf_gpu       EGL/GL platform layer, array textures, the GPU renderer
+#   api       lf_render    the render entry points of include/lf/render.hpp (backend choice)
+#   commands  lf_render_commands  `info`, `render`, `demo`, `bench`
+#   app       lfedit       the program: the command table and main()
+#
+# lf_render depends on the ingest libraries (it reads what they write) and on nothing of
+# calibration or matting; only the lfedit executable links every library.
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
-# glslang checks user GLSL when a scene loads, and generated shaders in tests (glsl_check.hpp).
 find_package(glslang CONFIG REQUIRED)
-file(GLOB lf_render_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER lf_render_sources EXCLUDE REGEX "main\\.cpp$")
-add_library(lf_render ${lf_render_sources})
-target_include_directories(lf_render
-  PUBLIC ${PROJECT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lf_render
-  PUBLIC lf_ingest
-  PRIVATE lf_warnings OpenGL::OpenGL OpenGL::EGL)
-target_link_libraries(lf_render
-  PRIVATE glslang::glslang glslang::glslang-default-resource-limits)
-# OpenCV only for the benchmark's CPU peer (an OpenCV shift-and-sum beside lfedit's refocus).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-target_link_libraries(lf_render PRIVATE opencv_core opencv_imgproc)
 
-add_executable(lfedit main.cpp)
-target_link_libraries(lfedit PRIVATE lf_render lf_ingest lf_warnings)
+add_subdirectory(lang)
+add_subdirectory(analysis)
+add_subdirectory(cpu)
+add_subdirectory(glsl)
+add_subdirectory(gpu)
+add_subdirectory(api)
+add_subdirectory(commands)
+add_subdirectory(app)

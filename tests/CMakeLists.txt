@@ -1,29 +1,41 @@
-# GoogleTest suites, one executable per module (tests/<module>/*.cpp), each test registered with
-# CTest. Tests that read ../shared/data skip with a message where it is absent. Benchmarks live in
-# tests/bench/ and are not run by CTest.
+# GoogleTest suites, one executable per side (tests/ingest, tests/render), each test registered
+# with CTest. A suite links the public libraries, as a user would, plus the private-header
+# targets of the modules it tests. Tests that read ../shared/data skip with a message where it
+# is absent. Benchmarks live in tests/bench/ and are not run by CTest.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(lf_test_support STATIC support/test_support.cpp)
 target_include_directories(lf_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(lf_test_support PUBLIC lf_ingest GTest::gtest PRIVATE lf_warnings)
+target_link_libraries(lf_test_support PUBLIC lf_base GTest::gtest PRIVATE lf_warnings)
 target_compile_definitions(lf_test_support PUBLIC
   LF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LF_BINARY_DIR="${PROJECT_BINARY_DIR}"
   LFEDIT_EXE="$<TARGET_FILE:lfedit>")
 
-foreach(module ingest render)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
-  if(sources)
-    add_executable(test_${module} ${sources})
-    target_link_libraries(test_${module} PRIVATE lf_${module} lf_test_support GTest::gtest_main
-                          lf_warnings)
-    if(module STREQUAL "render")
-      target_include_directories(test_render PRIVATE ${PROJECT_SOURCE_DIR}/render)
-    endif()
-    add_dependencies(test_${module} lfedit)
-    gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60
-                         PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
-  endif()
+add_executable(test_ingest
+  ingest/cli_test.cpp ingest/geometry_test.cpp ingest/hci_test.cpp ingest/image_test.cpp
+  ingest/ktx2_test.cpp ingest/lightfield_test.cpp ingest/manifest_test.cpp ingest/pack_test.cpp
+  ingest/parallel_test.cpp ingest/readers_test.cpp ingest/synthetic_test.cpp)
+target_link_libraries(test_ingest PRIVATE
+  lf_readers lf_pack lf_texture lf_base_private lf_pack_private
+  lf_test_support GTest::gtest_main lf_warnings)
+
+add_executable(test_render
+  render/lang_syntax_test.cpp render/lang_check_test.cpp render/lang_errors_test.cpp
+  render/glsl_check_test.cpp
+  render/eval_geometry_test.cpp render/eval_operators_test.cpp render/eval_pruning_test.cpp
+  render/eval_stability_test.cpp
+  render/gpu_platform_test.cpp render/gpu_render_test.cpp render/gpu_s3tc_test.cpp
+  render/gpu_packed_test.cpp
+  render/e2e_cli_test.cpp render/e2e_hci_test.cpp)
+target_link_libraries(test_render PRIVATE
+  lf_render lf_readers lf_pack
+  lf_lang_private lf_analysis_private lf_cpu_private lf_glsl lf_glsl_private lf_gpu_private
+  lf_base_private lf_test_support GTest::gtest_main lf_warnings)
+
+foreach(suite test_ingest test_render)
+  add_dependencies(${suite} lfedit)
+  gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 endforeach()
 
 add_subdirectory(bench)

@@ -210,6 +210,9 @@ class LightField {
 LightFieldInfo read_manifest(const std::filesystem::path& manifest_file);
 std::string manifest_to_json(const LightFieldInfo& info);
 
+// "view 7 (row 2, col 1)": how errors name a view of a light field.
+std::string view_label(const LightFieldInfo& info, size_t view);
+
 // Writes NAME.lf/ (lightfield.json and one view file per view: PNG for sRGB, EXR for linear)
 // atomically: the whole folder is built beside the target and renamed into place, so an
 // existing NAME.lf is replaced only once the new one is complete. The info's view file names

@@ -105,18 +105,4 @@ Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackR
 // before the texture is in place leaves NAME.lf as it was.
 PackReport pack_lightfield(const std::filesystem::path& dir, const PackOptions& options);
 
-struct BenchPackOptions {
-  std::filesystem::path hci_dir;  // an HCI scene (e.g. cotton) to add rows for; empty: none
-  std::filesystem::path csv;      // where to write the rows as CSV; empty: none
-  std::filesystem::path plot;     // PNG of PSNR against Mpix/s via gnuplot; empty: beside csv
-  int synthetic_size = 256;       // views of the synthetic light field (9x9 of size^2)
-  bool quiet = true;              // no progress on stderr
-};
-
-// `lfedit bench pack`: every encoder on the synthetic spheres (soft alpha, BC3) and, when given,
-// the HCI scene (opaque, BC1). Returns a table: light field, format, encoder, RGB and alpha PSNR,
-// Mpix/s total and per core, seconds. The plot is skipped (said in the table's last line) when
-// gnuplot is not on PATH.
-std::string bench_pack(const BenchPackOptions& options);
-
 }  // namespace lf

@@ -129,15 +129,8 @@ Image render_scene_text(const std::string& text, const std::filesystem::path& fi
                         const LightFieldMap& in_memory, const RenderOptions& options,
                         RenderStats* stats = nullptr);
 
-struct BenchOptions {
-  bool quick = false;        // small sizes, for a smoke run
-  std::string csv;           // also write the table here when set
-  bool quiet = false;
-  std::string backend = "both";  // cpu, gpu or both (side by side, with their ratio)
-  bool paper_sizes = true;   // also the paper's light field sizes
-  std::string hci;           // an HCI cotton folder, for the OpenCV shift-and-sum peer
-};
-// `lfedit bench render`: rendering time against error on both backends; returns the table.
-std::string bench_render(const BenchOptions& options);
+// The GPU lfedit renders on (renderer, OpenGL version, how it was reached, limits, memory), as
+// several lines of text; or "GPU: none (why)" when no OpenGL 4.5 core context can be made.
+std::string gpu_description();
 
 }  // namespace lf

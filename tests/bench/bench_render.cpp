@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "lf/cli.hpp"
+#include "render_commands.hpp"
 
 int main(int argc, char** argv) {
   std::vector<std::string> args = {"render"};

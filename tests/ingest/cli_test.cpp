@@ -1,5 +1,5 @@
 // The argument parser and parse_size.
-#include "lf/cli.hpp"
+#include "args.hpp"
 
 #include <gtest/gtest.h>
 

@@ -7,7 +7,7 @@
 
 #include "ingest_support.hpp"
 #include "lf/error.hpp"
-#include "lf/ingest.hpp"
+#include "lf/readers.hpp"
 #include "test_support.hpp"
 
 namespace lf::test {

@@ -3,6 +3,8 @@
 // was, the manifest's "texture" object, and bad options.
 #include "lf/pack.hpp"
 
+#include "bench_pack.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>

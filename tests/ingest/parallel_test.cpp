@@ -1,5 +1,5 @@
 // The parallel loop (every index once, errors propagated) and the progress line.
-#include "lf/parallel.hpp"
+#include "parallel.hpp"
 
 #include <gtest/gtest.h>
 

@@ -12,7 +12,7 @@
 
 #include "ingest_support.hpp"
 #include "lf/error.hpp"
-#include "lf/ingest.hpp"
+#include "lf/readers.hpp"
 #include "lf/synthetic.hpp"
 #include "test_support.hpp"
 

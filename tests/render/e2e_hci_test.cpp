@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "lf/image.hpp"
-#include "lf/parallel.hpp"
+#include "parallel.hpp"
 #include "test_support.hpp"
 
 namespace lf::test {

@@ -13,7 +13,7 @@
 
 #include "gpu_context.hpp"
 #include "gpu_texture.hpp"
-#include "lf/cli.hpp"
+#include "lf/render.hpp"
 #include "lf/synthetic.hpp"
 #include "test_support.hpp"
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "lf/error.hpp"
+#include "ir.hpp"
 #include "lf/scene.hpp"
 #include "test_support.hpp"
 #include "parser.hpp"

@@ -1,0 +1,32 @@
+// Helpers shared by the ingest libraries (lf_base_private): atomic-write names, path tidying,
+// finiteness checks. Not part of the public API.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+
+#include "lf/geometry.hpp"
+#include "lf/image.hpp"
+
+namespace lf::detail {
+
+// A fresh name beside `target`, hidden (leading dot) and unique within this process and among
+// processes (it holds the process id): ".NAME.tmp-PID-N.EXT" when `keep_extension` (image
+// writers choose the format by extension), else ".NAME.EXT.tmp-PID-N".
+std::filesystem::path temp_sibling(const std::filesystem::path& target, bool keep_extension);
+
+// The target with any trailing separator removed ("out.lf/" -> "out.lf"), so that parent_path()
+// and filename() mean what they say.
+std::filesystem::path without_trailing_slash(const std::filesystem::path& target);
+
+inline bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+// "pixel (3, 2) channel G is NaN" for the first non-finite channel of `image`, or "" when every
+// channel is finite.
+std::string first_nonfinite(const Image& image);
+
+}  // namespace lf::detail

@@ -1,0 +1,355 @@
+// Image I/O through OpenImageIO, the sRGB transfer function, and image comparison.
+//
+// OIIO is asked for the file's values as they are stored (straight alpha stays straight:
+// "oiio:UnassociatedAlpha"), and lfedit does the colour conversion itself, so that the decoded
+// values are the same whichever reader plugin ran: sRGB decode first, then premultiply in linear
+// light, which is what an sRGB texture sampler does too.
+#include "lf/image.hpp"
+
+#include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "files.hpp"
+#include "lf/error.hpp"
+
+namespace lf {
+
+namespace fs = std::filesystem;
+
+float srgb_to_linear(float encoded) {
+  if (!(encoded > 0.0f)) return 0.0f;  // also maps NaN to 0: no NaN leaves a pixel function
+  if (encoded >= 1.0f) return 1.0f;
+  const double c = encoded;
+  return float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+}
+
+float linear_to_srgb(float linear) {
+  if (!(linear > 0.0f)) return 0.0f;
+  if (linear >= 1.0f) return 1.0f;
+  const double c = linear;
+  return float(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
+}
+
+namespace {
+
+struct Srgb8Tables {
+  std::array<float, 256> decode;
+  // upper[c]: the linear value where code c gives way to c + 1, i.e. the decode of the
+  // midpoint (c + 0.5) / 255 in encoded space; so round(255 * encode(x)) is the number of
+  // thresholds below x.
+  std::array<float, 255> upper;
+  Srgb8Tables() {
+    for (int c = 0; c < 256; ++c) decode[c] = srgb_to_linear(float(c) / 255.0f);
+    for (int c = 0; c < 255; ++c) upper[c] = srgb_to_linear(float((c + 0.5) / 255.0));
+  }
+};
+
+const Srgb8Tables& srgb8_tables() {
+  static const Srgb8Tables tables;
+  return tables;
+}
+
+const char* nonfinite_name(float v) { return std::isnan(v) ? "NaN" : "infinite"; }
+
+std::string channel_name(const OIIO::ImageSpec& spec, int c) {
+  if (c < int(spec.channelnames.size()) && !spec.channelnames[c].empty()) {
+    return spec.channelnames[c];
+  }
+  return std::to_string(c);
+}
+
+// OIIO messages sometimes end in newlines or repeat the file name; keep them on one line.
+std::string one_line(std::string s) {
+  for (char& ch : s) {
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s.empty() ? "unknown reason" : s;
+}
+
+std::string lower_extension(const fs::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+bool is_floating(const OIIO::TypeDesc& t) {
+  return t.basetype == OIIO::TypeDesc::HALF || t.basetype == OIIO::TypeDesc::FLOAT ||
+         t.basetype == OIIO::TypeDesc::DOUBLE;
+}
+
+}  // namespace
+
+const float* srgb8_to_linear_table() { return srgb8_tables().decode.data(); }
+
+uint8_t linear_to_srgb8(float linear) {
+  const auto& upper = srgb8_tables().upper;
+  if (!(linear > 0.0f)) return 0;
+  return uint8_t(std::upper_bound(upper.begin(), upper.end(), linear) - upper.begin());
+}
+
+Image read_image(const fs::path& file, const ReadOptions& options) {
+  const std::string name = file.string();
+  auto fail = [&](const std::string& why) { return Error(name + ": cannot read image: " + why); };
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw fail("no such file");
+  if (fs::is_directory(file, ec)) throw fail("it is a folder");
+
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(name, &config);
+  if (!in) throw fail(one_line(OIIO::geterror()));
+  in->threads(1);  // callers decode many files at once, one per core
+  const OIIO::ImageSpec spec = in->spec();
+  const int nch = spec.nchannels;
+  if (nch < 1 || nch > 4) {
+    throw fail(std::to_string(nch) +
+               " channels; lfedit reads 1 (grey), 2 (grey, alpha), 3 (RGB) or 4 (RGBA)");
+  }
+  if (spec.width < 1 || spec.height < 1) throw fail("it has no pixels");
+  const std::string format = in->format_name();
+  const bool file_has_alpha = nch == 2 || nch == 4;
+  const int colour_channels = nch <= 2 ? 1 : 3;
+
+  const ColorSpace space = options.color_space.value_or(
+      format == "openexr" || format == "hdr" || is_floating(spec.format) ? ColorSpace::Linear
+                                                                         : ColorSpace::Srgb);
+  AlphaMode alpha = AlphaMode::Opaque;
+  if (file_has_alpha) {
+    const bool associated = format == "openexr" ||
+                            (format == "tiff" && !spec.get_int_attribute("oiio:UnassociatedAlpha"));
+    alpha = options.alpha.value_or(associated ? AlphaMode::Premultiplied : AlphaMode::Straight);
+  }
+  const bool read_alpha = file_has_alpha && alpha != AlphaMode::Opaque;
+  const int nread = read_alpha ? nch : colour_channels;
+
+  const size_t npix = size_t(spec.width) * size_t(spec.height);
+  std::vector<float> raw(npix * size_t(nread));
+  const bool ok = in->read_image(0, 0, 0, nread, OIIO::TypeDesc::FLOAT, raw.data());
+  if (!ok || in->has_error()) throw fail(one_line(in->geterror()));
+  in->close();
+  if (in->has_error()) throw fail(one_line(in->geterror()));
+
+  for (size_t i = 0; i < raw.size(); ++i) {
+    if (!std::isfinite(raw[i])) {
+      const size_t p = i / size_t(nread);
+      throw Error(name + ": pixel (" + std::to_string(p % size_t(spec.width)) + ", " +
+                  std::to_string(p / size_t(spec.width)) + ") channel " +
+                  channel_name(spec, int(i % size_t(nread))) + " is " + nonfinite_name(raw[i]));
+    }
+  }
+
+  // 8-bit sRGB goes through the decode table, so its values are exactly those a texture sampler
+  // and LightField use for the same codes.
+  const bool srgb = space == ColorSpace::Srgb;
+  const bool eight_bit = spec.format == OIIO::TypeDesc::UINT8;
+  const float* table = srgb8_to_linear_table();
+  auto decode = [&](float v) {
+    if (!srgb) return v;
+    if (eight_bit) return table[std::clamp(int(std::lround(v * 255.0f)), 0, 255)];
+    return srgb_to_linear(v);
+  };
+
+  Image image(spec.width, spec.height);
+  for (size_t p = 0; p < npix; ++p) {
+    const float* v = &raw[p * size_t(nread)];
+    Rgba out;
+    if (colour_channels == 1) {
+      out.r = out.g = out.b = decode(v[0]);
+    } else {
+      out.r = decode(v[0]);
+      out.g = decode(v[1]);
+      out.b = decode(v[2]);
+    }
+    out.a = read_alpha ? v[colour_channels] : 1.0f;
+    if (read_alpha && alpha == AlphaMode::Straight) {
+      out.r *= out.a;
+      out.g *= out.a;
+      out.b *= out.a;
+    }
+    image.pixels[p] = out;
+  }
+  return image;
+}
+
+namespace {
+
+void rename_into_place(const fs::path& tmp, const fs::path& file) {
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(file.string() + ": cannot write: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void write_image(const fs::path& file, const Image& image) {
+  const std::string name = file.string();
+  if (image.width < 1 || image.height < 1 ||
+      image.pixels.size() != size_t(image.width) * size_t(image.height)) {
+    throw Error(name + ": cannot write image: it has no pixels or an inconsistent size");
+  }
+  if (const std::string bad = detail::first_nonfinite(image); !bad.empty()) {
+    throw Error(name + ": cannot write image: " + bad);
+  }
+
+  const std::string ext = lower_extension(file);
+  const bool exr = ext == ".exr";
+  const bool tiff = ext == ".tif" || ext == ".tiff";
+  const fs::path tmp = detail::temp_sibling(file, /*keep_extension=*/true);
+  auto out = OIIO::ImageOutput::create(tmp.string());
+  if (!out) throw Error(name + ": cannot write image: " + one_line(OIIO::geterror()));
+
+  const bool opaque = std::all_of(image.pixels.begin(), image.pixels.end(),
+                                  [](const Rgba& p) { return p.a == 1.0f; });
+  const bool with_alpha = !opaque && out->supports("alpha");
+  const int nch = with_alpha ? 4 : 3;
+  const size_t npix = image.pixels.size();
+
+  OIIO::TypeDesc type =
+      exr ? OIIO::TypeDesc::HALF : (tiff ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8);
+  OIIO::ImageSpec spec(image.width, image.height, nch, type);
+  if (with_alpha) spec.alpha_channel = 3;
+  std::vector<float> linear;
+  std::vector<uint16_t> encoded16;
+  std::vector<uint8_t> encoded8;
+  const void* data = nullptr;
+  OIIO::TypeDesc data_type;
+  if (exr) {
+    spec.attribute("oiio:ColorSpace", "Linear");
+    linear.resize(npix * nch);
+    for (size_t p = 0; p < npix; ++p) {
+      for (int c = 0; c < nch; ++c) linear[p * nch + c] = image.pixels[p][c];
+    }
+    data = linear.data();
+    data_type = OIIO::TypeDesc::FLOAT;
+  } else {
+    // Straight alpha for the file; a pixel with alpha 0 has no colour to recover: write 0.
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    if (with_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
+    // zlib level 3 instead of 6: on HCI views files within 6% of the size in a quarter of the
+    // time (23 against 98 ms for a 512x512 view), which is most of the time an ingest takes.
+    spec.attribute("png:compressionLevel", 3);
+    auto straight = [&](const Rgba& p, int c) {
+      if (!with_alpha) return p[c];
+      return p.a > 0.0f ? p[c] / p.a : 0.0f;
+    };
+    if (tiff) {
+      encoded16.resize(npix * nch);
+      for (size_t p = 0; p < npix; ++p) {
+        const Rgba& px = image.pixels[p];
+        for (int c = 0; c < nch; ++c) {
+          const float v = c == 3 ? std::clamp(px.a, 0.0f, 1.0f) : linear_to_srgb(straight(px, c));
+          encoded16[p * nch + c] = uint16_t(std::lround(v * 65535.0f));
+        }
+      }
+      data = encoded16.data();
+      data_type = OIIO::TypeDesc::UINT16;
+    } else {
+      encoded8.resize(npix * nch);
+      for (size_t p = 0; p < npix; ++p) {
+        const Rgba& px = image.pixels[p];
+        for (int c = 0; c < 3; ++c) encoded8[p * nch + c] = linear_to_srgb8(straight(px, c));
+        if (with_alpha) {
+          encoded8[p * nch + 3] = uint8_t(std::lround(std::clamp(px.a, 0.0f, 1.0f) * 255.0f));
+        }
+      }
+      data = encoded8.data();
+      data_type = OIIO::TypeDesc::UINT8;
+    }
+  }
+
+  bool ok = out->open(tmp.string(), spec) && out->write_image(data_type, data);
+  ok = out->close() && ok;
+  if (!ok) {
+    const std::string why = one_line(out->geterror());
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw Error(name + ": cannot write image: " + why);
+  }
+  rename_into_place(tmp, file);
+}
+
+void write_file_atomic(const fs::path& file, const std::string& bytes) {
+  const fs::path tmp = detail::temp_sibling(file, /*keep_extension=*/true);
+  auto fail = [&](const char* what) {
+    const std::string why = std::strerror(errno);
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    return Error(file.string() + ": cannot " + what + ": " + why);
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw fail("create");
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      throw fail("write");
+    }
+    done += size_t(n);
+  }
+  // fsync before the rename: after a crash the name points at either the old or the whole new
+  // content, never at a file of zeros.
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    throw fail("write");
+  }
+  if (::close(fd) != 0) throw fail("write");
+  rename_into_place(tmp, file);
+}
+
+namespace {
+
+void check_same_size(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height) {
+    throw Error("cannot compare images of different sizes: " + std::to_string(a.width) + "x" +
+                std::to_string(a.height) + " and " + std::to_string(b.width) + "x" +
+                std::to_string(b.height));
+  }
+}
+
+double psnr_from_mse(double sum_sq, size_t count) {
+  if (count == 0 || sum_sq == 0.0) return std::numeric_limits<double>::infinity();
+  return 10.0 * std::log10(1.0 / (sum_sq / double(count)));
+}
+
+}  // namespace
+
+double psnr_srgb(const Image& a, const Image& b) {
+  check_same_size(a, b);
+  double sum = 0.0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double d = double(linear_to_srgb(a.pixels[i][c])) - linear_to_srgb(b.pixels[i][c]);
+      sum += d * d;
+    }
+  }
+  return psnr_from_mse(sum, a.pixels.size() * 3);
+}
+
+double psnr_linear(const Image& a, const Image& b) {
+  check_same_size(a, b);
+  double sum = 0.0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) {
+    for (int c = 0; c < 4; ++c) {
+      const double d = double(a.pixels[i][c]) - b.pixels[i][c];
+      sum += d * d;
+    }
+  }
+  return psnr_from_mse(sum, a.pixels.size() * 4);
+}
+
+}  // namespace lf

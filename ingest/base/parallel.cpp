@@ -1,0 +1,135 @@
+// A small work-sharing loop over std::thread, and terminal progress.
+#include "parallel.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace lf {
+
+int worker_count() {
+  if (const char* env = std::getenv("LFEDIT_THREADS")) {
+    char* end = nullptr;
+    const long n = std::strtol(env, &end, 10);
+    // A malformed value falls back to the hardware rather than failing a long job.
+    if (end != env && *end == '\0' && n >= 1) return int(std::min(n, 1024L));
+  }
+  return int(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void parallel_for(size_t begin, size_t end, const std::function<void(size_t)>& body, size_t grain) {
+  if (end <= begin) return;
+  grain = std::max<size_t>(grain, 1);
+  const size_t chunks = (end - begin + grain - 1) / grain;
+  const size_t threads = std::min<size_t>(size_t(worker_count()), chunks);
+  if (threads <= 1) {
+    for (size_t i = begin; i < end; ++i) body(i);
+    return;
+  }
+
+  std::atomic<size_t> next{begin};
+  std::atomic<bool> stop{false};
+  std::exception_ptr first_error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    while (!stop.load(std::memory_order_relaxed)) {
+      const size_t start = next.fetch_add(grain);
+      if (start >= end) return;
+      const size_t stop_at = std::min(end, start + grain);
+      try {
+        for (size_t i = start; i < stop_at; ++i) body(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!first_error) first_error = std::current_exception();
+        stop = true;
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();  // the calling thread is one of the workers
+  for (auto& th : pool) th.join();
+  if (first_error) std::rethrow_exception(first_error);
+}
+
+struct Progress::State {
+  using Clock = std::chrono::steady_clock;
+  std::string what;
+  size_t total = 0;
+  size_t done = 0;
+  bool active = false;  // drawing at all: not quiet, and stderr is a terminal
+  bool drawn = false;   // something is on the line
+  bool finished = false;
+  Clock::time_point start;
+  Clock::time_point last_draw;
+  size_t last_width = 0;
+  std::mutex mutex;
+
+  void draw(bool final_line) {
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const double rate = seconds > 0.0 ? double(done) / seconds : 0.0;
+    char line[256];
+    int n = std::snprintf(line, sizeof line, "%s %zu/%zu", what.c_str(), done, total);
+    if (rate > 0.0 && n > 0 && size_t(n) < sizeof line) {
+      n += std::snprintf(line + n, sizeof line - size_t(n), ", %.1f/s", rate);
+      if (!final_line && done < total && size_t(n) < sizeof line) {
+        const double left = std::ceil(double(total - done) / rate);
+        n += std::snprintf(line + n, sizeof line - size_t(n), ", %.0f s left", left);
+      } else if (final_line && size_t(n) < sizeof line) {
+        n += std::snprintf(line + n, sizeof line - size_t(n), ", %.1f s", seconds);
+      }
+    }
+    const size_t width = std::min(size_t(std::max(n, 0)), sizeof line - 1);
+    // Pad with spaces to wipe what a longer previous line left behind.
+    std::fprintf(stderr, "\r%s%*s", line, int(last_width > width ? last_width - width : 0), "");
+    if (final_line) std::fputc('\n', stderr);
+    std::fflush(stderr);
+    last_width = width;
+    drawn = !final_line;
+    last_draw = Clock::now();
+  }
+};
+
+Progress::Progress(std::string what, size_t total, bool quiet) : state_(new State) {
+  state_->what = std::move(what);
+  state_->total = total;
+  state_->active = !quiet && ::isatty(::fileno(stderr));
+  state_->start = state_->last_draw = State::Clock::now();
+}
+
+Progress::~Progress() {
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    // Unfinished (an error is on its way): end the line so the message starts on a fresh one.
+    if (state_->active && state_->drawn) std::fputc('\n', stderr);
+  }
+  delete state_;
+}
+
+void Progress::advance(size_t n) {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  state_->done += n;
+  if (!state_->active || state_->finished) return;
+  if (State::Clock::now() - state_->last_draw < std::chrono::milliseconds(100)) return;
+  state_->draw(false);
+}
+
+void Progress::finish() {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  if (state_->finished) return;
+  state_->finished = true;
+  if (state_->active) state_->draw(true);
+}
+
+}  // namespace lf

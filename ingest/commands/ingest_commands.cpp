@@ -1,0 +1,167 @@
+// `lfedit ingest`, `lfedit pack` and `lfedit bench pack`: parse, call the library, print.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <stdexcept>
+
+#include "ingest_commands.hpp"
+
+#include "args.hpp"
+#include "lf/error.hpp"
+#include "lf/readers.hpp"
+#include "lf/lightfield.hpp"
+#include "bench_pack.hpp"
+#include "lf/pack.hpp"
+
+namespace lf {
+
+namespace {
+
+constexpr const char* kIngestUsage =
+    "usage: lfedit ingest hci DIR -o OUT.lf [--quiet]\n"
+    "       lfedit ingest grid MANIFEST.json -o OUT.lf [--alpha DIR] [--quiet]\n"
+    "       lfedit ingest stanford DIR -o OUT.lf [--units mm|cm|m|METRES_PER_UNIT]\n"
+    "                              [--st-depth METRES] [--st-half-width METRES] [--alpha DIR]\n"
+    "       lfedit ingest rig RIG.json IMAGES_DIR -o OUT.lf [--alpha DIR] [--quiet]\n"
+    "  hci       an HCI 4D light field benchmark scene (parameters.cfg, input_CamNNN.png)\n"
+    "  grid      rectified views named by a capture manifest (schema in the README)\n"
+    "  stanford  a Stanford archive folder of out_RR_CC_Y_X_.png views; positions in mm unless\n"
+    "            --units; ST plane at --st-depth (1 m) with half width --st-half-width\n"
+    "            (default half the depth)\n"
+    "  rig       raw camera images rectified by the homographies of RIG.json (schema in the\n"
+    "            README), cropped to the ST rectangle every camera sees\n"
+    "  --alpha DIR  mattes with the views' file names (grey, linear coverage) as alpha\n";
+
+constexpr const char* kKinds = "lfedit ingest knows: hci, grid, stanford, rig";
+
+
+double parse_units(const std::string& text) {
+  if (text == "mm") return 0.001;
+  if (text == "cm") return 0.01;
+  if (text == "m") return 1.0;
+  const double v = parse_number(text, "--units");
+  if (!(v > 0.0))
+    throw Error("--units: expected mm, cm, m or a positive number of metres per unit");
+  return v;
+}
+
+constexpr const char* kPackUsage =
+    "usage: lfedit pack NAME.lf [--format auto|bc1|bc3|rgba8]\n"
+    "                   [--encoder squish-range|squish-cluster|squish-iterative|stb|stb-hq]\n"
+    "                   [--max-layers N] [--quiet]\n"
+    "  writes NAME.lf/texture.ktx2 (views as layers of a 2D array texture, tiled when they\n"
+    "  outnumber N, default 2048) and records its layout in NAME.lf/lightfield.json.\n"
+    "  auto: BC1 when every alpha is 1, else BC3. Default encoder: squish-cluster.\n";
+
+
+
+}  // namespace
+
+int run_pack(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--format", "--encoder", "--max-layers"},
+                  {});
+  const std::string& dir = args.need(0, "a light field folder (lfedit pack NAME.lf)");
+  if (args.positional().size() > 1) {
+    throw Error("unexpected argument '" + args.positional()[1] + "'");
+  }
+  PackOptions options;
+  if (auto v = args.value("--format")) options.format = parse_pack_format(*v);
+  if (auto v = args.value("--encoder")) options.encoder = parse_encoder(*v);
+  if (auto v = args.value("--max-layers")) options.max_layers = parse_int(*v, "--max-layers");
+  options.quiet = args.flag("--quiet");
+  options.check();
+  const PackReport report = pack_lightfield(dir, options);
+  std::printf("packed %s/%s: %s\n", dir.c_str(), report.layout.file.c_str(),
+              report.summary().c_str());
+  return 0;
+}
+
+int run_bench_pack(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--hci", "--csv", "--plot", "--size"},
+                  {});
+  if (!args.positional().empty()) {
+    throw Error("unexpected argument '" + args.positional()[0] + "'");
+  }
+  BenchPackOptions options;
+  if (auto v = args.value("--hci")) options.hci_dir = *v;
+  if (auto v = args.value("--csv")) options.csv = *v;
+  if (auto v = args.value("--plot")) options.plot = *v;
+  if (auto v = args.value("--size")) options.synthetic_size = parse_int(*v, "--size");
+  options.quiet = args.flag("--quiet");
+  std::cout << bench_pack(options);
+  return 0;
+}
+
+int run_ingest(const std::vector<std::string>& argv) {
+  const Args args(argv, {"-o", "--output", "--alpha", "--units", "--st-depth", "--st-half-width"},
+                  {});
+  const std::string& kind = args.need(0, std::string("capture kind (") + kKinds + ")");
+  if (kind != "hci" && kind != "grid" && kind != "stanford" && kind != "rig") {
+    throw Error("unknown capture kind '" + kind + "' (" + kKinds + ")");
+  }
+  const std::string& input = args.need(
+      1, kind == "hci"        ? "the HCI scene folder (lfedit ingest hci DIR -o OUT.lf)"
+         : kind == "grid"     ? "the capture manifest (lfedit ingest grid MANIFEST.json -o OUT.lf)"
+         : kind == "stanford" ? "the archive folder (lfedit ingest stanford DIR -o OUT.lf)"
+                              : "the rig file (lfedit ingest rig RIG.json IMAGES_DIR -o OUT.lf)");
+  const size_t positionals = kind == "rig" ? 3 : 2;
+  if (kind == "rig")
+    args.need(2, "the camera images folder (lfedit ingest rig RIG.json IMAGES_DIR)");
+  if (args.positional().size() > positionals) {
+    throw Error("unexpected argument '" + args.positional()[positionals] + "'");
+  }
+  auto out = args.value("-o");
+  if (!out) out = args.value("--output");
+  if (!out) throw Error("missing option -o OUT.lf (where to write the light field)");
+  for (const char* option : {"--units", "--st-depth", "--st-half-width"}) {
+    if (kind != "stanford" && args.value(option))
+      throw Error(std::string(option) + ": only for lfedit ingest stanford");
+  }
+  if (kind == "hci" && args.value("--alpha")) throw Error("--alpha: not for lfedit ingest hci");
+
+  IngestOptions options;
+  options.quiet = args.flag("--quiet");
+  if (auto alpha = args.value("--alpha")) options.alpha_dir = *alpha;
+  LightFieldInfo info;
+  if (kind == "hci") {
+    info = ingest_hci(input, *out, options);
+  } else if (kind == "rig") {
+    RigReport report;
+    info = ingest_rig(input, args.positional()[2], *out, options, &report);
+    std::cout << report.summary();
+  } else if (kind == "grid") {
+    info = ingest_grid(input, *out, options);
+  } else {
+    StanfordOptions stanford;
+    if (auto u = args.value("--units")) stanford.metres_per_unit = parse_units(*u);
+    if (auto d = args.value("--st-depth")) stanford.st_depth = parse_number(*d, "--st-depth");
+    if (auto w = args.value("--st-half-width"))
+      stanford.st_half_width = parse_number(*w, "--st-half-width");
+    info = ingest_stanford(input, *out, stanford, options);
+  }
+  std::printf(
+      "wrote %s: %dx%d views of %dx%d (%s, %s) from %s\n", out->c_str(), info.rows, info.cols,
+      info.width, info.height, info.color_space == ColorSpace::Srgb ? "sRGB" : "linear",
+      info.alpha == AlphaMode::Opaque ? "opaque" : "with alpha", info.provenance.source.c_str());
+  return 0;
+}
+
+int run_info_lightfield(const std::vector<std::string>& argv) {
+  const Args args(argv, {}, {});
+  const std::string& dir = args.need(0, "a light field folder (lfedit info NAME.lf)");
+  if (args.positional().size() > 1) {
+    throw Error("unexpected argument '" + args.positional()[1] + "'");
+  }
+  std::cout << describe_lightfield(*LightField::open(dir));
+  return 0;
+}
+
+std::vector<Command> ingest_commands() {
+  return {
+      {"ingest", run_ingest, "turn a capture into a light field (hci, grid, stanford, rig)",
+       kIngestUsage},
+      {"pack", run_pack, "tile and compress the views into NAME.lf/texture.ktx2", kPackUsage},
+  };
+}
+
+}  // namespace lf

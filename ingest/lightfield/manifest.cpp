@@ -1,0 +1,615 @@
+// The NAME.lf/ directory format: lightfield.json (schema in lf/lightfield.hpp), the atomic
+// folder write, and the `lfedit info` summary.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "files.hpp"
+#include "lf/error.hpp"
+#include "lf/lightfield.hpp"
+#include "parallel.hpp"
+
+namespace lf {
+
+namespace fs = std::filesystem;
+// Ordered, so that free-form objects (provenance.matting) keep their key order.
+using json = nlohmann::ordered_json;
+using nlohmann::ordered_json;
+
+namespace {
+
+constexpr const char* kFormatName = "lfedit-lightfield";
+
+const char* color_space_name(ColorSpace c) { return c == ColorSpace::Srgb ? "srgb" : "linear"; }
+
+const char* alpha_name(AlphaMode a) {
+  switch (a) {
+    case AlphaMode::Opaque:
+      return "opaque";
+    case AlphaMode::Straight:
+      return "straight";
+    case AlphaMode::Premultiplied:
+      return "premultiplied";
+  }
+  return "opaque";
+}
+
+// Reads typed fields out of the manifest; every error names the file and the JSON path of the
+// field ("views[3].uv"), and says what was expected and what was found.
+class ManifestReader {
+ public:
+  explicit ManifestReader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw Error(file_ + ": " + (path.empty() ? "" : path + ": ") + what);
+  }
+
+  static std::string join(const std::string& parent, const std::string& key) {
+    return parent.empty() ? key : parent + "." + key;
+  }
+
+  static std::string found(const json& j) {
+    if (j.is_string()) return "the string " + j.dump();
+    if (j.is_number() || j.is_boolean() || j.is_null()) return j.dump();
+    return article(j.type_name());
+  }
+
+  const json& field(const json& obj, const std::string& parent, const char* key) const {
+    auto it = obj.find(key);
+    if (it == obj.end()) fail(join(parent, key), "missing field");
+    return *it;
+  }
+
+  const json& object(const json& obj, const std::string& parent, const char* key) const {
+    const json& j = field(obj, parent, key);
+    if (!j.is_object()) fail(join(parent, key), "expected an object, got " + found(j));
+    return j;
+  }
+
+  int integer(const json& obj, const std::string& parent, const char* key) const {
+    return integer_value(field(obj, parent, key), join(parent, key));
+  }
+
+  int integer_value(const json& j, const std::string& path) const {
+    if (j.is_number_integer() || j.is_number_unsigned()) {
+      const auto v = j.get<long long>();
+      if (v >= -(1LL << 31) && v < (1LL << 31)) return int(v);
+    }
+    fail(path, "expected an integer, got " + found(j));
+  }
+
+  double number(const json& obj, const std::string& parent, const char* key) const {
+    const json& j = field(obj, parent, key);
+    if (!j.is_number()) fail(join(parent, key), "expected a number, got " + found(j));
+    return j.get<double>();
+  }
+
+  std::string string(const json& obj, const std::string& parent, const char* key) const {
+    const json& j = field(obj, parent, key);
+    if (!j.is_string()) fail(join(parent, key), "expected a string, got " + found(j));
+    return j.get<std::string>();
+  }
+
+  template <size_t N>
+  std::array<double, N> numbers(const json& obj, const std::string& parent, const char* key) const {
+    const json& j = field(obj, parent, key);
+    const std::string path = join(parent, key);
+    const std::string expected = "expected an array of " + std::to_string(N) + " numbers";
+    if (!j.is_array()) fail(path, expected + ", got " + found(j));
+    if (j.size() != N) fail(path, expected + ", got " + std::to_string(j.size()) + " elements");
+    std::array<double, N> out;
+    for (size_t i = 0; i < N; ++i) {
+      if (!j[i].is_number())
+        fail(path, expected + ", element " + std::to_string(i) + " is " + found(j[i]));
+      out[i] = j[i].get<double>();
+    }
+    return out;
+  }
+
+  Vec3 vec3(const json& obj, const std::string& parent, const char* key) const {
+    const auto v = numbers<3>(obj, parent, key);
+    return Vec3(v[0], v[1], v[2]);
+  }
+
+  Rect rect(const json& obj, const char* key) const {
+    const json& r = object(obj, "", key);
+    return Rect{vec3(r, key, "origin"), vec3(r, key, "right"), vec3(r, key, "up")};
+  }
+
+  template <typename Enum>
+  Enum choice(const json& obj, const char* key,
+              const std::vector<std::pair<const char*, Enum>>& options) const {
+    const std::string v = string(obj, "", key);
+    std::string names;
+    for (const auto& [name, value] : options) {
+      if (v == name) return value;
+      names += (names.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+    }
+    fail(key, "expected one of " + names + ", got \"" + v + "\"");
+  }
+
+ private:
+  static std::string article(const char* type) {
+    const std::string t = type;
+    const bool vowel = !t.empty() && std::string("aeiou").find(t[0]) != std::string::npos;
+    return (vowel ? "an " : "a ") + t;
+  }
+
+  std::string file_;
+};
+
+// A view file must stay inside the light field folder.
+bool is_safe_relative(const std::string& file) {
+  const fs::path p(file);
+  if (file.empty() || p.is_absolute() || p.has_root_path()) return false;
+  for (const auto& part : p) {
+    if (part == "..") return false;
+  }
+  return true;
+}
+
+ordered_json rect_json(const Rect& r) {
+  auto v = [](const Vec3& p) { return ordered_json::array({p.x, p.y, p.z}); };
+  return ordered_json{{"origin", v(r.origin)}, {"right", v(r.right)}, {"up", v(r.up)}};
+}
+
+// One line: {"row": 0, "col": 1, "uv": [0.25, 0.75], "file": "views/r000_c001.png"}.
+std::string inline_json(const ordered_json& j) {
+  std::string out;
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) {
+      out += (out.empty() ? "{" : ", ") + ordered_json(key).dump() + ": " + inline_json(value);
+    }
+    return out.empty() ? "{}" : out + "}";
+  }
+  if (j.is_array()) {
+    for (const auto& e : j) out += (out.empty() ? "[" : ", ") + inline_json(e);
+    return out.empty() ? "[]" : out + "]";
+  }
+  return j.dump();
+}
+
+// Objects one field per line; arrays of numbers (points, vectors) on one line, arrays of
+// objects one element per line: a 9x9 manifest stays short enough to read.
+std::string pretty_json(const ordered_json& j, int indent) {
+  const std::string pad(size_t(indent) + 2, ' ');
+  if (j.is_object() && !j.empty()) {
+    std::string out = "{\n";
+    size_t k = 0;
+    for (const auto& [key, value] : j.items()) {
+      out += pad + ordered_json(key).dump() + ": " + pretty_json(value, indent + 2);
+      out += ++k < j.size() ? ",\n" : "\n";
+    }
+    return out + std::string(size_t(indent), ' ') + "}";
+  }
+  const bool flat = std::none_of(
+      j.begin(), j.end(), [](const ordered_json& e) { return e.is_object() || e.is_array(); });
+  if (j.is_array() && !j.empty() && !flat) {
+    std::string out = "[\n";
+    for (size_t i = 0; i < j.size(); ++i) {
+      out += pad + inline_json(j[i]) + (i + 1 < j.size() ? ",\n" : "\n");
+    }
+    return out + std::string(size_t(indent), ' ') + "]";
+  }
+  return inline_json(j);
+}
+
+
+// The optional "texture" object: every field is checked alone and against the light field, so a
+// renderer can address the texture from the manifest without opening it.
+TextureLayoutInfo read_texture_layout(const ManifestReader& r, const json& t,
+                                      const LightFieldInfo& info) {
+  const std::string at = "texture";
+  if (!t.is_object()) r.fail(at, "expected an object, got " + ManifestReader::found(t));
+  TextureLayoutInfo tex;
+  tex.file = r.string(t, at, "file");
+  if (!is_safe_relative(tex.file)) {
+    r.fail("texture.file",
+           "expected a relative path inside the light field folder, got \"" + tex.file + "\"");
+  }
+  tex.format = r.string(t, at, "format");
+  if (tex.format != "bc1" && tex.format != "bc3" && tex.format != "rgba8") {
+    r.fail("texture.format", "expected one of \"bc1\", \"bc3\", \"rgba8\", got \"" +
+                                 tex.format + "\"");
+  }
+  tex.encoder = r.string(t, at, "encoder");
+  if (tex.encoder.empty()) r.fail("texture.encoder", "expected an encoder name, got \"\"");
+  auto positive = [&](const char* key) {
+    const int v = r.integer(t, at, key);
+    if (v < 1) r.fail(ManifestReader::join(at, key), "expected at least 1, got " + std::to_string(v));
+    return v;
+  };
+  tex.layers = positive("layers");
+  tex.tiles_x = positive("tiles_x");
+  tex.tiles_y = positive("tiles_y");
+  tex.tile_width = positive("tile_width");
+  tex.tile_height = positive("tile_height");
+  tex.gutter = r.integer(t, at, "gutter");
+  if (tex.gutter < 0) r.fail("texture.gutter", "expected 0 or more, got " + std::to_string(tex.gutter));
+  tex.layer_width = positive("layer_width");
+  tex.layer_height = positive("layer_height");
+
+  // Consistency with the views: each tile holds a view and its gutters, the layers hold every
+  // view and no layer is empty.
+  auto n = [](long long v) { return std::to_string(v); };
+  if (tex.tile_width < info.width + 2 * tex.gutter) {
+    r.fail("texture.tile_width", n(tex.tile_width) + " cannot hold a view of width " +
+                                     n(info.width) + " with a gutter of " + n(tex.gutter));
+  }
+  if (tex.tile_height < info.height + 2 * tex.gutter) {
+    r.fail("texture.tile_height", n(tex.tile_height) + " cannot hold a view of height " +
+                                      n(info.height) + " with a gutter of " + n(tex.gutter));
+  }
+  if (tex.layer_width != tex.tiles_x * tex.tile_width) {
+    r.fail("texture.layer_width", "expected tiles_x * tile_width = " +
+                                      n(tex.tiles_x * tex.tile_width) + ", got " + n(tex.layer_width));
+  }
+  if (tex.layer_height != tex.tiles_y * tex.tile_height) {
+    r.fail("texture.layer_height", "expected tiles_y * tile_height = " +
+                                       n(tex.tiles_y * tex.tile_height) + ", got " +
+                                       n(tex.layer_height));
+  }
+  const long long per_layer = (long long)tex.tiles_x * tex.tiles_y;
+  const long long needed = (info.view_count() + per_layer - 1) / per_layer;
+  if (tex.layers != needed) {
+    r.fail("texture.layers", n(info.view_count()) + " views in " + std::to_string(per_layer) +
+                                 " tiles per layer need " + std::to_string(needed) +
+                                 " layers, got " + n(tex.layers));
+  }
+  // BC textures are whole 4x4 blocks, and a tiled one keeps every block inside one view.
+  if (tex.format != "rgba8") {
+    if (tex.tile_width % 4 || tex.tile_height % 4) {
+      r.fail("texture", "BC tiles must be multiples of 4 texels, got " + n(tex.tile_width) + "x" +
+                            n(tex.tile_height));
+    }
+    if (per_layer > 1 && tex.gutter % 4) {
+      r.fail("texture.gutter", "tiled BC layers need a gutter that is a multiple of 4 (so no "
+                               "block spans two views), got " + n(tex.gutter));
+    }
+  }
+  return tex;
+}
+
+}  // namespace
+
+LightFieldInfo read_manifest(const fs::path& manifest_file) {
+  const std::string name = manifest_file.string();
+  std::ifstream in(manifest_file, std::ios::binary);
+  if (!in) throw Error(name + ": cannot open the light field manifest");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error(name + ": cannot read the light field manifest");
+
+  json root;
+  try {
+    root = json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    // nlohmann's message starts with its own tag ("[json.exception.parse_error.101] "); the
+    // rest says where (line, column) and what.
+    std::string why = e.what();
+    if (const size_t close = why.find("] ");
+        why.rfind("[json.exception", 0) == 0 && close != std::string::npos) {
+      why = why.substr(close + 2);
+    }
+    throw Error(name + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + why);
+  }
+
+  const ManifestReader r(name);
+  if (!root.is_object()) r.fail("", "expected a JSON object, got " + ManifestReader::found(root));
+  const std::string format = r.string(root, "", "format");
+  if (format != kFormatName) {
+    r.fail("format", std::string("expected \"") + kFormatName + "\", got \"" + format + "\"");
+  }
+  LightFieldInfo info;
+  info.version = r.integer(root, "", "version");
+  if (info.version != kLightFieldFormatVersion) {
+    r.fail("version", "this lfedit reads format version " +
+                          std::to_string(kLightFieldFormatVersion) + ", not " +
+                          std::to_string(info.version));
+  }
+  const json& grid = r.object(root, "", "grid");
+  info.rows = r.integer(grid, "grid", "rows");
+  info.cols = r.integer(grid, "grid", "cols");
+  const json& size = r.object(root, "", "view_size");
+  info.width = r.integer(size, "view_size", "width");
+  info.height = r.integer(size, "view_size", "height");
+  info.uv = r.rect(root, "uv");
+  info.st = r.rect(root, "st");
+  info.color_space = r.choice<ColorSpace>(
+      root, "color_space", {{"srgb", ColorSpace::Srgb}, {"linear", ColorSpace::Linear}});
+  info.alpha = r.choice<AlphaMode>(root, "alpha",
+                                   {{"opaque", AlphaMode::Opaque},
+                                    {"straight", AlphaMode::Straight},
+                                    {"premultiplied", AlphaMode::Premultiplied}});
+
+  const json& views = r.field(root, "", "views");
+  if (!views.is_array()) r.fail("views", "expected an array, got " + ManifestReader::found(views));
+  info.views.reserve(views.size());
+  for (size_t i = 0; i < views.size(); ++i) {
+    const std::string at = "views[" + std::to_string(i) + "]";
+    const json& v = views[i];
+    if (!v.is_object()) r.fail(at, "expected an object, got " + ManifestReader::found(v));
+    ViewInfo view;
+    view.row = r.integer(v, at, "row");
+    view.col = r.integer(v, at, "col");
+    const auto uv = r.numbers<2>(v, at, "uv");
+    view.a = uv[0];
+    view.b = uv[1];
+    view.file = r.string(v, at, "file");
+    if (!is_safe_relative(view.file)) {
+      r.fail(at + ".file",
+             "expected a relative path inside the light field folder, got \"" + view.file + "\"");
+    }
+    info.views.push_back(std::move(view));
+  }
+
+  if (auto it = root.find("provenance"); it != root.end()) {
+    const json& p = *it;
+    if (!p.is_object()) r.fail("provenance", "expected an object, got " + ManifestReader::found(p));
+    if (p.contains("source")) info.provenance.source = r.string(p, "provenance", "source");
+    if (p.contains("tool")) info.provenance.tool = r.string(p, "provenance", "tool");
+    if (p.contains("calibration_rms_px")) {
+      info.provenance.calibration_rms_px = r.number(p, "provenance", "calibration_rms_px");
+    }
+    if (p.contains("matting"))
+      info.provenance.matting_json = r.object(p, "provenance", "matting").dump();
+  }
+  info.validate(name);
+  if (auto it = root.find("texture"); it != root.end()) {
+    info.texture = read_texture_layout(r, *it, info);
+  }
+  return info;
+}
+
+std::string manifest_to_json(const LightFieldInfo& info) {
+  ordered_json doc;
+  doc["format"] = kFormatName;
+  doc["version"] = info.version;
+  doc["grid"] = {{"rows", info.rows}, {"cols", info.cols}};
+  doc["view_size"] = {{"width", info.width}, {"height", info.height}};
+  doc["uv"] = rect_json(info.uv);
+  doc["st"] = rect_json(info.st);
+  doc["color_space"] = color_space_name(info.color_space);
+  doc["alpha"] = alpha_name(info.alpha);
+  ordered_json views = ordered_json::array();
+  for (const ViewInfo& v : info.views) {
+    views.push_back(ordered_json{
+        {"row", v.row}, {"col", v.col}, {"uv", ordered_json::array({v.a, v.b})}, {"file", v.file}});
+  }
+  doc["views"] = std::move(views);
+  ordered_json prov;
+  prov["source"] = info.provenance.source;
+  prov["tool"] = info.provenance.tool;
+  if (info.provenance.calibration_rms_px) {
+    prov["calibration_rms_px"] = *info.provenance.calibration_rms_px;
+  }
+  if (!info.provenance.matting_json.empty()) {
+    ordered_json matting = ordered_json::parse(info.provenance.matting_json, nullptr, false);
+    LF_CHECK(matting.is_object(), "provenance.matting_json is not a JSON object");
+    prov["matting"] = std::move(matting);
+  }
+  doc["provenance"] = std::move(prov);
+  if (info.texture) {
+    const TextureLayoutInfo& t = *info.texture;
+    doc["texture"] = {{"file", t.file},
+                      {"format", t.format},
+                      {"encoder", t.encoder},
+                      {"layers", t.layers},
+                      {"tiles_x", t.tiles_x},
+                      {"tiles_y", t.tiles_y},
+                      {"tile_width", t.tile_width},
+                      {"tile_height", t.tile_height},
+                      {"gutter", t.gutter},
+                      {"layer_width", t.layer_width},
+                      {"layer_height", t.layer_height}};
+  }
+
+  return pretty_json(doc, 0) + "\n";
+}
+
+void write_lightfield(const fs::path& dir, LightFieldInfo info, const std::vector<Image>& views,
+                      bool quiet) {
+  const fs::path target = detail::without_trailing_slash(dir);
+  if (views.size() != info.views.size()) {
+    throw Error(target.string() + ": " + std::to_string(views.size()) + " view images for " +
+                std::to_string(info.views.size()) + " views");
+  }
+  write_lightfield(
+      dir, std::move(info), [&](int i) { return views[size_t(i)]; }, quiet);
+}
+
+void write_lightfield(const fs::path& dir, LightFieldInfo info,
+                      const std::function<Image(int)>& make_view, bool quiet) {
+  const fs::path target = detail::without_trailing_slash(dir);
+  const std::string where = target.string();
+  if (target.filename().empty() || target.filename() == "." || target.filename() == "..") {
+    throw Error(where + ": expected a folder name such as NAME.lf");
+  }
+  info.validate(where);
+  // The new folder has new views and no packed texture yet.
+  info.texture.reset();
+  for (ViewInfo& v : info.views) v.file = view_file_name(v.row, v.col, info.color_space);
+  // PNG holds straight alpha, EXR premultiplied: the manifest says what the files hold.
+  if (info.alpha != AlphaMode::Opaque) {
+    info.alpha =
+        info.color_space == ColorSpace::Srgb ? AlphaMode::Straight : AlphaMode::Premultiplied;
+  }
+
+  std::error_code ec;
+  if (fs::exists(target, ec)) {
+    // Replacing a folder means deleting it; only ever delete what lfedit wrote.
+    if (!fs::is_directory(target, ec)) {
+      throw Error(where + ": exists and is not a folder; refusing to replace it");
+    }
+    if (!fs::exists(target / "lightfield.json", ec) && !fs::is_empty(target, ec)) {
+      throw Error(where +
+                  ": exists and is not a light field folder (no lightfield.json); refusing to "
+                  "replace it");
+    }
+  }
+  const fs::path parent = target.parent_path();
+  if (!parent.empty()) {
+    fs::create_directories(parent, ec);
+    if (ec)
+      throw Error(where + ": cannot create the folder " + parent.string() + ": " + ec.message());
+  }
+
+  const fs::path tmp = detail::temp_sibling(target, /*keep_extension=*/false);
+  auto remove_tmp = [&] {
+    std::error_code ignored;
+    fs::remove_all(tmp, ignored);
+  };
+  try {
+    fs::create_directories(tmp / "views");
+    Progress progress(target.filename().string() + " views", info.views.size(), quiet);
+    parallel_for(0, info.views.size(), [&](size_t i) {
+      const Image image = make_view(int(i));
+      if (image.width != info.width || image.height != info.height) {
+        throw Error(where + ": " + view_label(info, i) + " is " +
+                    std::to_string(image.width) + "x" + std::to_string(image.height) +
+                    " but the light field's views are " + std::to_string(info.width) + "x" +
+                    std::to_string(info.height));
+      }
+      write_image(tmp / info.views[i].file, image);
+      progress.advance();
+    });
+    progress.finish();
+    write_file_atomic(tmp / "lightfield.json", manifest_to_json(info));
+
+    // A folder cannot be renamed over a non-empty one: move the old one aside first, and put it
+    // back if the second rename fails.
+    if (fs::exists(target)) {
+      const fs::path backup = detail::temp_sibling(target, /*keep_extension=*/false);
+      fs::rename(target, backup);
+      try {
+        fs::rename(tmp, target);
+      } catch (...) {
+        fs::rename(backup, target, ec);
+        throw;
+      }
+      fs::remove_all(backup, ec);
+    } else {
+      fs::rename(tmp, target);
+    }
+  } catch (const fs::filesystem_error& e) {
+    remove_tmp();
+    throw Error(where + ": cannot write the light field: " + e.code().message());
+  } catch (...) {
+    remove_tmp();
+    throw;
+  }
+}
+
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", std::abs(v) < 1e-12 ? 0.0 : v);
+  return buf;
+}
+
+std::string vec(const Vec3& v) {
+  std::string s(1, '(');  // not "(" + std::string: GCC 12 warns falsely (-Wrestrict)
+  s += num(v.x) + ", " + num(v.y) + ", " + num(v.z) + ")";
+  return s;
+}
+
+std::string bytes(double n) {
+  char buf[32];
+  if (n < 1024.0) {
+    std::snprintf(buf, sizeof buf, "%.0f B", n);
+  } else if (n < 1024.0 * 1024.0) {
+    std::snprintf(buf, sizeof buf, "%.1f KiB", n / 1024.0);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.1f MiB", n / (1024.0 * 1024.0));
+  }
+  return buf;
+}
+
+std::string describe_rect(const char* label, const Rect& r) {
+  const Vec3 centre = r.at(0.5, 0.5);
+  return std::string("  ") + label + "origin " + vec(r.origin) + ", right " + vec(r.right) +
+         ", up " + vec(r.up) + "\n                centre " + vec(centre) + ", size " +
+         num(glm::length(r.right)) + " x " + num(glm::length(r.up)) + " m\n";
+}
+
+}  // namespace
+
+std::string describe_lightfield(const LightField& lf) {
+  const LightFieldInfo& in = lf.info();
+  std::ostringstream s;
+  s << (lf.dir().empty() ? std::string("in-memory light field") : lf.dir().string())
+    << " (format version " << in.version << ")\n";
+  s << "  grid          " << in.rows << " x " << in.cols << " = " << in.view_count()
+    << " views (rows x cols)\n";
+  s << "  view size     " << in.width << " x " << in.height << " texels\n";
+  s << "  colour        " << (in.color_space == ColorSpace::Srgb ? "sRGB" : "linear") << ", alpha "
+    << alpha_name(in.alpha) << "\n";
+  s << describe_rect("UV plane      ", in.uv);
+  s << describe_rect("ST plane      ", in.st);
+
+  std::string spacing;
+  if (in.cols > 1) {
+    spacing +=
+        num(glm::length(in.camera_position(in.cols - 1) - in.camera_position(0)) / (in.cols - 1)) +
+        " m between columns";
+  }
+  if (in.rows > 1) {
+    if (!spacing.empty()) spacing += ", ";
+    spacing +=
+        num(glm::length(in.camera_position(in.view_index(in.rows - 1, 0)) - in.camera_position(0)) /
+            (in.rows - 1)) +
+        " m between rows";
+  }
+  s << "  cameras       " << (spacing.empty() ? "a single camera" : spacing) << "\n";
+  const Vec3 n_uv = glm::normalize(in.uv.normal());
+  const Vec3 n_st = glm::normalize(in.st.normal());
+  if (std::abs(std::abs(glm::dot(n_uv, n_st)) - 1.0) < 1e-9) {
+    s << "  planes        parallel, " << num(std::abs(glm::dot(in.st.origin - in.uv.origin, n_uv)))
+      << " m apart\n";
+  } else {
+    s << "  planes        not parallel\n";
+  }
+
+  if (!lf.dir().empty()) {
+    size_t files = 0;
+    double total = 0.0;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(lf.dir(), ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (!it->is_regular_file(ec)) continue;
+      ++files;
+      total += double(it->file_size(ec));
+    }
+    s << "  on disk       " << bytes(total) << " in " << files << " files\n";
+  }
+  const size_t per_texel = in.color_space == ColorSpace::Srgb ? 4 : 16;
+  const double decoded = double(in.view_count()) * in.width * in.height * double(per_texel);
+  s << "  decoded       " << bytes(decoded) << " as "
+    << (in.color_space == ColorSpace::Srgb ? "8-bit sRGB" : "float linear") << " RGBA ("
+    << lf.views_loaded() << " of " << in.view_count() << " views loaded)\n";
+  if (in.texture) {
+    const TextureLayoutInfo& t = *in.texture;
+    s << "  packed        " << t.file << ": " << t.format << " (" << t.encoder << "), " << t.layers
+      << " layers of " << t.layer_width << " x " << t.layer_height;
+    if (t.tiles_x * t.tiles_y > 1)
+      s << ", " << t.tiles_x << " x " << t.tiles_y << " tiles of " << t.tile_width << " x "
+        << t.tile_height << " (gutter " << t.gutter << ")";
+    s << (lf.packed() ? "" : " — the file is missing") << "\n";
+  }
+  if (!in.provenance.source.empty()) s << "  source        " << in.provenance.source << "\n";
+  if (!in.provenance.tool.empty()) s << "  tool          " << in.provenance.tool << "\n";
+  if (in.provenance.calibration_rms_px) {
+    s << "  calibration   " << num(*in.provenance.calibration_rms_px) << " px RMS\n";
+  }
+  if (!in.provenance.matting_json.empty()) {
+    s << "  matting       " << in.provenance.matting_json << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace lf

@@ -1,0 +1,527 @@
+// Lowering a bound render tree for evaluation: numbers, vectors, planes, transforms and lenses
+// evaluated in an environment of lens variables, and field expressions compiled into
+// FieldPrograms (warps pushed to the leaves). Shared by the pruning pass, the CPU evaluator and
+// the GPU renderer's lens tables.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
+#include <map>
+#include <sstream>
+
+#include "field_program.hpp"
+#include "lf/error.hpp"
+#include "parallel.hpp"
+#include "lf/render.hpp"
+
+namespace lf {
+namespace detail {
+
+using ir::Node;
+using ir::Op;
+
+const LightField* EvalContext::lightfield(int index) const {
+  LF_CHECK(needs && index >= 0 && index < int(needs->lightfields.size()), "light field index");
+  const auto& lf = needs->lightfields[size_t(index)].lf;
+  LF_CHECK(lf != nullptr, "light field used by the render expression was not opened");
+  return lf.get();
+}
+
+void EvalContext::fail(const SourceLoc& loc, const std::string& message) const {
+  throw Error(scene ? scene->diagnostic(loc, message) : message);
+}
+
+namespace {
+
+void check_finite(const EvalContext& cx, const Node& n, double v) {
+  if (!std::isfinite(v)) cx.fail(n.loc, "this value is not a finite number");
+}
+
+void check_finite(const EvalContext& cx, const Node& n, const Vec3& v) {
+  if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+    cx.fail(n.loc, "this vector is not finite");
+}
+
+}  // namespace
+
+double eval_number(const EvalContext& cx, const Node& n, const Env& env) {
+  double v = 0.0;
+  switch (n.op) {
+    case Op::Constant:
+      v = n.number;
+      break;
+    case Op::Param:
+      LF_CHECK(cx.scene && n.index >= 0 && n.index < int(cx.scene->params.size()), "param index");
+      v = cx.scene->params[size_t(n.index)].value;
+      break;
+    case Op::Neg:
+      v = -eval_number(cx, *n.kids[0], env);
+      break;
+    case Op::Add:
+      v = eval_number(cx, *n.kids[0], env) + eval_number(cx, *n.kids[1], env);
+      break;
+    case Op::Sub:
+      v = eval_number(cx, *n.kids[0], env) - eval_number(cx, *n.kids[1], env);
+      break;
+    case Op::Mul:
+      v = eval_number(cx, *n.kids[0], env) * eval_number(cx, *n.kids[1], env);
+      break;
+    case Op::Div: {
+      double d = eval_number(cx, *n.kids[1], env);
+      if (d == 0.0) cx.fail(n.loc, "division by zero");
+      v = eval_number(cx, *n.kids[0], env) / d;
+      break;
+    }
+    default:
+      internal_error(__FILE__, __LINE__, std::string("not a number op: ") + ir::op_name(n.op));
+  }
+  check_finite(cx, n, v);
+  return v;
+}
+
+Vec3 eval_vec(const EvalContext& cx, const Node& n, const Env& env) {
+  auto operand = [&](const Node& k) {
+    return k.type == ir::Type::Number ? Vec3(eval_number(cx, k, env)) : eval_vec(cx, k, env);
+  };
+  Vec3 v(0.0);
+  switch (n.op) {
+    case Op::Constant:
+      v = n.vec;
+      break;
+    case Op::LensVar:
+      LF_CHECK(n.index >= 0 && n.index < int(env.lens.size()), "lens variable out of scope");
+      v = env.lens[size_t(n.index)];
+      break;
+    case Op::MakeVec3:
+      v = Vec3(eval_number(cx, *n.kids[0], env), eval_number(cx, *n.kids[1], env),
+               eval_number(cx, *n.kids[2], env));
+      break;
+    case Op::Neg:
+      v = -eval_vec(cx, *n.kids[0], env);
+      break;
+    case Op::Add:
+      v = operand(*n.kids[0]) + operand(*n.kids[1]);
+      break;
+    case Op::Sub:
+      v = operand(*n.kids[0]) - operand(*n.kids[1]);
+      break;
+    case Op::Mul:
+      v = operand(*n.kids[0]) * operand(*n.kids[1]);
+      break;
+    case Op::Div: {
+      double d = eval_number(cx, *n.kids[1], env);
+      if (d == 0.0) cx.fail(n.loc, "division by zero");
+      v = eval_vec(cx, *n.kids[0], env) / d;
+      break;
+    }
+    default:
+      internal_error(__FILE__, __LINE__, std::string("not a vector op: ") + ir::op_name(n.op));
+  }
+  check_finite(cx, n, v);
+  return v;
+}
+
+Rect eval_plane(const EvalContext& cx, const Node& n, const Env& env) {
+  LF_CHECK(n.op == Op::MakePlane, "plane expected");
+  Vec3 c = eval_vec(cx, *n.kids[0], env);
+  Vec3 r = eval_vec(cx, *n.kids[1], env);
+  Vec3 u = eval_vec(cx, *n.kids[2], env);
+  double scale = std::max({glm::length(r), glm::length(u), 1e-300});
+  if (glm::length(glm::cross(r, u)) <= 1e-12 * scale * scale)
+    cx.fail(n.loc, "this plane is degenerate: its right and up vectors are zero or parallel");
+  return Rect::from_center(c, r, u);
+}
+
+Mat4 eval_transform(const EvalContext& cx, const Node& n, const Env& env) {
+  switch (n.op) {
+    case Op::Translate:
+      return glm::translate(Mat4(1.0), eval_vec(cx, *n.kids[0], env));
+    case Op::Rotate: {
+      Vec3 axis = eval_vec(cx, *n.kids[0], env);
+      double len = glm::length(axis);
+      if (!(len > 0.0)) cx.fail(n.kids[0]->loc, "the rotation axis is the zero vector");
+      double degrees = eval_number(cx, *n.kids[1], env);
+      return glm::rotate(Mat4(1.0), glm::radians(degrees), axis / len);
+    }
+    case Op::Scale: {
+      double s = eval_number(cx, *n.kids[0], env);
+      if (s == 0.0 || !std::isfinite(1.0 / s))
+        cx.fail(n.kids[0]->loc, "a scale factor must be non-zero");
+      return glm::scale(Mat4(1.0), Vec3(s));
+    }
+    case Op::Compose:
+      return eval_transform(cx, *n.kids[0], env) * eval_transform(cx, *n.kids[1], env);
+    default:
+      internal_error(__FILE__, __LINE__, std::string("not a transform: ") + ir::op_name(n.op));
+  }
+}
+
+namespace {
+
+// The world transform of an instance chain `L at T1 at T2 ...` and the light field under it.
+Mat4 instance_transform(const EvalContext& cx, const Node& n, const Env& env, int* load_index) {
+  if (n.op == Op::Load) {
+    *load_index = n.index;
+    return Mat4(1.0);
+  }
+  LF_CHECK(n.op == Op::At, "cameras() of something other than an instance chain");
+  return eval_transform(cx, *n.kids[1], env) * instance_transform(cx, *n.kids[0], env, load_index);
+}
+
+}  // namespace
+
+std::vector<LensSample> eval_lens(const EvalContext& cx, const Node& n, const Env& env) {
+  std::vector<LensSample> out;
+  switch (n.op) {
+    case Op::LensCameras: {
+      int index = -1;
+      Mat4 m = instance_transform(cx, *n.kids[0], env, &index);
+      const LightFieldInfo& info = cx.lightfield(index)->info();
+      for (int i = 0; i < info.view_count(); ++i)
+        out.push_back({transform_point(m, info.camera_position(i)), 1.0 / info.view_count()});
+      break;
+    }
+    case Op::LensDisk: {
+      // A sunflower (Vogel) pattern: sample k at radius sqrt((k + 0.5) / N) and angle k times the
+      // golden angle. Every sample stands for an almost equal area of the disk, for any N, and
+      // the pattern is deterministic, so renders are repeatable.
+      Vec3 c = eval_vec(cx, *n.kids[0], env);
+      Vec3 r = eval_vec(cx, *n.kids[1], env);
+      Vec3 u = eval_vec(cx, *n.kids[2], env);
+      int count = int(n.number);
+      LF_CHECK(count > 0, "disk sample count");
+      const double golden = M_PI * (3.0 - std::sqrt(5.0));
+      for (int k = 0; k < count; ++k) {
+        double rad = std::sqrt((k + 0.5) / count);
+        double theta = golden * k;
+        out.push_back({c + rad * std::cos(theta) * r + rad * std::sin(theta) * u, 1.0 / count});
+      }
+      break;
+    }
+    case Op::LensPoints:
+      for (const auto& k : n.kids) out.push_back({eval_vec(cx, *k, env), 1.0 / n.kids.size()});
+      break;
+    default:
+      internal_error(__FILE__, __LINE__, std::string("not a lens: ") + ir::op_name(n.op));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rays
+
+namespace {
+
+bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Rotates p about the line through `origin` along the unit vector `axis` (Rodrigues' formula).
+Vec3 rotate_about(const Vec3& p, const Vec3& origin, const Vec3& axis, double angle) {
+  Vec3 v = p - origin;
+  double c = std::cos(angle), s = std::sin(angle);
+  return origin + v * c + glm::cross(axis, v) * s + axis * (glm::dot(axis, v) * (1.0 - c));
+}
+
+// Where the line of `ray` meets the planes of uv and st, as points.
+bool plane_points(const Ray& ray, const Rect& uv, const Rect& st, Vec3* pu, Vec3* ps) {
+  auto hu = intersect_plane(ray, uv);
+  auto hs = intersect_plane(ray, st);
+  if (!hu || !hs) return false;
+  *pu = ray.origin + hu->t * ray.dir;
+  *ps = ray.origin + hs->t * ray.dir;
+  return finite(*pu) && finite(*ps);
+}
+
+bool ray_through(const Vec3& pu, const Vec3& ps, Ray& ray) {
+  Vec3 d = ps - pu;
+  if (!(glm::length(d) > 0.0) || !finite(d)) return false;
+  ray = Ray{pu, d};
+  return true;
+}
+
+// Distance from point p to the line of ray r.
+double line_distance(const Ray& r, const Vec3& p) {
+  double len = glm::length(r.dir);
+  return glm::length(glm::cross(p - r.origin, r.dir)) / len;
+}
+
+bool apply_op(const RayOp& op, Ray& ray) {
+  switch (op.kind) {
+    case RayOp::Kind::Affine:
+      ray = transform_ray(op.m, ray);
+      return finite(ray.origin) && finite(ray.dir) && glm::length(ray.dir) > 0.0;
+    case RayOp::Kind::Twist: {
+      // The paper's F_twist: each of the ray's two plane points turns about the axis by an angle
+      // proportional to its height along the axis; the warped ray joins the turned points.
+      Vec3 pu, ps;
+      if (!plane_points(ray, op.uv, op.st, &pu, &ps)) return false;
+      double hu = glm::dot(pu - op.origin, op.axis);
+      double hs = glm::dot(ps - op.origin, op.axis);
+      pu = rotate_about(pu, op.origin, op.axis, op.radians_per_metre * hu);
+      ps = rotate_about(ps, op.origin, op.axis, op.radians_per_metre * hs);
+      return ray_through(pu, ps, ray);
+    }
+    case RayOp::Kind::Blend: {
+      // The paper's F_look: the two warps weighted by the ray's proximity to w1 and w2, mixed
+      // through the plane points so the result stays a two-plane ray.
+      Ray r1 = ray, r2 = ray;
+      bool ok1 = apply_op(*op.f1, r1), ok2 = apply_op(*op.f2, r2);
+      if (!ok1 && !ok2) return false;
+      if (!ok1 || !ok2) {
+        ray = ok1 ? r1 : r2;
+        return true;
+      }
+      double d1 = line_distance(ray, op.w1), d2 = line_distance(ray, op.w2);
+      double w = (d1 + d2 > 0.0) ? d2 / (d1 + d2) : 0.5;  // weight of F1
+      if (!std::isfinite(w)) w = 0.5;
+      Vec3 pu1, ps1, pu2, ps2;
+      if (!plane_points(r1, op.uv, op.st, &pu1, &ps1) || !plane_points(r2, op.uv, op.st, &pu2, &ps2))
+        return false;
+      return ray_through(w * pu1 + (1.0 - w) * pu2, w * ps1 + (1.0 - w) * ps2, ray);
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+bool apply_ray_ops(const std::vector<RayOp>& ops, Ray& ray) {
+  for (const auto& op : ops)
+    if (!apply_op(op, ray)) return false;
+  return true;
+}
+
+Ray pixel_ray(const Vec3& eye, const Rect& screen, int x, int y, int width, int height) {
+  double a = (x + 0.5) / width;
+  double b = 1.0 - (y + 0.5) / height;
+  return Ray{eye, screen.at(a, b) - eye};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Compiling field expressions
+
+namespace {
+
+// A ray operation before it knows the leaf's planes.
+struct PendingOp {
+  RayOp::Kind kind = RayOp::Kind::Affine;
+  Mat4 m{1.0};
+  Vec3 axis{0.0}, origin{0.0};
+  double radians_per_metre = 0.0;
+  std::shared_ptr<PendingOp> f1, f2;
+  Vec3 w1{0.0}, w2{0.0};
+};
+
+PendingOp pending_warp(const EvalContext& cx, const Node& f, const Env& env) {
+  PendingOp p;
+  switch (f.op) {
+    case Op::WarpTransform:
+      p.kind = RayOp::Kind::Affine;
+      p.m = eval_transform(cx, *f.kids[0], env);
+      break;
+    case Op::WarpTwist: {
+      p.kind = RayOp::Kind::Twist;
+      Vec3 axis = eval_vec(cx, *f.kids[0], env);
+      if (!(glm::length(axis) > 0.0)) cx.fail(f.kids[0]->loc, "the twist axis is the zero vector");
+      p.axis = glm::normalize(axis);
+      p.origin = eval_vec(cx, *f.kids[1], env);
+      p.radians_per_metre = glm::radians(eval_number(cx, *f.kids[2], env));
+      break;
+    }
+    case Op::WarpBlend:
+      p.kind = RayOp::Kind::Blend;
+      p.f1 = std::make_shared<PendingOp>(pending_warp(cx, *f.kids[0], env));
+      p.f2 = std::make_shared<PendingOp>(pending_warp(cx, *f.kids[1], env));
+      p.w1 = eval_vec(cx, *f.kids[2], env);
+      p.w2 = eval_vec(cx, *f.kids[3], env);
+      break;
+    case Op::WarpGlsl:
+      // Only the pruning pass gets here (the CPU backend rejects GLSL before compiling): a GLSL
+      // warp is an opaque ray function, so its light field needs every view.
+      if (!cx.allow_glsl) cx.fail(f.loc, "glsl warp bodies run only on the GPU backend");
+      p.kind = RayOp::Kind::Blend;
+      p.f1 = std::make_shared<PendingOp>();
+      p.f2 = std::make_shared<PendingOp>();
+      break;
+    case Op::WarpLut:
+      cx.fail(f.loc, "lut() warps are not supported yet");
+    case Op::WarpToLight:
+      cx.fail(f.loc, "to_light() warps are not supported yet");
+    default:
+      internal_error(__FILE__, __LINE__, std::string("not a warp: ") + ir::op_name(f.op));
+  }
+  return p;
+}
+
+// Resolves one pending op in a frame whose view of the leaf's planes is (uv, st).
+RayOp resolve(const PendingOp& p, const Rect& uv, const Rect& st) {
+  RayOp op;
+  op.kind = p.kind;
+  op.m = p.m;
+  op.axis = p.axis;
+  op.origin = p.origin;
+  op.radians_per_metre = p.radians_per_metre;
+  op.w1 = p.w1;
+  op.w2 = p.w2;
+  op.uv = uv;
+  op.st = st;
+  if (p.f1) op.f1 = std::make_shared<RayOp>(resolve(*p.f1, uv, st));
+  if (p.f2) op.f2 = std::make_shared<RayOp>(resolve(*p.f2, uv, st));
+  return op;
+}
+
+class FieldCompiler {
+ public:
+  FieldCompiler(const EvalContext& cx, const Env& env) : cx_(cx), env_(env) {}
+
+  int compile(const Node& n, std::vector<PendingOp>& chain) {
+    switch (n.op) {
+      case Op::ClearField: {
+        FieldNode f;
+        f.kind = FieldNode::Kind::Clear;
+        return add(std::move(f));
+      }
+      case Op::Load:
+        return leaf(n, chain);
+      case Op::At: {
+        // (L at T)(r) = L(T^-1 r)
+        PendingOp p;
+        p.kind = RayOp::Kind::Affine;
+        Mat4 t = eval_transform(cx_, *n.kids[1], env_);
+        if (!(std::abs(glm::determinant(t)) > 0.0))
+          cx_.fail(n.kids[1]->loc, "this transform cannot be inverted");
+        p.m = glm::inverse(t);
+        chain.push_back(p);
+        int r = compile(*n.kids[0], chain);
+        chain.pop_back();
+        return r;
+      }
+      case Op::Warp: {
+        chain.push_back(pending_warp(cx_, *n.kids[1], env_));
+        int r = compile(*n.kids[0], chain);
+        chain.pop_back();
+        return r;
+      }
+      case Op::PorterDuffOp:
+      case Op::Multiply:
+      case Op::Apply:
+        return combine_node(n, *n.kids[0], *n.kids[1], chain);
+      case Op::Composite:
+        return combine_node(n, *n.kids[2], *n.kids[3], chain);
+      default:
+        internal_error(__FILE__, __LINE__, std::string("not a field op: ") + ir::op_name(n.op));
+    }
+  }
+
+  FieldProgram take() { return std::move(prog_); }
+
+ private:
+  int add(FieldNode f) {
+    prog_.nodes.push_back(std::move(f));
+    return int(prog_.nodes.size()) - 1;
+  }
+
+  int combine_node(const Node& n, const Node& a, const Node& b, std::vector<PendingOp>& chain) {
+    FieldNode f;
+    f.kind = FieldNode::Kind::Combine;
+    f.op = n.op;
+    f.pd = n.pd;
+    f.apply_fn = n.apply_fn;
+    if (n.op == Op::Apply && n.apply_fn == ir::ApplyFn::Glsl && !cx_.allow_glsl)
+      cx_.fail(n.loc, "glsl apply bodies run only on the GPU backend");
+    if (n.op == Op::Composite) {
+      for (int k = 0; k < 2; ++k)
+        if (n.kids[size_t(k)]->op == Op::BlendGlsl && !cx_.allow_glsl)
+          cx_.fail(n.kids[size_t(k)]->loc, "glsl blend bodies run only on the GPU backend");
+      f.fa = n.kids[0]->op;
+      f.fb = n.kids[1]->op;
+    }
+    f.a = compile(a, chain);
+    f.b = compile(b, chain);
+    return add(std::move(f));
+  }
+
+  int leaf(const Node& n, const std::vector<PendingOp>& chain) {
+    FieldNode f;
+    f.kind = FieldNode::Kind::Leaf;
+    f.lightfield_index = n.index;
+    f.lf = cx_.lightfield(n.index);
+    const Rect& uv = f.lf->info().uv;
+    const Rect& st = f.lf->info().st;
+    // Walk the chain from the leaf outwards, accumulating the affine maps between each op and
+    // the leaf, so each warp sees the leaf's planes in its own frame.
+    f.chain.resize(chain.size());
+    Mat4 to_leaf(1.0);
+    for (size_t k = chain.size(); k-- > 0;) {
+      const PendingOp& p = chain[k];
+      if (p.kind == RayOp::Kind::Affine) {
+        f.chain[k] = resolve(p, uv, st);
+        to_leaf = to_leaf * p.m;
+      } else {
+        Mat4 from_leaf = glm::inverse(to_leaf);
+        f.chain[k] = resolve(p, transform_rect(from_leaf, uv), transform_rect(from_leaf, st));
+        f.rigid = false;
+      }
+    }
+    f.to_leaf = to_leaf;
+    return add(std::move(f));
+  }
+
+  const EvalContext& cx_;
+  const Env& env_;
+  FieldProgram prog_;
+};
+
+}  // namespace
+
+FieldProgram compile_field(const EvalContext& cx, const Node& n, const Env& env) {
+  FieldCompiler c(cx, env);
+  std::vector<PendingOp> chain;
+  c.compile(n, chain);
+  return c.take();
+}
+
+bool depends_on_lens(const Node& n) {
+  if (n.op == Op::LensVar) return true;
+  for (const auto& k : n.kids)
+    if (depends_on_lens(*k)) return true;
+  return false;
+}
+
+void reject_cpu_unsupported(const EvalContext& cx, const Node& render) {
+  struct Finder : ir::Visitor {
+    const EvalContext* cx;
+    void visit(const Node& n) override {
+      switch (n.op) {
+        case Op::WarpGlsl:
+        case Op::BlendGlsl:
+          cx->fail(n.loc, "glsl bodies run only on the GPU backend; this scene cannot render "
+                          "with --backend cpu");
+        case Op::Apply:
+          if (n.apply_fn == ir::ApplyFn::Glsl)
+            cx->fail(n.loc, "glsl bodies run only on the GPU backend; this scene cannot render "
+                            "with --backend cpu");
+          break;
+        case Op::WarpLut:
+          cx->fail(n.loc, "lut() warps are not supported yet");
+        case Op::WarpToLight:
+          cx->fail(n.loc, "to_light() warps are not supported yet");
+        default:
+          break;
+      }
+      ir::Visitor::visit(n);
+    }
+  } finder;
+  finder.cx = &cx;
+  finder.visit(render);
+}
+
+}  // namespace detail
+
+void RenderOptions::check() const {
+  if (width < 1 || height < 1 || width > 65536 || height > 65536)
+    throw Error("render size must be between 1x1 and 65536x65536, got " + std::to_string(width) +
+                "x" + std::to_string(height));
+}
+
+}  // namespace lf

@@ -1,0 +1,91 @@
+// lfedit: one program, one subcommand per stage. Each library's commands folder contributes its
+// entries to the table (ingest_commands(), render_commands()); this file only joins them and
+// dispatches. `lfedit help NAME` and `lfedit NAME -h|--help` print that command's usage.
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "args.hpp"
+#include "ingest_commands.hpp"
+#include "lf/error.hpp"
+#include "render_commands.hpp"
+
+namespace {
+
+std::vector<lf::Command> command_table() {
+  std::vector<lf::Command> table = lf::ingest_commands();
+  for (const lf::Command& c : lf::render_commands()) table.push_back(c);
+  return table;
+}
+
+void usage(FILE* to, const std::vector<lf::Command>& table) {
+  std::fprintf(to, "usage: lfedit COMMAND [ARGS...]\n\ncommands:\n");
+  for (const auto& c : table) std::fprintf(to, "  %-8s %s\n", c.name, c.summary);
+  std::fprintf(to,
+               "\n'lfedit help COMMAND' or 'lfedit COMMAND --help' prints a command's usage; "
+               "every command takes -q/--quiet.\n");
+}
+
+const lf::Command* find(const std::vector<lf::Command>& table, const std::string& name) {
+  for (const auto& c : table)
+    if (name == c.name) return &c;
+  return nullptr;
+}
+
+// -h or --help anywhere before a "--" (which ends the options).
+bool asks_for_help(const std::vector<std::string>& args) {
+  for (const std::string& a : args) {
+    if (a == "--") return false;
+    if (a == "-h" || a == "--help") return true;
+  }
+  return false;
+}
+
+int unknown(const std::string& name, const std::vector<lf::Command>& table) {
+  std::fprintf(stderr, "lfedit: unknown command '%s'\n", name.c_str());
+  usage(stderr, table);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<lf::Command> table = command_table();
+  const std::vector<std::string> all(argv + 1, argv + argc);
+  if (all.empty()) {
+    usage(stderr, table);
+    return 2;
+  }
+  const std::string& name = all[0];
+  const std::vector<std::string> args(all.begin() + 1, all.end());
+  if (name == "-h" || name == "--help") {
+    usage(stdout, table);
+    return 0;
+  }
+  if (name == "help") {
+    if (args.empty()) {
+      usage(stdout, table);
+      return 0;
+    }
+    const lf::Command* c = find(table, args[0]);
+    if (!c) return unknown(args[0], table);
+    std::fputs(c->usage, stdout);
+    return 0;
+  }
+  const lf::Command* c = find(table, name);
+  if (!c) return unknown(name, table);
+  if (asks_for_help(args)) {
+    std::fputs(c->usage, stdout);
+    return 0;
+  }
+  try {
+    return c->run(args);
+  } catch (const lf::Error& e) {
+    std::fprintf(stderr, "lfedit %s: %s\n", c->name, e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lfedit %s: %s\n", c->name, e.what());
+    return 3;
+  }
+}

@@ -1,0 +1,149 @@
+// `lfedit render` and `lfedit info`: parse options, call the library, report. No algorithm
+// lives here.
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+
+#include "render_commands.hpp"
+
+#include "args.hpp"
+#include "gpu_context.hpp"
+#include "ingest_commands.hpp"
+#include "lf/error.hpp"
+#include "lf/render.hpp"
+
+namespace lf {
+
+namespace {
+
+void check_output_name(const std::filesystem::path& out) {
+  std::string ext = out.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff")
+    throw Error(out.string() + ": unsupported output format '" + ext +
+                "': use .png (sRGB), .exr (linear) or .tif");
+  auto parent = out.parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent))
+    throw Error(out.string() + ": the folder " + parent.string() + " does not exist");
+}
+
+
+constexpr const char* kRenderUsage =
+    "usage: lfedit render SCENE.lfs -o OUT.png|OUT.exr|OUT.tif [--size WxH] [--set NAME=VALUE]...\n"
+    "                     [--backend gpu|cpu] [--explain] [--max-layers N] [--repeat N] [--quiet]\n"
+    "  renders the scene's render expression (the language: render/lang/LANGUAGE.md).\n"
+    "  --size WxH        output size in pixels (default 512x512)\n"
+    "  --set NAME=VALUE  overrides a param (repeatable; checked against its range)\n"
+    "  --backend         gpu (default: one fragment program, OpenGL 4.5 through EGL) or cpu\n"
+    "                    (the reference evaluator)\n"
+    "  --explain         print what the scene reads (light fields, views, channels, bytes) and,\n"
+    "                    on the GPU, the device, uploads, operators, shader and draws; without -o\n"
+    "                    nothing is rendered on the CPU backend\n"
+    "  --max-layers N    GPU: at most N array layers per light field (views tile beyond it)\n"
+    "  --repeat N        draw N more frames and print 'draw_ms median=M min=m' last\n";
+
+constexpr const char* kInfoUsage =
+    "usage: lfedit info NAME.lf [--gpu]\n"
+    "       lfedit info --gpu\n"
+    "  describes a light field: grid, views, planes, colour, alpha, provenance, texture.\n"
+    "  --gpu  also describe the GPU lfedit renders on (renderer, OpenGL version, how it was\n"
+    "         reached, limits, memory)\n";
+
+constexpr const char* kDemoUsage =
+    "usage: lfedit demo OUTDIR [--size N] [--quiet]\n"
+    "  runs the pipeline on a built-in synthetic capture: two 9x9 light fields (spheres with\n"
+    "  soft alpha, an opaque backdrop), packed, composited, twisted and refocused; writes the\n"
+    "  light fields, scenes and pictures (NxN, default 256) into OUTDIR.\n";
+
+constexpr const char* kBenchUsage =
+    "usage: lfedit bench render [--quick] [--backend cpu|gpu|both] [--hci DIR] [--csv FILE]\n"
+    "                           [--no-paper-sizes] [--quiet]\n"
+    "       lfedit bench pack [--hci DIR] [--csv FILE] [--plot FILE.png] [--size N] [--quiet]\n"
+    "  render: ms per frame against PSNR on both backends side by side, and with --hci an\n"
+    "          OpenCV shift-and-sum of the scene beside lfedit's refocus.\n"
+    "  pack:   every block encoder's RGB/alpha PSNR against Mpix/s; with --hci also what\n"
+    "          packing adds to a rendered refocus.\n";
+
+}  // namespace
+
+int run_render(const std::vector<std::string>& argv) {
+  Args args(argv, {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat"},
+            {"--explain"}, {"--set"});
+  const std::string& scene_file = args.need(0, "a scene file (SCENE.lfs)");
+  RenderOptions options;
+  if (auto size = args.value("--size")) parse_size(*size, "--size", &options.width, &options.height);
+  options.quiet = args.flag("--quiet");
+  std::string backend = args.value("--backend").value_or("gpu");
+  if (backend != "cpu" && backend != "gpu")
+    throw Error("--backend: expected cpu or gpu, got '" + backend + "'");
+  options.backend = backend == "cpu" ? Backend::Cpu : Backend::Gpu;
+  if (auto m = args.value("--max-layers")) options.max_layers = parse_positive_int(*m, "--max-layers");
+  int repeat = 0;
+  if (auto r = args.value("--repeat")) repeat = parse_positive_int(*r, "--repeat");
+  auto out = args.value("-o");
+  if (!out && !args.flag("--explain") && !repeat) throw Error("missing -o OUT.png|OUT.exr");
+  if (out) check_output_name(*out);
+
+  Scene scene = parse_scene(scene_file);
+  for (const auto& a : args.values("--set")) set_param_assignment(scene, a);
+  SceneNeeds needs = analyze_scene(scene, options);
+  if (args.flag("--explain")) std::cout << explain(scene, needs, options) << std::flush;
+  if (!out && !repeat && options.backend == Backend::Cpu) return 0;
+
+  load_needed_views(needs, options.quiet);
+  RenderStats stats;
+  Image image;
+  if (options.backend == Backend::Cpu) {
+    image = render_cpu(scene, needs, options, &stats);
+    for (int k = 0; k < repeat; ++k) {
+      RenderStats again;
+      render_cpu(scene, needs, options, &again);
+      stats.draw_ms.push_back(again.seconds * 1000.0);
+    }
+  } else {
+    GpuRenderer gpu(scene, needs, options, &stats);
+    if (out || repeat) image = gpu.draw(&stats);  // the first frame is also the warm-up
+    if (args.flag("--explain")) std::cout << gpu.explain() << std::flush;
+    stats.draw_ms.clear();
+    for (int k = 0; k < repeat; ++k) gpu.draw(&stats);
+  }
+  if (out) {
+    write_image(*out, image);
+    if (!options.quiet)
+      std::fprintf(stderr, "wrote %s (%dx%d, %s backend)\n", out->c_str(), options.width,
+                   options.height, backend.c_str());
+  }
+  if (repeat) {
+    std::vector<double> ms = stats.draw_ms;
+    std::sort(ms.begin(), ms.end());
+    if (options.backend == Backend::Gpu)
+      std::printf("startup_ms context=%.1f upload=%.1f compile=%.1f passes=%d\n", stats.context_ms,
+                  stats.upload_ms, stats.compile_ms, stats.passes);
+    std::printf("draw_ms median=%.3f min=%.3f\n", ms[ms.size() / 2], ms.front());
+  }
+  return 0;
+}
+
+int run_info(const std::vector<std::string>& argv) {
+  const Args args(argv, {}, {"--gpu"});
+  if (!args.flag("--gpu")) return run_info_lightfield(argv);
+  if (!args.positional().empty()) {
+    if (const int code = run_info_lightfield(args.positional()); code != 0) return code;
+    std::cout << "\n";
+  }
+  // No GPU is an error here (the lf::Error says what each EGL platform answered), unlike in
+  // gpu_description(), whose callers describe a render that may run on the CPU.
+  std::cout << gpu::Context::create()->info().describe();
+  return 0;
+}
+
+std::vector<Command> render_commands() {
+  return {
+      {"info", run_info, "describe a light field or the GPU: info NAME.lf, info --gpu", kInfoUsage},
+      {"render", run_render, "render a scene: render SCENE.lfs -o OUT.png --size WxH", kRenderUsage},
+      {"demo", run_demo, "run the whole pipeline on a built-in synthetic capture", kDemoUsage},
+      {"bench", run_bench, "measure error against run time: bench render|pack [...]", kBenchUsage},
+  };
+}
+
+}  // namespace lf

@@ -1,0 +1,30 @@
+// Name resolution, type checking, constant folding and lowering to the typed IR (lf/scene.hpp).
+//
+// The checker walks the statements in order. A declaration's value is lowered once and every
+// later use of the name refers to that same IR subtree; a name must be declared before it is
+// used. Built-in calls are resolved to IR operators with their arguments checked by name and
+// type, numbers and vectors are folded as the tree is built, and the first error stops the
+// check with a diagnostic at the form it is about.
+#pragma once
+
+#include "diagnostics.hpp"
+#include "ir.hpp"
+#include "lf/scene.hpp"
+#include "syntax.hpp"
+
+namespace lf::lang {
+
+// Checks `program` (parsed from `source`) and fills `scene`: lightfields, params, glsl, render,
+// implicit_project and render_loc. `scene.file` must already be set: relative load() and lut()
+// paths resolve against its folder. Throws lf::Error (a diagnostic) at the first error.
+void check_program(const Program& program, const SourceText& source, Scene& scene);
+
+// Folds `node` into a Constant when it is a number or vector operator (Neg, Add, Sub, Mul, Div,
+// MakeVec3) whose kids are all constants; returns it unchanged otherwise. A constant division by
+// zero or a result that is not finite is an error at the node's place in `source`.
+ir::NodePtr fold(const ir::NodePtr& node, const SourceText& source);
+
+// The first Param or LensVar node in `node`'s subtree, or null when it is constant.
+const ir::Node* first_symbolic(const ir::Node& node);
+
+}  // namespace lf::lang
