@@ -51,26 +51,24 @@ double eval_number(const EvalContext& cx, const Node& n, const Env& env) {
     case Op::Constant:
       v = n.number;
       break;
-    case Op::Param:
-      LF_CHECK(cx.scene && n.index >= 0 && n.index < int(cx.scene->params.size()), "param index");
-      v = cx.scene->params[size_t(n.index)].value;
+    case Op::Param: {
+      const int i = n.param_index();
+      LF_CHECK(cx.scene && i >= 0 && i < int(cx.scene->params.size()), "param index");
+      v = cx.scene->params[size_t(i)].value;
       break;
+    }
     case Op::Neg:
-      v = -eval_number(cx, *n.kids[0], env);
+      v = ir::arithmetic(n.op, eval_number(cx, n.operand(), env), 0.0);
       break;
     case Op::Add:
-      v = eval_number(cx, *n.kids[0], env) + eval_number(cx, *n.kids[1], env);
-      break;
     case Op::Sub:
-      v = eval_number(cx, *n.kids[0], env) - eval_number(cx, *n.kids[1], env);
-      break;
     case Op::Mul:
-      v = eval_number(cx, *n.kids[0], env) * eval_number(cx, *n.kids[1], env);
+      v = ir::arithmetic(n.op, eval_number(cx, n.lhs(), env), eval_number(cx, n.rhs(), env));
       break;
     case Op::Div: {
-      double d = eval_number(cx, *n.kids[1], env);
+      double d = eval_number(cx, n.rhs(), env);
       if (d == 0.0) cx.fail(n.loc, "division by zero");
-      v = eval_number(cx, *n.kids[0], env) / d;
+      v = ir::arithmetic(n.op, eval_number(cx, n.lhs(), env), d);
       break;
     }
     default:
@@ -89,30 +87,28 @@ Vec3 eval_vec(const EvalContext& cx, const Node& n, const Env& env) {
     case Op::Constant:
       v = n.vec;
       break;
-    case Op::LensVar:
-      LF_CHECK(n.index >= 0 && n.index < int(env.lens.size()), "lens variable out of scope");
-      v = env.lens[size_t(n.index)];
+    case Op::LensVar: {
+      const int d = n.lens_depth();
+      LF_CHECK(d >= 0 && d < int(env.lens.size()), "lens variable out of scope");
+      v = env.lens[size_t(d)];
       break;
+    }
     case Op::MakeVec3:
-      v = Vec3(eval_number(cx, *n.kids[0], env), eval_number(cx, *n.kids[1], env),
-               eval_number(cx, *n.kids[2], env));
+      v = ir::arithmetic(n.op, Vec3(eval_number(cx, n.x(), env)), Vec3(eval_number(cx, n.y(), env)),
+                         Vec3(eval_number(cx, n.z(), env)));
       break;
     case Op::Neg:
-      v = -eval_vec(cx, *n.kids[0], env);
+      v = ir::arithmetic(n.op, eval_vec(cx, n.operand(), env), Vec3(0.0));
       break;
     case Op::Add:
-      v = operand(*n.kids[0]) + operand(*n.kids[1]);
-      break;
     case Op::Sub:
-      v = operand(*n.kids[0]) - operand(*n.kids[1]);
-      break;
     case Op::Mul:
-      v = operand(*n.kids[0]) * operand(*n.kids[1]);
+      v = ir::arithmetic(n.op, operand(n.lhs()), operand(n.rhs()));
       break;
     case Op::Div: {
-      double d = eval_number(cx, *n.kids[1], env);
+      double d = eval_number(cx, n.rhs(), env);
       if (d == 0.0) cx.fail(n.loc, "division by zero");
-      v = eval_vec(cx, *n.kids[0], env) / d;
+      v = ir::arithmetic(n.op, eval_vec(cx, n.lhs(), env), Vec3(d));
       break;
     }
     default:
@@ -124,9 +120,9 @@ Vec3 eval_vec(const EvalContext& cx, const Node& n, const Env& env) {
 
 Rect eval_plane(const EvalContext& cx, const Node& n, const Env& env) {
   LF_CHECK(n.op == Op::MakePlane, "plane expected");
-  Vec3 c = eval_vec(cx, *n.kids[0], env);
-  Vec3 r = eval_vec(cx, *n.kids[1], env);
-  Vec3 u = eval_vec(cx, *n.kids[2], env);
+  Vec3 c = eval_vec(cx, n.center(), env);
+  Vec3 r = eval_vec(cx, n.right(), env);
+  Vec3 u = eval_vec(cx, n.up(), env);
   double scale = std::max({glm::length(r), glm::length(u), 1e-300});
   if (glm::length(glm::cross(r, u)) <= 1e-12 * scale * scale)
     cx.fail(n.loc, "this plane is degenerate: its right and up vectors are zero or parallel");
@@ -136,22 +132,22 @@ Rect eval_plane(const EvalContext& cx, const Node& n, const Env& env) {
 Mat4 eval_transform(const EvalContext& cx, const Node& n, const Env& env) {
   switch (n.op) {
     case Op::Translate:
-      return glm::translate(Mat4(1.0), eval_vec(cx, *n.kids[0], env));
+      return glm::translate(Mat4(1.0), eval_vec(cx, n.offset(), env));
     case Op::Rotate: {
-      Vec3 axis = eval_vec(cx, *n.kids[0], env);
+      Vec3 axis = eval_vec(cx, n.axis(), env);
       double len = glm::length(axis);
-      if (!(len > 0.0)) cx.fail(n.kids[0]->loc, "the rotation axis is the zero vector");
-      double degrees = eval_number(cx, *n.kids[1], env);
+      if (!(len > 0.0)) cx.fail(n.axis().loc, "the rotation axis is the zero vector");
+      double degrees = eval_number(cx, n.degrees(), env);
       return glm::rotate(Mat4(1.0), glm::radians(degrees), axis / len);
     }
     case Op::Scale: {
-      double s = eval_number(cx, *n.kids[0], env);
+      double s = eval_number(cx, n.factor(), env);
       if (s == 0.0 || !std::isfinite(1.0 / s))
-        cx.fail(n.kids[0]->loc, "a scale factor must be non-zero");
+        cx.fail(n.factor().loc, "a scale factor must be non-zero");
       return glm::scale(Mat4(1.0), Vec3(s));
     }
     case Op::Compose:
-      return eval_transform(cx, *n.kids[0], env) * eval_transform(cx, *n.kids[1], env);
+      return eval_transform(cx, n.outer(), env) * eval_transform(cx, n.inner(), env);
     default:
       internal_error(__FILE__, __LINE__, std::string("not a transform: ") + ir::op_name(n.op));
   }
@@ -162,11 +158,12 @@ namespace {
 // The world transform of an instance chain `L at T1 at T2 ...` and the light field under it.
 Mat4 instance_transform(const EvalContext& cx, const Node& n, const Env& env, int* load_index) {
   if (n.op == Op::Load) {
-    *load_index = n.index;
+    *load_index = n.lightfield_index();
     return Mat4(1.0);
   }
   LF_CHECK(n.op == Op::At, "cameras() of something other than an instance chain");
-  return eval_transform(cx, *n.kids[1], env) * instance_transform(cx, *n.kids[0], env, load_index);
+  return eval_transform(cx, n.transform(), env) *
+         instance_transform(cx, n.field(), env, load_index);
 }
 
 }  // namespace
@@ -176,7 +173,7 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const Node& n, const En
   switch (n.op) {
     case Op::LensCameras: {
       int index = -1;
-      Mat4 m = instance_transform(cx, *n.kids[0], env, &index);
+      Mat4 m = instance_transform(cx, n.instance(), env, &index);
       const LightFieldInfo& info = cx.lightfield(index)->info();
       for (int i = 0; i < info.view_count(); ++i)
         out.push_back({transform_point(m, info.camera_position(i)), 1.0 / info.view_count()});
@@ -186,10 +183,10 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const Node& n, const En
       // A sunflower (Vogel) pattern: sample k at radius sqrt((k + 0.5) / N) and angle k times the
       // golden angle. Every sample stands for an almost equal area of the disk, for any N, and
       // the pattern is deterministic, so renders are repeatable.
-      Vec3 c = eval_vec(cx, *n.kids[0], env);
-      Vec3 r = eval_vec(cx, *n.kids[1], env);
-      Vec3 u = eval_vec(cx, *n.kids[2], env);
-      int count = int(n.number);
+      Vec3 c = eval_vec(cx, n.center(), env);
+      Vec3 r = eval_vec(cx, n.right(), env);
+      Vec3 u = eval_vec(cx, n.up(), env);
+      int count = n.samples();
       LF_CHECK(count > 0, "disk sample count");
       const double golden = M_PI * (3.0 - std::sqrt(5.0));
       for (int k = 0; k < count; ++k) {
@@ -200,7 +197,8 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const Node& n, const En
       break;
     }
     case Op::LensPoints:
-      for (const auto& k : n.kids) out.push_back({eval_vec(cx, *k, env), 1.0 / n.kids.size()});
+      for (const auto& k : n.points())
+        out.push_back({eval_vec(cx, *k, env), 1.0 / n.points().size()});
       break;
     default:
       internal_error(__FILE__, __LINE__, std::string("not a lens: ") + ir::op_name(n.op));
@@ -317,23 +315,23 @@ PendingOp pending_warp(const EvalContext& cx, const Node& f, const Env& env) {
   switch (f.op) {
     case Op::WarpTransform:
       p.kind = RayOp::Kind::Affine;
-      p.m = eval_transform(cx, *f.kids[0], env);
+      p.m = eval_transform(cx, f.transform(), env);
       break;
     case Op::WarpTwist: {
       p.kind = RayOp::Kind::Twist;
-      Vec3 axis = eval_vec(cx, *f.kids[0], env);
-      if (!(glm::length(axis) > 0.0)) cx.fail(f.kids[0]->loc, "the twist axis is the zero vector");
+      Vec3 axis = eval_vec(cx, f.axis(), env);
+      if (!(glm::length(axis) > 0.0)) cx.fail(f.axis().loc, "the twist axis is the zero vector");
       p.axis = glm::normalize(axis);
-      p.origin = eval_vec(cx, *f.kids[1], env);
-      p.radians_per_metre = glm::radians(eval_number(cx, *f.kids[2], env));
+      p.origin = eval_vec(cx, f.origin(), env);
+      p.radians_per_metre = glm::radians(eval_number(cx, f.degrees_per_metre(), env));
       break;
     }
     case Op::WarpBlend:
       p.kind = RayOp::Kind::Blend;
-      p.f1 = std::make_shared<PendingOp>(pending_warp(cx, *f.kids[0], env));
-      p.f2 = std::make_shared<PendingOp>(pending_warp(cx, *f.kids[1], env));
-      p.w1 = eval_vec(cx, *f.kids[2], env);
-      p.w2 = eval_vec(cx, *f.kids[3], env);
+      p.f1 = std::make_shared<PendingOp>(pending_warp(cx, f.f1(), env));
+      p.f2 = std::make_shared<PendingOp>(pending_warp(cx, f.f2(), env));
+      p.w1 = eval_vec(cx, f.w1(), env);
+      p.w2 = eval_vec(cx, f.w2(), env);
       break;
     case Op::WarpGlsl:
       // Only the pruning pass gets here (the CPU backend rejects GLSL before compiling): a GLSL
@@ -343,11 +341,8 @@ PendingOp pending_warp(const EvalContext& cx, const Node& f, const Env& env) {
       p.f1 = std::make_shared<PendingOp>();
       p.f2 = std::make_shared<PendingOp>();
       break;
-    case Op::WarpLut:
-      cx.fail(f.loc, "lut() warps are not supported yet");
-    case Op::WarpToLight:
-      cx.fail(f.loc, "to_light() warps are not supported yet");
     default:
+      if (const char* refusal = ir::op_facts(f).cpu_refusal) cx.fail(f.loc, refusal);
       internal_error(__FILE__, __LINE__, std::string("not a warp: ") + ir::op_name(f.op));
   }
   return p;
@@ -370,47 +365,15 @@ RayOp resolve(const PendingOp& p, const Rect& uv, const Rect& st) {
   return op;
 }
 
+// Compiles a field lowered by ir::push_warps_to_leaves: its combiners become Combine nodes, each
+// ray chain a Leaf (or Clear) with its ray operations evaluated.
 class FieldCompiler {
  public:
   FieldCompiler(const EvalContext& cx, const Env& env) : cx_(cx), env_(env) {}
 
-  int compile(const Node& n, std::vector<PendingOp>& chain) {
-    switch (n.op) {
-      case Op::ClearField: {
-        FieldNode f;
-        f.kind = FieldNode::Kind::Clear;
-        return add(std::move(f));
-      }
-      case Op::Load:
-        return leaf(n, chain);
-      case Op::At: {
-        // (L at T)(r) = L(T^-1 r)
-        PendingOp p;
-        p.kind = RayOp::Kind::Affine;
-        Mat4 t = eval_transform(cx_, *n.kids[1], env_);
-        if (!(std::abs(glm::determinant(t)) > 0.0))
-          cx_.fail(n.kids[1]->loc, "this transform cannot be inverted");
-        p.m = glm::inverse(t);
-        chain.push_back(p);
-        int r = compile(*n.kids[0], chain);
-        chain.pop_back();
-        return r;
-      }
-      case Op::Warp: {
-        chain.push_back(pending_warp(cx_, *n.kids[1], env_));
-        int r = compile(*n.kids[0], chain);
-        chain.pop_back();
-        return r;
-      }
-      case Op::PorterDuffOp:
-      case Op::Multiply:
-      case Op::Apply:
-        return combine_node(n, *n.kids[0], *n.kids[1], chain);
-      case Op::Composite:
-        return combine_node(n, *n.kids[2], *n.kids[3], chain);
-      default:
-        internal_error(__FILE__, __LINE__, std::string("not a field op: ") + ir::op_name(n.op));
-    }
+  int compile(const Node& n) {
+    if (n.is_combiner()) return combine_node(n);
+    return chain(ir::ray_chain(n));
   }
 
   FieldProgram take() { return std::move(prog_); }
@@ -421,7 +384,7 @@ class FieldCompiler {
     return int(prog_.nodes.size()) - 1;
   }
 
-  int combine_node(const Node& n, const Node& a, const Node& b, std::vector<PendingOp>& chain) {
+  int combine_node(const Node& n) {
     FieldNode f;
     f.kind = FieldNode::Kind::Combine;
     f.op = n.op;
@@ -430,22 +393,47 @@ class FieldCompiler {
     if (n.op == Op::Apply && n.apply_fn == ir::ApplyFn::Glsl && !cx_.allow_glsl)
       cx_.fail(n.loc, "glsl apply bodies run only on the GPU backend");
     if (n.op == Op::Composite) {
-      for (int k = 0; k < 2; ++k)
-        if (n.kids[size_t(k)]->op == Op::BlendGlsl && !cx_.allow_glsl)
-          cx_.fail(n.kids[size_t(k)]->loc, "glsl blend bodies run only on the GPU backend");
-      f.fa = n.kids[0]->op;
-      f.fb = n.kids[1]->op;
+      for (const Node* k : {&n.factor_a(), &n.factor_b()})
+        if (k->op == Op::BlendGlsl && !cx_.allow_glsl)
+          cx_.fail(k->loc, "glsl blend bodies run only on the GPU backend");
+      f.fa = n.factor_a().op;
+      f.fb = n.factor_b().op;
     }
-    f.a = compile(a, chain);
-    f.b = compile(b, chain);
+    f.a = compile(n.a());
+    f.b = compile(n.b());
     return add(std::move(f));
+  }
+
+  // One ray chain: its steps evaluated in the order a ray meets them, then the leaf.
+  int chain(const ir::RayChain& c) {
+    std::vector<PendingOp> ops;
+    for (const Node* step : c.steps) {
+      if (step->op == Op::At) {
+        // (L at T)(r) = L(T^-1 r)
+        PendingOp p;
+        p.kind = RayOp::Kind::Affine;
+        Mat4 t = eval_transform(cx_, step->transform(), env_);
+        if (!(std::abs(glm::determinant(t)) > 0.0))
+          cx_.fail(step->transform().loc, "this transform cannot be inverted");
+        p.m = glm::inverse(t);
+        ops.push_back(p);
+      } else {
+        ops.push_back(pending_warp(cx_, step->warp(), env_));
+      }
+    }
+    if (c.leaf->op == Op::ClearField) {
+      FieldNode f;
+      f.kind = FieldNode::Kind::Clear;
+      return add(std::move(f));
+    }
+    return leaf(*c.leaf, ops);
   }
 
   int leaf(const Node& n, const std::vector<PendingOp>& chain) {
     FieldNode f;
     f.kind = FieldNode::Kind::Leaf;
-    f.lightfield_index = n.index;
-    f.lf = cx_.lightfield(n.index);
+    f.lightfield_index = n.lightfield_index();
+    f.lf = cx_.lightfield(f.lightfield_index);
     const Rect& uv = f.lf->info().uv;
     const Rect& st = f.lf->info().st;
     // Walk the chain from the leaf outwards, accumulating the affine maps between each op and
@@ -475,9 +463,10 @@ class FieldCompiler {
 }  // namespace
 
 FieldProgram compile_field(const EvalContext& cx, const Node& n, const Env& env) {
+  // The lowering shares every kid of n; only the root is copied to give the pass a NodePtr.
+  ir::NodePtr lowered = ir::push_warps_to_leaves(std::make_shared<const Node>(n));
   FieldCompiler c(cx, env);
-  std::vector<PendingOp> chain;
-  c.compile(n, chain);
+  c.compile(*lowered);
   return c.take();
 }
 
@@ -492,23 +481,7 @@ void reject_cpu_unsupported(const EvalContext& cx, const Node& render) {
   struct Finder : ir::Visitor {
     const EvalContext* cx;
     void visit(const Node& n) override {
-      switch (n.op) {
-        case Op::WarpGlsl:
-        case Op::BlendGlsl:
-          cx->fail(n.loc, "glsl bodies run only on the GPU backend; this scene cannot render "
-                          "with --backend cpu");
-        case Op::Apply:
-          if (n.apply_fn == ir::ApplyFn::Glsl)
-            cx->fail(n.loc, "glsl bodies run only on the GPU backend; this scene cannot render "
-                            "with --backend cpu");
-          break;
-        case Op::WarpLut:
-          cx->fail(n.loc, "lut() warps are not supported yet");
-        case Op::WarpToLight:
-          cx->fail(n.loc, "to_light() warps are not supported yet");
-        default:
-          break;
-      }
+      if (const char* refusal = ir::op_facts(n).cpu_refusal) cx->fail(n.loc, refusal);
       ir::Visitor::visit(n);
     }
   } finder;

@@ -35,8 +35,8 @@ constexpr long long kMaxEyes = 1 << 18;
 
 void collect_loads(const Node& n, bool under_cameras, std::set<int>& views, std::set<int>& any) {
   if (n.op == Op::Load) {
-    any.insert(n.index);
-    if (!under_cameras) views.insert(n.index);
+    any.insert(n.lightfield_index());
+    if (!under_cameras) views.insert(n.lightfield_index());
   }
   bool cams = under_cameras || n.op == Op::LensCameras;
   for (const auto& k : n.kids) collect_loads(*k, cams, views, any);
@@ -47,49 +47,22 @@ void collect_loads(const Node& n, bool under_cameras, std::set<int>& views, std:
 // read anything), or under a multiplication (its alpha scales the other's). A light field that is
 // only projected, summed, added or copied has its alpha passed through to the output and nothing
 // else: for a BC3 light field, --explain says so.
+//
+// The facts of each operator say which of its operands' alpha it reads (ir::op_facts); a
+// combiner that reads either operand's alpha marks both subtrees, as it always has.
 void collect_alpha_readers(const Node& n, bool reading, std::set<int>& out) {
   if (n.op == Op::Load) {
-    if (reading) out.insert(n.index);
+    if (reading) out.insert(n.lightfield_index());
     return;
   }
   bool here = reading;
-  switch (n.op) {
-    case Op::PorterDuffOp:
-      here = reading || (n.pd != ir::PorterDuff::Plus && n.pd != ir::PorterDuff::Copy &&
-                         n.pd != ir::PorterDuff::Dest && n.pd != ir::PorterDuff::Clear);
-      break;
-    case Op::Composite:
-      for (int k = 0; k < 2; ++k)
-        here = here || (n.kids[size_t(k)]->op != Op::BlendZero && n.kids[size_t(k)]->op != Op::BlendOne);
-      break;
-    case Op::Multiply:
-      here = true;
-      break;
-    case Op::Apply:
-      here = reading || n.apply_fn == ir::ApplyFn::Glsl || n.apply_fn == ir::ApplyFn::Multiply ||
-             n.apply_fn == ir::ApplyFn::Screen;
-      break;
-    default:
-      break;
-  }
+  if (n.is_combiner()) here = reading || ir::reads_alpha(n, 0) || ir::reads_alpha(n, 1);
   for (const auto& k : n.kids) collect_alpha_readers(*k, here, out);
 }
 
+// The operators --explain lists (ir::OpFacts::listed), by name.
 void collect_ops(const Node& n, std::set<std::string>& ops) {
-  switch (n.type) {
-    case ir::Type::LightField:
-    case ir::Type::Image:
-    case ir::Type::Clear:
-    case ir::Type::Warp:
-    case ir::Type::Lens:
-      if (n.op == Op::PorterDuffOp)
-        ops.insert(ir::porter_duff_name(n.pd));
-      else if (n.op != Op::Load)
-        ops.insert(ir::op_name(n.op));
-      break;
-    default:
-      break;
-  }
+  if (ir::op_facts(n.op).listed) ops.insert(ir::operator_name(n));
   for (const auto& k : n.kids) collect_ops(*k, ops);
 }
 
@@ -129,16 +102,16 @@ class ViewFinder {
       case Op::Project:
         return project(n, env);
       case Op::Sum: {
-        auto lens = detail::eval_lens(cx_, *n.kids[0], env);
+        auto lens = detail::eval_lens(cx_, n.lens(), env);
         long long total = eyes * (long long)lens.size();
         if (total > kMaxEyes) {
-          all_views(*n.kids[1]);
+          all_views(n.body());
           return;
         }
         env.lens.push_back(Vec3(0.0));
         for (const auto& s : lens) {
           env.lens.back() = s.point;
-          image(*n.kids[1], env, total);
+          image(n.body(), env, total);
         }
         env.lens.pop_back();
         return;
@@ -164,14 +137,14 @@ class ViewFinder {
 
  private:
   void all_views(const Node& n) {
-    if (n.op == Op::Load) all_[size_t(n.index)] = true;
+    if (n.op == Op::Load) all_[size_t(n.lightfield_index())] = true;
     for (const auto& k : n.kids) all_views(*k);
   }
 
   void project(const Node& n, Env& env) {
-    Vec3 eye = detail::eval_vec(cx_, *n.kids[0], env);
-    Rect screen = detail::eval_plane(cx_, *n.kids[1], env);
-    detail::FieldProgram prog = detail::compile_field(cx_, *n.kids[2], env);
+    Vec3 eye = detail::eval_vec(cx_, n.eye(), env);
+    Rect screen = detail::eval_plane(cx_, n.screen(), env);
+    detail::FieldProgram prog = detail::compile_field(cx_, n.field(), env);
     for (const auto& f : prog.nodes) {
       if (f.kind != detail::FieldNode::Kind::Leaf) continue;
       size_t i = size_t(f.lightfield_index);
@@ -306,10 +279,10 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
     long long walk(const Node& n, Env& env) {
       long long best = n.op == Op::Project ? 1 : 0;
       if (n.op == Op::Sum) {
-        auto lens = detail::eval_lens(*cx, *n.kids[0], env);
+        auto lens = detail::eval_lens(*cx, n.lens(), env);
         if (lens.empty()) return 0;
         env.lens.push_back(lens[0].point);
-        long long inner = walk(*n.kids[1], env);
+        long long inner = walk(n.body(), env);
         env.lens.pop_back();
         return (long long)lens.size() * std::max(inner, 1LL);
       }

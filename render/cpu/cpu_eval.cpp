@@ -125,12 +125,12 @@ class ImageEvaluator {
       case Op::Project:
         return project(n, tile, env, out);
       case Op::Sum: {
-        std::vector<LensSample> lens = eval_lens(cx_, *n.kids[0], env);
+        std::vector<LensSample> lens = eval_lens(cx_, n.lens(), env);
         std::vector<Rgba> body;
         env.lens.push_back(Vec3(0.0));
         for (const auto& s : lens) {
           env.lens.back() = s.point;
-          eval(*n.kids[1], tile, env, body);
+          eval(n.body(), tile, env, body);
           const float w = float(s.weight);
           for (size_t i = 0; i < out.size(); ++i) out[i] += w * body[i];
         }
@@ -140,9 +140,8 @@ class ImageEvaluator {
       case Op::PorterDuffOp:
       case Op::Multiply:
       case Op::Apply:
-        return combine_images(n, *n.kids[0], *n.kids[1], tile, env, out);
       case Op::Composite:
-        return combine_images(n, *n.kids[2], *n.kids[3], tile, env, out);
+        return combine_images(n, tile, env, out);
       default:
         internal_error(__FILE__, __LINE__, std::string("not an image op: ") + ir::op_name(n.op));
     }
@@ -152,15 +151,15 @@ class ImageEvaluator {
 
  private:
   void project(const Node& n, const Tile& tile, Env& env, std::vector<Rgba>& out) {
-    Vec3 eye = eval_vec(cx_, *n.kids[0], env);
-    Rect screen = eval_plane(cx_, *n.kids[1], env);
+    Vec3 eye = eval_vec(cx_, n.eye(), env);
+    Rect screen = eval_plane(cx_, n.screen(), env);
     const FieldProgram* prog = nullptr;
     FieldProgram local;
-    auto it = fixed_.find(n.kids[2].get());
+    auto it = fixed_.find(&n.field());
     if (it != fixed_.end()) {
       prog = &it->second;
     } else {
-      local = compile_field(cx_, *n.kids[2], env);
+      local = compile_field(cx_, n.field(), env);
       prog = &local;
     }
     for (int y = 0; y < tile.h; ++y)
@@ -171,19 +170,18 @@ class ImageEvaluator {
     rays_ += (long long)tile.size();
   }
 
-  void combine_images(const Node& n, const Node& a, const Node& b, const Tile& tile, Env& env,
-                      std::vector<Rgba>& out) {
+  void combine_images(const Node& n, const Tile& tile, Env& env, std::vector<Rgba>& out) {
     FieldNode how;
     how.op = n.op;
     how.pd = n.pd;
     how.apply_fn = n.apply_fn;
     if (n.op == Op::Composite) {
-      how.fa = n.kids[0]->op;
-      how.fb = n.kids[1]->op;
+      how.fa = n.factor_a().op;
+      how.fb = n.factor_b().op;
     }
     std::vector<Rgba> va, vb;
-    eval(a, tile, env, va);
-    eval(b, tile, env, vb);
+    eval(n.a(), tile, env, va);
+    eval(n.b(), tile, env, vb);
     for (size_t i = 0; i < out.size(); ++i) out[i] = combine(how, va[i], vb[i]);
   }
 
@@ -196,7 +194,7 @@ class ImageEvaluator {
 // Field programs that do not depend on a lens variable are compiled once for the whole frame.
 void precompile(const EvalContext& cx, const Node& n, std::map<const Node*, FieldProgram>& out) {
   if (n.op == Op::Project) {
-    const Node& field = *n.kids[2];
+    const Node& field = n.field();
     if (!depends_on_lens(field) && !out.count(&field))
       out.emplace(&field, compile_field(cx, field, Env{}));
     return;

@@ -212,28 +212,28 @@ class Generator {
       case Op::Constant: return n.type == ir::Type::Vec3 ? vec3_literal(n.vec) : glsl_float(n.number);
       case Op::Param:
         if (params_.size() < scene_.params.size()) params_.resize(scene_.params.size(), false);
-        params_[size_t(n.index)] = true;
-        return "u_param" + std::to_string(n.index);
-      case Op::LensVar: return "lv" + std::to_string(n.index);
-      case Op::Neg: return "(-" + num(*n.kids[0]) + ")";
-      case Op::Add: return "(" + num(*n.kids[0]) + " + " + num(*n.kids[1]) + ")";
-      case Op::Sub: return "(" + num(*n.kids[0]) + " - " + num(*n.kids[1]) + ")";
-      case Op::Mul: return "(" + num(*n.kids[0]) + " * " + num(*n.kids[1]) + ")";
-      case Op::Div: return "(" + num(*n.kids[0]) + " / " + num(*n.kids[1]) + ")";
+        params_[size_t(n.param_index())] = true;
+        return "u_param" + std::to_string(n.param_index());
+      case Op::LensVar: return "lv" + std::to_string(n.lens_depth());
+      case Op::Neg: return "(-" + num(n.operand()) + ")";
+      case Op::Add: return "(" + num(n.lhs()) + " + " + num(n.rhs()) + ")";
+      case Op::Sub: return "(" + num(n.lhs()) + " - " + num(n.rhs()) + ")";
+      case Op::Mul: return "(" + num(n.lhs()) + " * " + num(n.rhs()) + ")";
+      case Op::Div: return "(" + num(n.lhs()) + " / " + num(n.rhs()) + ")";
       case Op::MakeVec3:
-        return "vec3(" + num(*n.kids[0]) + ", " + num(*n.kids[1]) + ", " + num(*n.kids[2]) + ")";
+        return "vec3(" + num(n.x()) + ", " + num(n.y()) + ", " + num(n.z()) + ")";
       default: internal_error(__FILE__, __LINE__, std::string("not a number: ") + ir::op_name(n.op));
     }
   }
 
   std::string transform(const Node& n) {
     switch (n.op) {
-      case Op::Translate: helpers_.insert("lf_translate"); return "lf_translate(" + num(*n.kids[0]) + ")";
+      case Op::Translate: helpers_.insert("lf_translate"); return "lf_translate(" + num(n.offset()) + ")";
       case Op::Rotate:
         helpers_.insert("lf_rotate");
-        return "lf_rotate(" + num(*n.kids[0]) + ", " + num(*n.kids[1]) + ")";
-      case Op::Scale: helpers_.insert("lf_scale"); return "lf_scale(" + num(*n.kids[0]) + ")";
-      case Op::Compose: return "(" + transform(*n.kids[0]) + " * " + transform(*n.kids[1]) + ")";
+        return "lf_rotate(" + num(n.axis()) + ", " + num(n.degrees()) + ")";
+      case Op::Scale: helpers_.insert("lf_scale"); return "lf_scale(" + num(n.factor()) + ")";
+      case Op::Compose: return "(" + transform(n.outer()) + " * " + transform(n.inner()) + ")";
       default: internal_error(__FILE__, __LINE__, std::string("not a transform: ") + ir::op_name(n.op));
     }
   }
@@ -243,37 +243,37 @@ class Generator {
     switch (f.op) {
       case Op::WarpTransform:
         op.kind = ChainOp::Kind::Affine;
-        op.m = transform(*f.kids[0]);
-        op.transform = f.kids[0].get();
+        op.m = transform(f.transform());
+        op.transform = &f.transform();
         break;
       case Op::WarpTwist:
         op.kind = ChainOp::Kind::Twist;
-        op.axis = num(*f.kids[0]);
-        op.origin = num(*f.kids[1]);
-        op.rate = "radians(" + num(*f.kids[2]) + ")";
+        op.axis = num(f.axis());
+        op.origin = num(f.origin());
+        op.rate = "radians(" + num(f.degrees_per_metre()) + ")";
         helpers_.insert("lf_twist");
         helpers_.insert("lf_plane_points");
         break;
       case Op::WarpBlend:
         op.kind = ChainOp::Kind::Blend;
-        op.f1 = std::make_shared<ChainOp>(warp_op(*f.kids[0]));
-        op.f2 = std::make_shared<ChainOp>(warp_op(*f.kids[1]));
-        op.w1 = num(*f.kids[2]);
-        op.w2 = num(*f.kids[3]);
+        op.f1 = std::make_shared<ChainOp>(warp_op(f.f1()));
+        op.f2 = std::make_shared<ChainOp>(warp_op(f.f2()));
+        op.w1 = num(f.w1());
+        op.w2 = num(f.w2());
         helpers_.insert("lf_blend_mix");
         helpers_.insert("lf_plane_points");
         break;
       case Op::WarpGlsl:
         op.kind = ChainOp::Kind::Glsl;
-        op.glsl = glsl::mangled_name(scene_.glsl[size_t(f.index)]);
-        glsl_used_.insert(f.index);
+        op.glsl = glsl::mangled_name(scene_.glsl[size_t(f.glsl_index())]);
+        glsl_used_.insert(f.glsl_index());
         break;
-      case Op::WarpLut: fail(f.loc, "lut() warps are not supported yet");
-      case Op::WarpToLight: fail(f.loc, "to_light() warps are not supported yet");
-      default: internal_error(__FILE__, __LINE__, std::string("not a warp: ") + ir::op_name(f.op));
+      default:
+        if (const char* refusal = ir::op_facts(f).gpu_refusal) fail(f.loc, refusal);
+        internal_error(__FILE__, __LINE__, std::string("not a warp: ") + ir::op_name(f.op));
     }
     op.lens_dependent = detail::depends_on_lens(f);
-    out_.operators.insert(ir::op_name(f.op));
+    out_.operators.insert(ir::operator_name(f));
     return op;
   }
 
@@ -282,22 +282,23 @@ class Generator {
     switch (n.op) {
       case Op::ClearField: return "vec4(0.0)";
       case Op::Project: {
-        out_.operators.insert("project");
+        out_.operators.insert(ir::operator_name(n));
         std::string eye = temp("e"), ray = temp("r");
-        const Node& screen = *n.kids[1];
-        eye_node_ = n.kids[0].get();
-        line(depth, "vec3 " + eye + " = " + num(*n.kids[0]) + ";");
-        line(depth, "Ray " + ray + " = Ray(" + eye + ", " + num(*screen.kids[0]) + " + ndc.x * " +
-                        num(*screen.kids[1]) + " + ndc.y * " + num(*screen.kids[2]) + " - " + eye + ");");
-        std::vector<ChainOp> chain;
-        std::string result = field(*n.kids[2], ray, chain, depth);
+        const Node& screen = n.screen();
+        eye_node_ = &n.eye();
+        line(depth, "vec3 " + eye + " = " + num(n.eye()) + ";");
+        line(depth, "Ray " + ray + " = Ray(" + eye + ", " + num(screen.center()) + " + ndc.x * " +
+                        num(screen.right()) + " + ndc.y * " + num(screen.up()) + " - " + eye + ");");
+        // The field with its warps pushed to the leaves (the pass the CPU's compile_field uses).
+        lowered_.push_back(ir::push_warps_to_leaves(n.field_ptr()));
+        std::string result = field(*lowered_.back(), ray, depth);
         eye_node_ = nullptr;
         return result;
       }
       case Op::Sum: {
-        out_.operators.insert("sum");
-        if (detail::depends_on_lens(*n.kids[0]))
-          fail(n.kids[0]->loc,
+        out_.operators.insert(ir::operator_name(n));
+        if (detail::depends_on_lens(n.lens()))
+          fail(n.lens().loc,
                "the GPU backend needs lenses that do not depend on an enclosing sum's variable");
         int k = int(out_.sums.size());
         out_.sums.push_back(&n);
@@ -305,9 +306,9 @@ class Generator {
         line(depth, "vec4 " + acc + " = vec4(0.0);");
         line(depth, "for (int " + s + " = u_lens" + std::to_string(k) + "_begin; " + s + " < u_lens" +
                         std::to_string(k) + "_end; ++" + s + ") {");
-        line(depth + 1, "vec3 lv" + std::to_string(n.index) + " = lens" + std::to_string(k) + "[" + s + "].xyz;");
-        sums_open_.push_back({k, n.index, s});
-        std::string body = image(*n.kids[1], depth + 1);
+        line(depth + 1, "vec3 lv" + std::to_string(n.depth()) + " = lens" + std::to_string(k) + "[" + s + "].xyz;");
+        sums_open_.push_back({k, n.depth(), s});
+        std::string body = image(n.body(), depth + 1);
         sums_open_.pop_back();
         line(depth + 1, acc + " += lens" + std::to_string(k) + "[" + s + "].w * " + body + ";");
         line(depth, "}");
@@ -315,12 +316,9 @@ class Generator {
       }
       case Op::PorterDuffOp:
       case Op::Multiply:
-      case Op::Apply: {
-        std::string a = image(*n.kids[0], depth), b = image(*n.kids[1], depth);
-        return combine(n, a, b, depth);
-      }
+      case Op::Apply:
       case Op::Composite: {
-        std::string a = image(*n.kids[2], depth), b = image(*n.kids[3], depth);
+        std::string a = image(n.a(), depth), b = image(n.b(), depth);
         return combine(n, a, b, depth);
       }
       default: internal_error(__FILE__, __LINE__, std::string("not an image: ") + ir::op_name(n.op));
@@ -334,8 +332,8 @@ class Generator {
       case Op::BlendAlpha: return other + ".a";
       case Op::BlendOneMinusAlpha: return "(1.0 - " + other + ".a)";
       case Op::BlendGlsl: {
-        glsl_used_.insert(f.index);
-        return glsl::mangled_name(scene_.glsl[size_t(f.index)]) + "(" + other + ")";
+        glsl_used_.insert(f.glsl_index());
+        return glsl::mangled_name(scene_.glsl[size_t(f.glsl_index())]) + "(" + other + ")";
       }
       default: internal_error(__FILE__, __LINE__, "composite factor");
     }
@@ -345,7 +343,7 @@ class Generator {
     std::string expr;
     switch (n.op) {
       case Op::PorterDuffOp: {
-        out_.operators.insert(ir::porter_duff_name(n.pd));
+        out_.operators.insert(ir::operator_name(n));
         switch (n.pd) {
           case ir::PorterDuff::Clear: expr = "vec4(0.0)"; break;
           case ir::PorterDuff::Copy: expr = a; break;
@@ -360,15 +358,15 @@ class Generator {
         break;
       }
       case Op::Composite:
-        out_.operators.insert("composite");
-        expr = a + " * " + factor(*n.kids[0], b) + " + " + b + " * " + factor(*n.kids[1], a);
+        out_.operators.insert(ir::operator_name(n));
+        expr = a + " * " + factor(n.factor_a(), b) + " + " + b + " * " + factor(n.factor_b(), a);
         break;
       case Op::Multiply:
-        out_.operators.insert("multiply");
+        out_.operators.insert(ir::operator_name(n));
         expr = a + " * " + b;
         break;
       case Op::Apply:
-        out_.operators.insert("apply");
+        out_.operators.insert(ir::operator_name(n));
         switch (n.apply_fn) {
           case ir::ApplyFn::Multiply: expr = a + " * " + b; break;
           case ir::ApplyFn::Screen: expr = a + " + " + b + " - " + a + " * " + b; break;
@@ -376,8 +374,8 @@ class Generator {
           case ir::ApplyFn::Min: expr = "min(" + a + ", " + b + ")"; break;
           case ir::ApplyFn::Max: expr = "max(" + a + ", " + b + ")"; break;
           case ir::ApplyFn::Glsl:
-            glsl_used_.insert(n.index);
-            expr = glsl::mangled_name(scene_.glsl[size_t(n.index)]) + "(" + a + ", " + b + ")";
+            glsl_used_.insert(n.glsl_index());
+            expr = glsl::mangled_name(scene_.glsl[size_t(n.glsl_index())]) + "(" + a + ", " + b + ")";
             break;
         }
         break;
@@ -388,42 +386,29 @@ class Generator {
     return t;
   }
 
-  // --- fields: rays pushed down to the leaves with their chain of ray operations ---
-  std::string field(const Node& n, const std::string& ray, std::vector<ChainOp>& chain, int depth) {
-    switch (n.op) {
-      case Op::ClearField: return "vec4(0.0)";
-      case Op::Load: return leaf(n, ray, chain, depth);
-      case Op::At: {
-        out_.operators.insert("at");
-        ChainOp op;
-        op.m = "inverse(" + transform(*n.kids[1]) + ")";
-        op.transform = n.kids[1].get();
-        op.inverted = true;
-        op.lens_dependent = detail::depends_on_lens(*n.kids[1]);
-        chain.push_back(op);
-        std::string r = field(*n.kids[0], ray, chain, depth);
-        chain.pop_back();
-        return r;
-      }
-      case Op::Warp: {
-        out_.operators.insert("warp");
-        chain.push_back(warp_op(*n.kids[1]));
-        std::string r = field(*n.kids[0], ray, chain, depth);
-        chain.pop_back();
-        return r;
-      }
-      case Op::PorterDuffOp:
-      case Op::Multiply:
-      case Op::Apply: {
-        std::string a = field(*n.kids[0], ray, chain, depth), b = field(*n.kids[1], ray, chain, depth);
-        return combine(n, a, b, depth);
-      }
-      case Op::Composite: {
-        std::string a = field(*n.kids[2], ray, chain, depth), b = field(*n.kids[3], ray, chain, depth);
-        return combine(n, a, b, depth);
-      }
-      default: internal_error(__FILE__, __LINE__, std::string("not a field: ") + ir::op_name(n.op));
+  // --- fields, lowered by ir::push_warps_to_leaves: combiners over ray chains ---
+  std::string field(const Node& n, const std::string& ray, int depth) {
+    if (n.is_combiner()) {
+      std::string a = field(n.a(), ray, depth), b = field(n.b(), ray, depth);
+      return combine(n, a, b, depth);
     }
+    const ir::RayChain c = ir::ray_chain(n);
+    std::vector<ChainOp> chain;
+    for (const Node* step : c.steps) {
+      out_.operators.insert(ir::operator_name(*step));
+      if (step->op == Op::At) {
+        ChainOp op;
+        op.m = "inverse(" + transform(step->transform()) + ")";
+        op.transform = &step->transform();
+        op.inverted = true;
+        op.lens_dependent = detail::depends_on_lens(step->transform());
+        chain.push_back(op);
+      } else {
+        chain.push_back(warp_op(step->warp()));
+      }
+    }
+    if (c.leaf->op == Op::ClearField) return "vec4(0.0)";
+    return leaf(*c.leaf, ray, chain, depth);
   }
 
   // Applies one chain op to ray variable r (validity ok). `to_frame` maps the leaf's frame into
@@ -456,7 +441,7 @@ class Generator {
   }
 
   std::string leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain, int depth) {
-    const int i = n.index;
+    const int i = n.lightfield_index();
     LF_CHECK(i >= 0 && i < int(lfs_.size()) && lfs_[size_t(i)].lf, "leaf without a light field");
     sampled_.insert(i);
     const LightFieldInfo& info = lfs_[size_t(i)].lf->info();
@@ -508,7 +493,7 @@ class Generator {
     struct Vars : ir::Visitor {
       std::set<int> depths;
       void visit(const Node& k) override {
-        if (k.op == Op::LensVar) depths.insert(k.index);
+        if (k.op == Op::LensVar) depths.insert(k.lens_depth());
         ir::Visitor::visit(k);
       }
     } vars;
@@ -520,22 +505,22 @@ class Generator {
     f.depth = sum.depth;
     f.eye = eye_node_;
     for (const auto& op : chain) f.chain.push_back({op.transform, op.inverted});
-    f.lightfield = n.index;
+    f.lightfield = n.lightfield_index();
     const int id = int(out_.fast_leaves.size());
     f.binding = fast_leaf_binding(id);
     out_.fast_leaves.push_back(f);
     std::string q = temp("q");
-    const std::string i = std::to_string(n.index);
+    const std::string i = std::to_string(n.lightfield_index());
     line(depth, "Taps " + q + " = fast" + std::to_string(id) + "[" + sum.loop + "];");
     const int shape = size_t(id) < shapes_.size() ? shapes_[size_t(id)] : kFastAny;
     if (shape == kFastOneTap) {
-      fast_one_sampled_.insert(n.index);
+      fast_one_sampled_.insert(n.lightfield_index());
       line(depth, "vec4 " + t + " = lf_sample_st1_" + i + "(" + ray + ", " + q + ");");
     } else if (shape == kFastFourTaps) {
-      fast_sampled_.insert(n.index);
+      fast_sampled_.insert(n.lightfield_index());
       line(depth, "vec4 " + t + " = lf_sample_st" + i + "(" + ray + ", " + q + ");");
     } else {
-      fast_sampled_.insert(n.index);
+      fast_sampled_.insert(n.lightfield_index());
       line(depth, "vec4 " + t + ";");
       line(depth, "if (" + q + ".slot.x == -2) " + t + " = lf_sample" + i + "(" + ray + ");");
       line(depth, "else " + t + " = lf_sample_st" + i + "(" + ray + ", " + q + ");");
@@ -726,6 +711,7 @@ class Generator {
   };
   std::vector<OpenSum> sums_open_;
   const Node* eye_node_ = nullptr;
+  std::vector<ir::NodePtr> lowered_;  // the lowered fields, alive while the program is made
   std::set<int> fast_sampled_, fast_one_sampled_;
   const std::vector<int>& shapes_;
 };

@@ -108,7 +108,7 @@ struct GpuRenderer::Impl {
 
   std::vector<detail::LensSample> samples_of(const detail::EvalContext& cx, const gpu::GeneratedProgram& prog,
                                              int k) {
-    return detail::eval_lens(cx, *prog.sums[size_t(k)]->kids[0], detail::Env{});
+    return detail::eval_lens(cx, prog.sums[size_t(k)]->lens(), detail::Env{});
   }
 
   // Generates and compiles the program for the fast-leaf shapes the current params give, unless
@@ -160,7 +160,7 @@ struct GpuRenderer::Impl {
   void upload_lenses() {
     detail::EvalContext cx{scene, needs, true};
     for (size_t k = 0; k < program.sums.size(); ++k) {
-      auto samples = detail::eval_lens(cx, *program.sums[k]->kids[0], detail::Env{});
+      auto samples = detail::eval_lens(cx, program.sums[k]->lens(), detail::Env{});
       std::vector<float> data;
       data.reserve(samples.size() * 4);
       for (const auto& s : samples) {

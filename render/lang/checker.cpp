@@ -14,117 +14,14 @@ using ir::NodePtr;
 using ir::Op;
 using ir::Type;
 
-// ---- IR construction and folding ----------------------------------------------------------------
+// ---- IR construction ----------------------------------------------------------------------------
 
 namespace {
 
-Node make(Op op, Type type, const SourceLoc& loc, std::vector<NodePtr> kids = {}) {
-  Node n;
-  n.op = op;
-  n.type = type;
-  n.loc = loc;
-  n.kids = std::move(kids);
-  return n;
-}
-
-NodePtr share(Node n) { return std::make_shared<const Node>(std::move(n)); }
-
-NodePtr constant(double value, const SourceLoc& loc) {
-  Node n = make(Op::Constant, Type::Number, loc);
-  n.number = value;
-  return share(std::move(n));
-}
-
-NodePtr constant(const Vec3& value, const SourceLoc& loc) {
-  Node n = make(Op::Constant, Type::Vec3, loc);
-  n.vec = value;
-  return share(std::move(n));
-}
-
-bool is_numeric_op(Op op) {
-  switch (op) {
-    case Op::Neg:
-    case Op::Add:
-    case Op::Sub:
-    case Op::Mul:
-    case Op::Div:
-    case Op::MakeVec3:
-      return true;
-    default:
-      return false;
-  }
-}
-
-bool finite(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
+using ir::constant;
+using ir::make;
 
 }  // namespace
-
-NodePtr fold(const NodePtr& node, const SourceText& source) {
-  if (!is_numeric_op(node->op)) return node;
-  for (const auto& k : node->kids)
-    if (!k->is_constant()) return node;
-
-  // A Number operand of a vector operation broadcasts (Number * Vec3).
-  auto vec = [](const Node& k) { return k.type == Type::Number ? Vec3(k.number) : k.vec; };
-  const auto& kids = node->kids;
-  if (node->op == Op::Div && kids[1]->number == 0.0) source.error(node->loc, "division by zero");
-
-  if (node->type == Type::Number) {
-    double a = kids[0]->number;
-    double b = kids.size() > 1 ? kids[1]->number : 0.0;
-    double r = 0.0;
-    switch (node->op) {
-      case Op::Neg:
-        r = -a;
-        break;
-      case Op::Add:
-        r = a + b;
-        break;
-      case Op::Sub:
-        r = a - b;
-        break;
-      case Op::Mul:
-        r = a * b;
-        break;
-      case Op::Div:
-        r = a / b;
-        break;
-      default:
-        LF_CHECK(false, "MakeVec3 typed as a number");
-    }
-    if (!std::isfinite(r)) source.error(node->loc, "this value is not a finite number");
-    return constant(r, node->loc);
-  }
-
-  LF_CHECK(node->type == Type::Vec3, "a numeric op that is neither number nor vector");
-  Vec3 r(0.0);
-  switch (node->op) {
-    case Op::Neg:
-      r = -vec(*kids[0]);
-      break;
-    case Op::Add:
-      r = vec(*kids[0]) + vec(*kids[1]);
-      break;
-    case Op::Sub:
-      r = vec(*kids[0]) - vec(*kids[1]);
-      break;
-    case Op::Mul:
-      r = vec(*kids[0]) * vec(*kids[1]);
-      break;
-    case Op::Div:
-      r = vec(*kids[0]) / kids[1]->number;
-      break;
-    case Op::MakeVec3:
-      r = Vec3(kids[0]->number, kids[1]->number, kids[2]->number);
-      break;
-    default:
-      break;
-  }
-  if (!finite(r)) source.error(node->loc, "this vector is not finite");
-  return constant(r, node->loc);
-}
 
 namespace {
 
@@ -281,7 +178,7 @@ class Checker : public SyntaxVisitor {
     return std::move(result_);
   }
   NodePtr numeric(Op op, Type type, const SourceLoc& loc, std::vector<NodePtr> kids) {
-    return fold(share(make(op, type, loc, std::move(kids))), source_);
+    return ir::fold(make(op, type, loc, std::move(kids)), source_);
   }
 
   void check_new_name(const std::string& name, const SourceLoc& loc) const;
@@ -385,8 +282,8 @@ void Checker::visit(const DeclStmt& s) {
       message += ": project it first, with project(...)";
     source_.error(s.value->loc, message);
   }
-  if (value->op == Op::Load && scene_.lightfields[size_t(value->index)].name.empty())
-    scene_.lightfields[size_t(value->index)].name = s.name;
+  if (value->op == Op::Load && scene_.lightfields[size_t(value->lightfield_index())].name.empty())
+    scene_.lightfields[size_t(value->lightfield_index())].name = s.name;
   Symbol sym;
   sym.node = value;
   sym.what = s.keyword;
@@ -425,13 +322,11 @@ void Checker::visit(const ParamStmt& s) {
                                       s.name + "' is outside its range " + range);
   }
 
-  Node n = make(Op::Param, Type::Number, s.name_loc);
-  n.index = int(scene_.params.size());
-  n.text = s.name;
+  NodePtr n = ir::make_param(int(scene_.params.size()), s.name, s.name_loc);
   scene_.params.push_back(std::move(decl));
   Symbol sym;
   sym.kind = Symbol::Kind::Param;
-  sym.node = share(std::move(n));
+  sym.node = std::move(n);
   sym.what = "param";
   declare(s.name, s.name_loc, std::move(sym));
 }
@@ -488,10 +383,7 @@ void Checker::undefined(const std::string& name, const SourceLoc& loc) {
 
 void Checker::visit(const NameExpr& e) {
   if (int depth = lens_depth(e.name); depth >= 0) {
-    Node n = make(Op::LensVar, Type::Vec3, e.loc);
-    n.index = depth;
-    n.text = e.name;
-    result_ = share(std::move(n));
+    result_ = ir::make_lens_var(depth, e.name, e.loc);
     return;
   }
   if (const Symbol* sym = symbol(e.name)) {
@@ -502,10 +394,7 @@ void Checker::visit(const NameExpr& e) {
     switch (sym->glsl_kind) {
       case GlslFunction::Kind::Warp: {
         // A glsl warp function is a warp value, usable wherever a warp is.
-        Node n = make(Op::WarpGlsl, Type::Warp, e.loc);
-        n.index = sym->index;
-        n.text = e.name;
-        result_ = share(std::move(n));
+        result_ = ir::make_glsl_ref(Op::WarpGlsl, sym->index, e.name, e.loc);
         return;
       }
       case GlslFunction::Kind::Blend:
@@ -521,7 +410,7 @@ void Checker::visit(const NameExpr& e) {
     }
   }
   if (e.name == "clear") {
-    result_ = share(make(Op::ClearField, Type::Clear, e.loc));
+    result_ = make(Op::ClearField, Type::Clear, e.loc);
     return;
   }
   if (e.name == "alpha")
@@ -597,9 +486,8 @@ void Checker::visit(const BinaryExpr& e) {
       if (numbers || vectors) {
         result_ = numeric(e.op == BinaryOp::Add ? Op::Add : Op::Sub, ta, e.op_loc, {a, b});
       } else if (e.op == BinaryOp::Add && fields) {
-        Node n = make(Op::PorterDuffOp, combine(e.op_loc, op, ta, tb), e.op_loc, {a, b});
-        n.pd = ir::PorterDuff::Plus;
-        result_ = share(std::move(n));
+        result_ = ir::make_porter_duff(ir::PorterDuff::Plus, combine(e.op_loc, op, ta, tb),
+                                       e.op_loc, a, b);
       } else {
         fail();
       }
@@ -611,9 +499,9 @@ void Checker::visit(const BinaryExpr& e) {
                  (tb == Type::Number || tb == Type::Vec3)) {
         result_ = numeric(Op::Mul, Type::Vec3, e.op_loc, {a, b});
       } else if (ta == Type::Transform && tb == Type::Transform) {
-        result_ = share(make(Op::Compose, Type::Transform, e.op_loc, {a, b}));
+        result_ = make(Op::Compose, Type::Transform, e.op_loc, {a, b});
       } else if (fields) {
-        result_ = share(make(Op::Multiply, combine(e.op_loc, op, ta, tb), e.op_loc, {a, b}));
+        result_ = make(Op::Multiply, combine(e.op_loc, op, ta, tb), e.op_loc, {a, b});
       } else {
         fail();
       }
@@ -628,7 +516,7 @@ void Checker::visit(const BinaryExpr& e) {
         fail(ta == Type::Image && tb == Type::Transform
                  ? ": 'at' places a light field; place it before projecting"
                  : "");
-      result_ = share(make(Op::At, ta, e.op_loc, {a, b}));
+      result_ = make(Op::At, ta, e.op_loc, {a, b});
       return;
     case BinaryOp::Over:
     case BinaryOp::In:
@@ -640,9 +528,7 @@ void Checker::visit(const BinaryExpr& e) {
                                                             {BinaryOp::Out, ir::PorterDuff::Out},
                                                             {BinaryOp::Atop, ir::PorterDuff::Atop},
                                                             {BinaryOp::Xor, ir::PorterDuff::Xor}};
-      Node n = make(Op::PorterDuffOp, combine(e.op_loc, op, ta, tb), e.op_loc, {a, b});
-      n.pd = pd.at(e.op);
-      result_ = share(std::move(n));
+      result_ = ir::make_porter_duff(pd.at(e.op), combine(e.op_loc, op, ta, tb), e.op_loc, a, b);
       return;
     }
   }
@@ -685,10 +571,7 @@ void Checker::visit(const SumExpr& e) {
       message += ": project it through the lens point, as in project(" + e.var + ", screen, L)";
     source_.error(e.body->loc, message);
   }
-  Node n = make(Op::Sum, Type::Image, e.loc, {lens, body});
-  n.index = depth;
-  n.text = e.var;
-  result_ = share(std::move(n));
+  result_ = ir::make_sum(lens, body, depth, e.var, e.loc);
 }
 
 // ---- calls --------------------------------------------------------------------------------------
@@ -864,15 +747,12 @@ NodePtr Checker::lower_load(const Call& c) {
   std::filesystem::path path = resolve_path(string_arg(c, 0));
   auto [it, fresh] = load_index_.emplace(path, int(scene_.lightfields.size()));
   if (fresh) scene_.lightfields.push_back(LightFieldDecl{"", path, c.expr.loc});
-  Node n = make(Op::Load, Type::LightField, c.expr.loc);
-  n.index = it->second;
-  n.text = path.string();
-  return share(std::move(n));
+  return ir::make_load(it->second, path.string(), c.expr.loc);
 }
 
 NodePtr Checker::lower_plane(const Call& c) {
-  return share(make(Op::MakePlane, Type::Plane, c.expr.loc,
-                    {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Vec3})}));
+  return make(Op::MakePlane, Type::Plane, c.expr.loc,
+                    {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Vec3})});
 }
 
 NodePtr Checker::lower_translate(const Call& c) {
@@ -884,13 +764,13 @@ NodePtr Checker::lower_translate(const Call& c) {
         numeric(Op::MakeVec3, Type::Vec3, c.expr.loc,
                 {arg(c, 0, {Type::Number}), arg(c, 1, {Type::Number}), arg(c, 2, {Type::Number})});
   }
-  return share(make(Op::Translate, Type::Transform, c.expr.loc, {offset}));
+  return make(Op::Translate, Type::Transform, c.expr.loc, {offset});
 }
 
 NodePtr Checker::lower_rotate(const Call& c) {
   NodePtr axis = arg(c, 0, {Type::Vec3});
   nonzero_axis(c, 0, *axis);
-  return share(make(Op::Rotate, Type::Transform, c.expr.loc, {axis, arg(c, 1, {Type::Number})}));
+  return make(Op::Rotate, Type::Transform, c.expr.loc, {axis, arg(c, 1, {Type::Number})});
 }
 
 NodePtr Checker::lower_scale(const Call& c) {
@@ -899,25 +779,25 @@ NodePtr Checker::lower_scale(const Call& c) {
     source_.error(c.args[0]->loc, arg_name(c, 0) +
                                       " must not be 0: the transform would have no "
                                       "inverse");
-  return share(make(Op::Scale, Type::Transform, c.expr.loc, {s}));
+  return make(Op::Scale, Type::Transform, c.expr.loc, {s});
 }
 
 NodePtr Checker::lower_cameras(const Call& c) {
   NodePtr l = arg(c, 0, {Type::LightField});
   // The cameras of an instance are the loaded light field's, moved by its transforms.
   const Node* n = l.get();
-  while (n->op == Op::At) n = n->kids[0].get();
+  while (n->op == Op::At) n = &n->field();
   if (n->op != Op::Load) {
     std::string found = n->op == Op::PorterDuffOp
-                            ? std::string("'") + ir::porter_duff_name(n->pd) + "'"
+                            ? std::string("'") + ir::operator_name(*n) + "'"
                         : n->op == Op::ClearField ? std::string("clear")
-                                                  : std::string(ir::op_name(n->op)) + "()";
+                                                  : std::string(ir::operator_name(*n)) + "()";
     source_.error(c.args[0]->loc,
                   "cameras() needs a loaded light field or an instance of one (L at T), found the "
                   "result of " +
                       found);
   }
-  return share(make(Op::LensCameras, Type::Lens, c.expr.loc, {l}));
+  return make(Op::LensCameras, Type::Lens, c.expr.loc, {l});
 }
 
 NodePtr Checker::lower_disk(const Call& c) {
@@ -930,57 +810,53 @@ NodePtr Checker::lower_disk(const Call& c) {
                                       " must be a whole number from 1 to 65536, "
                                       "found " +
                                       format_number(samples));
-  Node n = make(Op::LensDisk, Type::Lens, c.expr.loc, {center, right, up});
-  n.number = samples;
-  return share(std::move(n));
+  return ir::make_disk(center, right, up, int(samples), c.expr.loc);
 }
 
 NodePtr Checker::lower_points(const Call& c) {
   std::vector<NodePtr> points;
   for (size_t i = 0; i < c.args.size(); ++i) points.push_back(arg(c, i, {Type::Vec3}));
-  return share(make(Op::LensPoints, Type::Lens, c.expr.loc, std::move(points)));
+  return make(Op::LensPoints, Type::Lens, c.expr.loc, std::move(points));
 }
 
 NodePtr Checker::lower_transform(const Call& c) {
-  return share(make(Op::WarpTransform, Type::Warp, c.expr.loc, {arg(c, 0, {Type::Transform})}));
+  return make(Op::WarpTransform, Type::Warp, c.expr.loc, {arg(c, 0, {Type::Transform})});
 }
 
 NodePtr Checker::lower_twist(const Call& c) {
   NodePtr axis = arg(c, 0, {Type::Vec3});
   nonzero_axis(c, 0, *axis);
-  return share(make(Op::WarpTwist, Type::Warp, c.expr.loc,
-                    {axis, arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Number})}));
+  return make(Op::WarpTwist, Type::Warp, c.expr.loc,
+                    {axis, arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Number})});
 }
 
 NodePtr Checker::lower_blend(const Call& c) {
-  return share(make(Op::WarpBlend, Type::Warp, c.expr.loc,
+  return make(Op::WarpBlend, Type::Warp, c.expr.loc,
                     {arg(c, 0, {Type::Warp}), arg(c, 1, {Type::Warp}), arg(c, 2, {Type::Vec3}),
-                     arg(c, 3, {Type::Vec3})}));
+                     arg(c, 3, {Type::Vec3})});
 }
 
 NodePtr Checker::lower_lut(const Call& c) {
-  Node n = make(Op::WarpLut, Type::Warp, c.expr.loc);
-  n.text = resolve_path(string_arg(c, 0)).string();
-  return share(std::move(n));
+  return ir::make_lut(resolve_path(string_arg(c, 0)).string(), c.expr.loc);
 }
 
 NodePtr Checker::lower_to_light(const Call& c) {
-  return share(make(Op::WarpToLight, Type::Warp, c.expr.loc,
-                    {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::LightField})}));
+  return make(Op::WarpToLight, Type::Warp, c.expr.loc,
+                    {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::LightField})});
 }
 
 NodePtr Checker::lower_warp(const Call& c) {
   NodePtr a = arg(c, 0, {Type::LightField});
   NodePtr f = arg(c, 1, {Type::Warp});
-  return share(make(Op::Warp, a->type, c.expr.loc, {a, f}));
+  return make(Op::Warp, a->type, c.expr.loc, {a, f});
 }
 
 NodePtr Checker::canonical_project(const NodePtr& field, const SourceLoc& loc) {
   NodePtr eye = constant(Vec3(0.0), loc);
-  NodePtr screen = share(make(
+  NodePtr screen = make(
       Op::MakePlane, Type::Plane, loc,
-      {constant(Vec3(0, 0, -1), loc), constant(Vec3(1, 0, 0), loc), constant(Vec3(0, 1, 0), loc)}));
-  return share(make(Op::Project, Type::Image, loc, {eye, screen, field}));
+      {constant(Vec3(0, 0, -1), loc), constant(Vec3(1, 0, 0), loc), constant(Vec3(0, 1, 0), loc)});
+  return make(Op::Project, Type::Image, loc, {eye, screen, field});
 }
 
 NodePtr Checker::lower_project(const Call& c) {
@@ -995,13 +871,13 @@ NodePtr Checker::lower_project(const Call& c) {
     wrong_arg(c, field, {Type::LightField}, "an image (it is projected already)");
   expect_arg(c, field, a, {Type::LightField});
   if (c.form == 0) return canonical_project(a, c.expr.loc);
-  return share(make(Op::Project, Type::Image, c.expr.loc, {eye, screen, a}));
+  return make(Op::Project, Type::Image, c.expr.loc, {eye, screen, a});
 }
 
 NodePtr Checker::blend_factor(const Call& c, size_t i) {
   // The factors are a closed set of forms, recognised as written rather than evaluated.
   const Expr& e = *c.args[i];
-  auto factor = [&](Op op) { return share(make(op, Type::BlendFactor, e.loc)); };
+  auto factor = [&](Op op) { return make(op, Type::BlendFactor, e.loc); };
   auto is_alpha = [&](const Expr& x) {
     const auto* n = x.as<NameExpr>();
     return n && n->name == "alpha";
@@ -1019,10 +895,7 @@ NodePtr Checker::blend_factor(const Call& c, size_t i) {
   if (const auto* n = e.as<NameExpr>()) {
     if (const Symbol* sym = symbol(n->name)) {
       if (sym->kind == Symbol::Kind::Glsl && sym->glsl_kind == GlslFunction::Kind::Blend) {
-        Node f = make(Op::BlendGlsl, Type::BlendFactor, e.loc);
-        f.index = sym->index;
-        f.text = n->name;
-        return share(std::move(f));
+        return ir::make_glsl_ref(Op::BlendGlsl, sym->index, n->name, e.loc);
       }
       found += ", " + with_article(sym->what);
     }
@@ -1038,24 +911,26 @@ NodePtr Checker::lower_composite(const Call& c) {
   NodePtr a = field_arg(c, 2);
   NodePtr b = field_arg(c, 3);
   Type t = combine(c.expr.callee_loc, "composite()", a->type, b->type);
-  return share(make(Op::Composite, t, c.expr.loc, {fa, fb, a, b}));
+  return make(Op::Composite, t, c.expr.loc, {fa, fb, a, b});
 }
 
 NodePtr Checker::lower_apply(const Call& c) {
   const Expr& f = *c.args[0];
-  Node n = make(Op::Apply, Type::Image, c.expr.loc);
+  ir::ApplyFn fn = ir::ApplyFn::Multiply;
+  int glsl_index = -1;
+  std::string glsl_name;
   std::string found = quote(source_.text_at(f.loc));
   bool ok = false;
   if (const auto* name = f.as<NameExpr>()) {
     const Symbol* sym = symbol(name->name);
     if (sym && sym->kind == Symbol::Kind::Glsl && sym->glsl_kind == GlslFunction::Kind::Apply) {
-      n.apply_fn = ir::ApplyFn::Glsl;
-      n.index = sym->index;
-      n.text = name->name;
+      fn = ir::ApplyFn::Glsl;
+      glsl_index = sym->index;
+      glsl_name = name->name;
       ok = true;
     } else if (auto builtin = apply_builtins().find(name->name);
                builtin != apply_builtins().end()) {
-      n.apply_fn = builtin->second;
+      fn = builtin->second;
       ok = true;
     } else if (sym) {
       found += ", " + with_article(sym->what);
@@ -1068,29 +943,26 @@ NodePtr Checker::lower_apply(const Call& c) {
                              found);
   NodePtr a = field_arg(c, 1);
   NodePtr b = field_arg(c, 2);
-  n.type = combine(c.expr.callee_loc, "apply()", a->type, b->type);
-  n.kids = {a, b};
-  return share(std::move(n));
+  Type type = combine(c.expr.callee_loc, "apply()", a->type, b->type);
+  return ir::make_apply(fn, glsl_index, glsl_name, type, c.expr.loc, a, b);
 }
 
 NodePtr Checker::lower_porter_duff(const Call& c) {
   const ir::PorterDuff pd = c.fn.pd;
-  if (c.args.empty()) return share(make(Op::ClearField, Type::Clear, c.expr.loc));  // clear()
+  if (c.args.empty()) return make(Op::ClearField, Type::Clear, c.expr.loc);  // clear()
   NodePtr a, b;
   if (c.args.size() == 1) {
     // copy(A) and dest(B): the operand the operator ignores is still there, as the clear field.
     NodePtr only = field_arg(c, 0);
-    NodePtr none = share(make(Op::ClearField, Type::Clear, c.expr.loc));
+    NodePtr none = make(Op::ClearField, Type::Clear, c.expr.loc);
     a = pd == ir::PorterDuff::Dest ? none : only;
     b = pd == ir::PorterDuff::Dest ? only : none;
   } else {
     a = field_arg(c, 0);
     b = field_arg(c, 1);
   }
-  Node n = make(Op::PorterDuffOp, combine(c.expr.callee_loc, c.fn.name + "()", a->type, b->type),
-                c.expr.loc, {a, b});
-  n.pd = pd;
-  return share(std::move(n));
+  return ir::make_porter_duff(
+      pd, combine(c.expr.callee_loc, c.fn.name + "()", a->type, b->type), c.expr.loc, a, b);
 }
 
 const std::map<std::string, Checker::Builtin>& Checker::builtins() {

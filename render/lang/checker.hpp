@@ -19,10 +19,7 @@ namespace lf::lang {
 // paths resolve against its folder. Throws lf::Error (a diagnostic) at the first error.
 void check_program(const Program& program, const SourceText& source, Scene& scene);
 
-// Folds `node` into a Constant when it is a number or vector operator (Neg, Add, Sub, Mul, Div,
-// MakeVec3) whose kids are all constants; returns it unchanged otherwise. A constant division by
-// zero or a result that is not finite is an error at the node's place in `source`.
-ir::NodePtr fold(const ir::NodePtr& node, const SourceText& source);
+// Constant folding is ir::fold (ir.hpp), shared with bind_params.
 
 // The first Param or LensVar node in `node`'s subtree, or null when it is constant.
 const ir::Node* first_symbolic(const ir::Node& node);

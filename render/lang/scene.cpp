@@ -6,7 +6,6 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <unordered_map>
 
 #include "checker.hpp"
 #include "diagnostics.hpp"
@@ -113,53 +112,33 @@ void set_param_assignment(Scene& scene, const std::string& assignment) {
 
 namespace {
 
-// Rebuilds a tree with every Param replaced by its value, refolding on the way up. Subtrees
-// without params are returned as they are, and shared subtrees stay shared.
-class ParamBinder {
+// Rewrites a tree with every Param replaced by its value, refolding on the way up. Subtrees
+// without params are returned as they are, and shared subtrees stay shared (ir::Mutator).
+class ParamBinder : public ir::Mutator {
  public:
-  ParamBinder(const Scene& scene) : scene_(scene), source_(scene.file, scene.source) {}
+  explicit ParamBinder(const Scene& scene) : scene_(scene), source_(scene.file, scene.source) {}
 
-  ir::NodePtr bind(const ir::NodePtr& node) {
-    auto done = memo_.find(node.get());
-    if (done != memo_.end()) return done->second;
-    ir::NodePtr result = rebuild(node);
-    memo_.emplace(node.get(), result);
-    return result;
+ protected:
+  ir::NodePtr visit(const ir::NodePtr& node) override {
+    if (node->op == ir::Op::Param) {
+      const int i = node->param_index();
+      LF_CHECK(i >= 0 && i < int(scene_.params.size()), "param index");
+      return ir::constant(scene_.params[size_t(i)].value, node->loc);
+    }
+    ir::NodePtr rebuilt = mutate_kids(node);
+    return rebuilt == node ? node : ir::fold(rebuilt, source_);
   }
 
  private:
-  ir::NodePtr rebuild(const ir::NodePtr& node) {
-    if (node->op == ir::Op::Param) {
-      LF_CHECK(node->index >= 0 && node->index < int(scene_.params.size()), "param index");
-      auto c = std::make_shared<ir::Node>();
-      c->op = ir::Op::Constant;
-      c->type = ir::Type::Number;
-      c->loc = node->loc;
-      c->number = scene_.params[size_t(node->index)].value;
-      return c;
-    }
-    std::vector<ir::NodePtr> kids;
-    bool changed = false;
-    for (const auto& k : node->kids) {
-      kids.push_back(bind(k));
-      changed = changed || kids.back() != k;
-    }
-    if (!changed) return node;
-    auto copy = std::make_shared<ir::Node>(*node);
-    copy->kids = std::move(kids);
-    return lang::fold(copy, source_);
-  }
-
   const Scene& scene_;
   lang::SourceText source_;
-  std::unordered_map<const ir::Node*, ir::NodePtr> memo_;
 };
 
 }  // namespace
 
 ir::NodePtr bind_params(const Scene& scene, const ir::NodePtr& node) {
   if (!node) return node;
-  return ParamBinder(scene).bind(node);
+  return ParamBinder(scene).mutate(node);
 }
 
 }  // namespace lf
