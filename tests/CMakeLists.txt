@@ -22,7 +22,7 @@ target_link_libraries(test_ingest PRIVATE
 
 add_executable(test_render
   render/lang_syntax_test.cpp render/lang_check_test.cpp render/lang_errors_test.cpp
-  render/glsl_check_test.cpp
+  render/glsl_check_test.cpp render/ir_test.cpp
   render/eval_geometry_test.cpp render/eval_operators_test.cpp render/eval_pruning_test.cpp
   render/eval_stability_test.cpp
   render/gpu_platform_test.cpp render/gpu_render_test.cpp render/gpu_s3tc_test.cpp
