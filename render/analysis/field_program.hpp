@@ -3,10 +3,11 @@
 // Numbers, vectors, planes, transforms and lenses are evaluated in an environment that binds the
 // lens variables of the enclosing sums. A field expression (what `project` looks through) is
 // compiled into a FieldProgram: a flat tree of combining nodes whose leaves are light fields,
-// each with the chain of ray operations that leads to it. Warps are pushed down to the leaves,
-// which is exact because every operator of the language acts ray by ray: warp(A over B, F) =
-// warp(A, F) over warp(B, F). At the leaf each non-rigid warp knows the light field's UV and ST
-// planes expressed in the frame where the warp applies, which twist() and blend() need.
+// each with the chain of ray operations that leads to it. The warps are pushed down to the leaves
+// by ir::push_warps_to_leaves (the pass the GLSL generator uses too), which is exact because
+// every operator of the language acts ray by ray: warp(A over B, F) = warp(A, F) over warp(B, F).
+// At the leaf each non-rigid warp knows the light field's UV and ST planes expressed in the frame
+// where the warp applies, which twist() and blend() need.
 #pragma once
 
 #include <memory>

@@ -297,7 +297,8 @@ NodePtr make_lut(const std::string& path, const SourceLoc& loc) {
 }
 
 NodePtr make_disk(NodePtr center, NodePtr right, NodePtr up, int samples, const SourceLoc& loc) {
-  Node n = bare(Op::LensDisk, Type::Lens, loc, {std::move(center), std::move(right), std::move(up)});
+  Node n =
+      bare(Op::LensDisk, Type::Lens, loc, {std::move(center), std::move(right), std::move(up)});
   n.number = samples;
   return share(std::move(n));
 }
@@ -405,7 +406,9 @@ bool is_numeric_op(Op op) {
   }
 }
 
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 }  // namespace
 

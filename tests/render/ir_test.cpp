@@ -130,7 +130,8 @@ TEST(IrPushDown, WarpAndAtReachTheLeaves) {
   EXPECT_EQ(ir::print(*lowered),
             "(over "
             "(at (warp (load 0 \"a.lf\") (twist (vec3 0 1 0) (vec3 0 0 0) 10)) (scale (param z))) "
-            "(at (warp (load 1 \"b.lf\") (twist (vec3 0 1 0) (vec3 0 0 0) 10)) (scale (param z))))");
+            "(at (warp (load 1 \"b.lf\") (twist (vec3 0 1 0) (vec3 0 0 0) 10)) "
+            "(scale (param z))))");
   // The moved nodes keep their places and share their warps and transforms with the input.
   const Node& at = *field_of(s);
   EXPECT_EQ(lowered->a().loc.column, at.loc.column);
