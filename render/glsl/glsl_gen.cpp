@@ -408,7 +408,7 @@ class Generator {
       }
     }
     if (c.leaf->op == Op::ClearField) return "vec4(0.0)";
-    return leaf(*c.leaf, ray, chain, depth);
+    return leaf(*c.leaf, ray, chain, c.rigid(), depth);
   }
 
   // Applies one chain op to ray variable r (validity ok). `to_frame` maps the leaf's frame into
@@ -440,7 +440,8 @@ class Generator {
     }
   }
 
-  std::string leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain, int depth) {
+  std::string leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain, bool rigid,
+                   int depth) {
     const int i = n.lightfield_index();
     LF_CHECK(i >= 0 && i < int(lfs_.size()) && lfs_[size_t(i)].lf, "leaf without a light field");
     sampled_.insert(i);
@@ -454,8 +455,6 @@ class Generator {
     std::string r = temp("r"), ok = temp("ok");
     line(depth, "Ray " + r + " = " + ray + ";");
     line(depth, "bool " + ok + " = true;");
-    bool rigid = true;
-    for (const auto& op : chain) rigid &= op.kind == ChainOp::Kind::Affine;
     helpers_.insert("lf_xform");
     if (rigid) {
       std::string m = chain[0].m;

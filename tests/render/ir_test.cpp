@@ -4,6 +4,8 @@
 #include <tuple>
 
 #include "cpu_eval.hpp"
+#include "eval_support.hpp"
+#include "field_program.hpp"
 #include "lang_testing.hpp"
 
 namespace lf::test {
@@ -176,6 +178,35 @@ TEST(IrPushDown, RayChainsNeedALoweredField) {
   Scene s = scene_of(kLoads + "render (A over B) at scale(2)");
   EXPECT_THROW(ir::ray_chain(*field_of(s)), InternalError);
   EXPECT_NO_THROW(ir::ray_chain(ir::push_warps_to_leaves(field_of(s))->a()));
+}
+
+// The CPU's compile_field works on the lowered form: one leaf per light field reference, each
+// with the whole chain above it.
+TEST(IrPushDown, CompileFieldGetsOneLeafPerChain) {
+  Scene s = scene_of(kLoads + "render (warp(A over B, twist((0,1,0), (0,0,0), 10)) at "
+                              "translate(0, 0, z)) + clear");
+  SceneNeeds needs;
+  needs.lightfields.resize(2);
+  needs.lightfields[0].lf = constant_lightfield(Rgba(1.0f));
+  needs.lightfields[1].lf = constant_lightfield(Rgba(0.5f));
+  detail::EvalContext cx{&s, &needs};
+  detail::FieldProgram prog = detail::compile_field(cx, *field_of(s), detail::Env{});
+  ASSERT_EQ(prog.nodes.size(), 5u);  // A, B, over, clear, plus
+  for (size_t i : {size_t(0), size_t(1)}) {
+    const detail::FieldNode& leaf = prog.nodes[i];
+    ASSERT_EQ(leaf.kind, detail::FieldNode::Kind::Leaf);
+    EXPECT_EQ(leaf.lightfield_index, int(i));
+    ASSERT_EQ(leaf.chain.size(), 2u);
+    EXPECT_EQ(leaf.chain[0].kind, detail::RayOp::Kind::Affine);  // at: translate(0, 0, 1)^-1
+    EXPECT_EQ(leaf.chain[0].m[3][2], -1.0);
+    EXPECT_EQ(leaf.chain[1].kind, detail::RayOp::Kind::Twist);
+    EXPECT_FALSE(leaf.rigid);
+  }
+  EXPECT_EQ(prog.nodes[2].kind, detail::FieldNode::Kind::Combine);
+  EXPECT_EQ(prog.nodes[2].a, 0);
+  EXPECT_EQ(prog.nodes[2].b, 1);
+  EXPECT_EQ(prog.nodes[3].kind, detail::FieldNode::Kind::Clear);
+  EXPECT_EQ(prog.nodes[4].pd, ir::PorterDuff::Plus);
 }
 
 // ---- operator facts ---------------------------------------------------------------------------
