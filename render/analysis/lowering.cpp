@@ -336,7 +336,7 @@ PendingOp pending_warp(const EvalContext& cx, const Node& f, const Env& env) {
     case Op::WarpGlsl:
       // Only the pruning pass gets here (the CPU backend rejects GLSL before compiling): a GLSL
       // warp is an opaque ray function, so its light field needs every view.
-      if (!cx.allow_glsl) cx.fail(f.loc, "glsl warp bodies run only on the GPU backend");
+      if (!cx.allow_glsl) cx.fail(f.loc, ir::op_facts(f).cpu_refusal);
       p.kind = RayOp::Kind::Blend;
       p.f1 = std::make_shared<PendingOp>();
       p.f2 = std::make_shared<PendingOp>();
@@ -390,12 +390,14 @@ class FieldCompiler {
     f.op = n.op;
     f.pd = n.pd;
     f.apply_fn = n.apply_fn;
-    if (n.op == Op::Apply && n.apply_fn == ir::ApplyFn::Glsl && !cx_.allow_glsl)
-      cx_.fail(n.loc, "glsl apply bodies run only on the GPU backend");
+    // The GLSL functions (only the GPU's pruning lets them through: the CPU backend refuses
+    // them before compiling, with the same message).
+    const char* refusal = ir::op_facts(n).cpu_refusal;
+    if (refusal && !cx_.allow_glsl) cx_.fail(n.loc, refusal);
     if (n.op == Op::Composite) {
       for (const Node* k : {&n.factor_a(), &n.factor_b()})
-        if (k->op == Op::BlendGlsl && !cx_.allow_glsl)
-          cx_.fail(k->loc, "glsl blend bodies run only on the GPU backend");
+        if (ir::op_facts(*k).cpu_refusal && !cx_.allow_glsl)
+          cx_.fail(k->loc, ir::op_facts(*k).cpu_refusal);
       f.fa = n.factor_a().op;
       f.fb = n.factor_b().op;
     }
