@@ -166,7 +166,7 @@ TEST(Lenses, DiskSamplesFillTheEllipseEvenly) {
       "render sum(i in disk(center: (1, 2, 3), right: (0.5, 0, 0), up: (0, 0.25, 0), samples: 400))"
       " project(clear)\n",
       "/mem/disk.lfs");
-  const ir::Node& lens = *scene.render->kids[0];
+  const ir::Node& lens = scene.render->lens();
   SceneNeeds needs;
   detail::EvalContext cx{&scene, &needs};
   auto samples = detail::eval_lens(cx, lens, detail::Env{});

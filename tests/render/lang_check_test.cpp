@@ -55,10 +55,10 @@ TEST(LangCheck, LanguageDeclarationBlock) {
 
 TEST(LangCheck, DeclarationsAreSharedSubtrees) {
   Scene s = scene_of(kDeclarationBlock);
-  const ir::Node& over = *s.render->kids[1]->kids[2];
+  const ir::Node& over = s.render->body().field();
   ASSERT_EQ(over.op, Op::PorterDuffOp);
-  const ir::Node& flower2 = *over.kids[0];
-  EXPECT_EQ(flower2.kids[0].get(), over.kids[1].get());  // `flower` is one node
+  const ir::Node& flower2 = over.a();
+  EXPECT_EQ(&flower2.field(), &over.b());  // `flower` is one node
 }
 
 TEST(LangCheck, Example1CentralView) {
@@ -90,7 +90,7 @@ render sum(i in cameras(cotton)) project(i, plane(center: (0,0,-z), right: (0.17
             "(plane (vec3 0 0 -2) (vec3 0.35 0 0) (vec3 0 0.35 0)) (load 0 \"cotton.lf\")))");
   // Binding leaves the scene's own tree alone and reuses subtrees without params.
   EXPECT_NE(ir::print(*s.render), ir::print(*bound));
-  EXPECT_EQ(bound->kids[0].get(), s.render->kids[0].get());
+  EXPECT_EQ(&bound->lens(), &s.render->lens());
 }
 
 TEST(LangCheck, Example3MultiFocal) {
@@ -104,14 +104,14 @@ render sum(i in disk(center: (0,0,0), right: (0.04,0,0), up: (0,0.04,0), samples
 )");
   const ir::Node& sum = *s.render;
   ASSERT_EQ(sum.op, Op::Sum);
-  EXPECT_EQ(sum.kids[0]->number, 48);
-  const ir::Node& over = *sum.kids[1];
+  EXPECT_EQ(sum.lens().samples(), 48);
+  const ir::Node& over = sum.body();
   ASSERT_EQ(over.op, Op::PorterDuffOp);
   EXPECT_EQ(over.pd, ir::PorterDuff::Over);
   EXPECT_EQ(over.type, Type::Image);
-  EXPECT_EQ(over.kids[0]->op, Op::Project);
-  EXPECT_EQ(over.kids[1]->op, Op::Project);
-  EXPECT_EQ(over.kids[1]->kids[2]->index, 1);
+  EXPECT_EQ(over.a().op, Op::Project);
+  EXPECT_EQ(over.b().op, Op::Project);
+  EXPECT_EQ(over.b().field().lightfield_index(), 1);
 }
 
 TEST(LangCheck, Example4Deformation) {
@@ -167,7 +167,7 @@ std::string lowered_field(const std::string& expr) {
   Scene s = scene_of(kFields + "render " + expr);
   EXPECT_TRUE(s.implicit_project);
   EXPECT_EQ(s.render->op, Op::Project);
-  return ir::print(*s.render->kids[2]);
+  return ir::print(s.render->field());
 }
 
 TEST(LangCheck, PrecedenceLowered) {
@@ -186,9 +186,9 @@ TEST(LangCheck, SumBodyExtentLowered) {
                      "render sum(i in points((0,0,0), (1,0,0))) project(i, plane(center: "
                      "(0,0,-1), right: (1,0,0), up: (0,1,0)), A) over project(B)");
   ASSERT_EQ(s.render->op, Op::Sum);
-  EXPECT_EQ(s.render->kids[0]->op, Op::LensPoints);
-  EXPECT_EQ(s.render->kids[0]->kids.size(), 2u);
-  EXPECT_EQ(s.render->kids[1]->op, Op::PorterDuffOp);  // the over is inside the sum
+  EXPECT_EQ(s.render->lens().op, Op::LensPoints);
+  EXPECT_EQ(s.render->lens().points().size(), 2u);
+  EXPECT_EQ(s.render->body().op, Op::PorterDuffOp);  // the over is inside the sum
 }
 
 TEST(LangCheck, AllTwelvePorterDuffOperatorsAndPlus) {
@@ -215,7 +215,7 @@ TEST(LangCheck, AllTwelvePorterDuffOperatorsAndPlus) {
   };
   for (const auto& [form, pd] : forms) {
     Scene s = scene_of(kFields + "render project(" + form + ")");
-    const ir::Node& n = *s.render->kids[2];
+    const ir::Node& n = s.render->field();
     EXPECT_EQ(n.op, Op::PorterDuffOp) << form;
     EXPECT_EQ(n.pd, pd) << form;
     EXPECT_EQ(n.type, Type::LightField) << form;
@@ -246,14 +246,14 @@ TEST(LangCheck, CompositeFactorsAndApplyFunctions) {
                      "glsl apply mix2(vec4 a, vec4 b) { return a; }\n"
                      "render project(composite(0, 1 - alpha, A, composite(alpha, half, "
                      "B, apply(mix2, C, apply(max, A, B)))))");
-  EXPECT_EQ(ir::print(*s.render->kids[2]),
+  EXPECT_EQ(ir::print(s.render->field()),
             "(composite (blend_zero) (blend_one_minus_alpha) (load 1 \"a.lf\") (composite "
             "(blend_alpha) (glsl_blend half) (load 2 \"b.lf\") (apply mix2 (load 3 \"c.lf\") "
             "(apply max (load 1 \"a.lf\") (load 2 \"b.lf\")))))");
-  const ir::Node& inner = *s.render->kids[2]->kids[3];
-  EXPECT_EQ(inner.kids[1]->index, 0);  // half is glsl[0]
-  EXPECT_EQ(inner.kids[3]->apply_fn, ir::ApplyFn::Glsl);
-  EXPECT_EQ(inner.kids[3]->index, 1);  // mix2 is glsl[1]
+  const ir::Node& inner = s.render->field().b();
+  EXPECT_EQ(inner.factor_b().glsl_index(), 0);  // half is glsl[0]
+  EXPECT_EQ(inner.b().apply_fn, ir::ApplyFn::Glsl);
+  EXPECT_EQ(inner.b().glsl_index(), 1);  // mix2 is glsl[1]
   EXPECT_EQ(lowered_field("composite(1, 0, A, B)"),
             "(composite (blend_one) (blend_zero) (load 1 \"a.lf\") (load 2 \"b.lf\"))");
 }
@@ -263,11 +263,11 @@ TEST(LangCheck, WarpsOfEveryKind) {
                      "glsl warp wobble(Ray r) { return r; }\n"
                      "warp w = blend(transform(T1), wobble, w1: (0,0,0), w2: (1,0,0))\n"
                      "render project(warp(A, w) over warp(B, wobble))");
-  EXPECT_EQ(ir::print(*s.render->kids[2]),
+  EXPECT_EQ(ir::print(s.render->field()),
             "(over (warp (load 1 \"a.lf\") (blend (transform (translate (vec3 1 0 0))) "
             "(glsl_warp wobble) (vec3 0 0 0) (vec3 1 0 0))) (warp (load 2 \"b.lf\") "
             "(glsl_warp wobble)))");
-  EXPECT_EQ(s.render->kids[2]->kids[1]->kids[1]->index, 0);
+  EXPECT_EQ(s.render->field().a().warp().f2().glsl_index(), 0);
 }
 
 TEST(LangCheck, TransformsAndTranslateForms) {
@@ -275,7 +275,7 @@ TEST(LangCheck, TransformsAndTranslateForms) {
                      "vector v = (1, 2, 3)\n"
                      "render L at translate(v) * translate(x: 1, z: 3, y: 2) * "
                      "rotate(degrees: 90, axis: (0, 0, 1)) * scale(s: 0.5)");
-  EXPECT_EQ(ir::print(*s.render->kids[2]),
+  EXPECT_EQ(ir::print(s.render->field()),
             "(at (load 0 \"l.lf\") (compose (compose (compose (translate (vec3 1 2 3)) "
             "(translate (vec3 1 2 3))) (rotate (vec3 0 0 1) 90)) (scale 0.5)))");
 }
@@ -285,8 +285,8 @@ TEST(LangCheck, CamerasOfAnInstance) {
                      "lightfield moved = L at T1 at T2\n"
                      "render sum(i in cameras(moved)) project(i, plane((0,0,-1), "
                      "(1,0,0), (0,1,0)), moved)");
-  EXPECT_EQ(s.render->kids[0]->op, Op::LensCameras);
-  EXPECT_EQ(s.render->kids[0]->kids[0]->op, Op::At);
+  EXPECT_EQ(s.render->lens().op, Op::LensCameras);
+  EXPECT_EQ(s.render->lens().instance().op, Op::At);
 }
 
 TEST(LangCheck, NestedSumsIndexLensVariablesByDepth) {
@@ -295,11 +295,11 @@ TEST(LangCheck, NestedSumsIndexLensVariablesByDepth) {
                      "(1,0,0), up: (0,1,0), samples: 4)) project(i + j, plane((0,0,-1), "
                      "(1,0,0), (0,1,0)), A)");
   const ir::Node& outer = *s.render;
-  const ir::Node& inner = *outer.kids[1];
-  EXPECT_EQ(outer.index, 0);
-  EXPECT_EQ(inner.index, 1);
-  EXPECT_EQ(ir::print(*inner.kids[0]->kids[0]), "(lens_var i 0)");
-  EXPECT_EQ(ir::print(*inner.kids[1]->kids[0]), "(add (lens_var i 0) (lens_var j 1))");
+  const ir::Node& inner = outer.body();
+  EXPECT_EQ(outer.depth(), 0);
+  EXPECT_EQ(inner.depth(), 1);
+  EXPECT_EQ(ir::print(inner.lens().center()), "(lens_var i 0)");
+  EXPECT_EQ(ir::print(inner.body().eye()), "(add (lens_var i 0) (lens_var j 1))");
 }
 
 // ---- folding ----------------------------------------------------------------------------------
@@ -311,9 +311,9 @@ TEST(LangCheck, ConstantArithmeticFolds) {
       "point p = 2 * v\n"
       "render project(p, plane(p, v * (1, 1, 0), (0, a, 0)), clear)");
   const ir::Node& project = *s.render;
-  ASSERT_TRUE(project.kids[0]->is_constant());
-  EXPECT_EQ(project.kids[0]->vec, Vec3(24.0, -22.0, 7.0));
-  EXPECT_EQ(ir::print(*project.kids[1]), "(plane (vec3 24 -22 7) (vec3 12 -11 0) (vec3 0 5.75 0))");
+  ASSERT_TRUE(project.eye().is_constant());
+  EXPECT_EQ(project.eye().vec, Vec3(24.0, -22.0, 7.0));
+  EXPECT_EQ(ir::print(project.screen()), "(plane (vec3 24 -22 7) (vec3 12 -11 0) (vec3 0 5.75 0))");
 }
 
 TEST(LangCheck, ParamsStaySymbolicAndFoldWhenBound) {
@@ -321,18 +321,18 @@ TEST(LangCheck, ParamsStaySymbolicAndFoldWhenBound) {
       "param z = 4.25 in [1, 10]\nnumber w = 0.175 * z\n"
       "render project((0, 0, 1 - 1), plane((0, 0, -z), (w, 0, 0), (0, w, 0)), "
       "(clear at rotate((0, 1, 0), w)) over (clear at rotate((1, 0, 0), w)))");
-  const ir::Node& screen = *s.render->kids[1];
-  EXPECT_EQ(ir::print(*screen.kids[1]), "(vec3 (mul 0.175 (param z)) 0 0)");
-  EXPECT_TRUE(s.render->kids[0]->is_constant());
+  const ir::Node& screen = s.render->screen();
+  EXPECT_EQ(ir::print(screen.right()), "(vec3 (mul 0.175 (param z)) 0 0)");
+  EXPECT_TRUE(s.render->eye().is_constant());
 
   set_param_assignment(s, "z=2");
   EXPECT_EQ(s.params[0].value, 2.0);
   ir::NodePtr bound = bind_params(s, s.render);
-  EXPECT_EQ(ir::print(*bound->kids[1]), "(plane (vec3 0 0 -2) (vec3 0.35 0 0) (vec3 0 0.35 0))");
+  EXPECT_EQ(ir::print(bound->screen()), "(plane (vec3 0 0 -2) (vec3 0.35 0 0) (vec3 0 0.35 0))");
   // The bound tree keeps the sharing of `w`.
-  const ir::Node& over = *bound->kids[2];
-  EXPECT_TRUE(over.kids[0]->kids[1]->kids[1]->is_constant());
-  EXPECT_EQ(over.kids[0]->kids[1]->kids[1].get(), over.kids[1]->kids[1]->kids[1].get());
+  const ir::Node& over = bound->field();
+  EXPECT_TRUE(over.a().transform().degrees().is_constant());
+  EXPECT_EQ(&over.a().transform().degrees(), &over.b().transform().degrees());
 }
 
 TEST(LangCheck, BindParamsKeepsLensVariables) {
@@ -340,7 +340,7 @@ TEST(LangCheck, BindParamsKeepsLensVariables) {
       "param k = 1\nrender sum(i in points((0,0,0))) project(i * k, "
       "plane((0,0,-1),(1,0,0),(0,1,0)), clear)");
   ir::NodePtr bound = bind_params(s, s.render);
-  EXPECT_EQ(ir::print(*bound->kids[1]->kids[0]), "(mul (lens_var i 0) 1)");
+  EXPECT_EQ(ir::print(bound->body().eye()), "(mul (lens_var i 0) 1)");
 }
 
 TEST(LangCheck, LongChainsWithinTheDepthBoundCheck) {
@@ -352,7 +352,7 @@ TEST(LangCheck, LongChainsWithinTheDepthBoundCheck) {
   Scene s = scene_of("number n = " + sum + "\nrender " + over + " at scale(n)");
   EXPECT_EQ(s.render->op, Op::PorterDuffOp);
   const ir::Node* last = s.render.get();
-  while (last->op == Op::PorterDuffOp) last = last->kids[1].get();
+  while (last->op == Op::PorterDuffOp) last = &last->b();
   EXPECT_EQ(ir::print(*last), "(at (clear_field) (scale 901))");
 }
 
@@ -370,11 +370,11 @@ TEST(LangCheck, LoadsOfOneFileShareAnEntry) {
   EXPECT_EQ(s.lightfields[0].name, "a");
   EXPECT_EQ(s.lightfields[1].path, "/abs/y.lf");
   EXPECT_EQ(s.lightfields[1].name, "c");
-  const ir::Node& over = *s.render->kids[2];
-  EXPECT_EQ(over.kids[0]->index, 0);
-  EXPECT_EQ(over.kids[1]->kids[0]->index, 0);
-  EXPECT_EQ(over.kids[1]->kids[1]->kids[0]->index, 1);
-  EXPECT_EQ(over.kids[1]->kids[1]->kids[1]->index, 0);
+  const ir::Node& over = s.render->field();
+  EXPECT_EQ(over.a().lightfield_index(), 0);
+  EXPECT_EQ(over.b().a().lightfield_index(), 0);
+  EXPECT_EQ(over.b().b().a().lightfield_index(), 1);
+  EXPECT_EQ(over.b().b().b().lightfield_index(), 0);
 }
 
 TEST(LangCheck, InlineLoadHasNoName) {
@@ -389,7 +389,7 @@ TEST(LangCheck, InlineLoadHasNoName) {
 
 TEST(LangCheck, LutPathsResolveAgainstTheSceneFolder) {
   Scene s = parse_scene_text("render warp(load(\"a.lf\"), lut(\"t/r.lut\"))", "/s/x.lfs");
-  EXPECT_EQ(s.render->kids[2]->kids[1]->text, "/s/t/r.lut");
+  EXPECT_EQ(s.render->field().warp().lut_path(), "/s/t/r.lut");
 }
 
 TEST(LangCheck, ParseSceneReadsTheFile) {
