@@ -90,25 +90,73 @@ TEST(ParallelFor, UsesSeveralThreads) {
 
 TEST(ParallelFor, RethrowsTheFirstErrorAfterAllWorkersStop) {
   ThreadsEnv env("4");
-  std::atomic<int> done{0};
+  // Chunks of one index go out in order, so when index 37 is taken 0..36 are taken too. Index
+  // 37 throws at once; an index after it waits until then and 20 ms more, by when the stop is
+  // long set: each of the other three workers runs at most one index after 37 (and one more
+  // were the thrower held up for 20 ms), at most 37 + 1 + 2 * 3 calls of 10000. A loop without
+  // early stopping would make all 10000.
+  std::vector<std::atomic<int>> calls(10000);
+  std::atomic<int> inside{0}, total{0};
+  std::atomic<bool> thrown{false};
   try {
     parallel_for(0, 10000, [&](size_t i) {
-      if (i == 37) throw Error("view 37 is broken");
-      ++done;
+      ++inside;
+      ++total;
+      calls[i].fetch_add(1);
+      if (i == 37) {
+        --inside;
+        thrown = true;
+        throw Error("view 37 is broken");
+      }
+      if (i > 37) {
+        while (!thrown) std::this_thread::yield();
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      --inside;
     });
     FAIL() << "expected the error";
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "view 37 is broken");
+    // Rethrown only once every worker has left the body (those after 37 were still sleeping).
+    EXPECT_EQ(inside.load(), 0);
   }
-  // The others stopped early rather than running the whole range.
-  EXPECT_LT(done.load(), 10000);
-  // Single-threaded, the same.
+  for (size_t i = 0; i <= 37; ++i) EXPECT_EQ(calls[i].load(), 1) << "index " << i;
+  EXPECT_LE(total.load(), 37 + 1 + 2 * 3);
+  EXPECT_GE(total.load(), 38);
+  // Single-threaded, the same: the indices after the throw never run.
   ThreadsEnv one("1");
+  int after = 0;
   EXPECT_THROW(parallel_for(0, 10,
-                            [](size_t i) {
+                            [&](size_t i) {
                               if (i == 3) throw std::runtime_error("x");
+                              if (i > 3) ++after;
                             }),
                std::runtime_error);
+  EXPECT_EQ(after, 0);
+}
+
+TEST(ParallelFor, TheFirstOfSeveralErrorsIsTheOneRethrown) {
+  ThreadsEnv env("4");
+  // Index 1 throws at once; index 2 waits until index 1 is about to throw, then throws later.
+  std::atomic<bool> first_thrown{false};
+  try {
+    parallel_for(0, 4, [&](size_t i) {
+      if (i == 1) {
+        first_thrown = true;
+        throw std::runtime_error("first");
+      }
+      if (i == 2) {
+        while (!first_thrown) std::this_thread::yield();
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        throw Error("second");
+      }
+    });
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    ADD_FAILURE() << "the later error was rethrown: " << e.what();
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "first");  // and with its own type
+  }
 }
 
 TEST(Progress, IsSilentWhenStderrIsNotATerminal) {

@@ -153,7 +153,7 @@ TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
   Image got = read_image(dir / "composite.png");
   // The demo packs its light fields (BC1 and BC3, stb_dxt high quality) before rendering, so the
   // composite carries the compression's error: about 4x4-texel blocks of 96x96 views.
-  const double psnr = psnr_srgb(got, want);
+  const double psnr = psnr_rgba(got, want);
   EXPECT_GE(psnr, 30.0);
   std::cerr << "demo composite against the exact scene: " << psnr << " dB\n";
   // Refocusing at different depths gives different pictures; the sweep holds all three.

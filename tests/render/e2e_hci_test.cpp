@@ -60,7 +60,7 @@ TEST_P(HciCottonBackend, Example1ReproducesTheCentreView) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   Image got = read_image(out);
   Image want = read_image(shared_data() / "hci" / "cotton" / "input_Cam040.png");
-  double psnr = psnr_srgb(got, want);
+  double psnr = psnr_rgba(got, want);
   EXPECT_GE(psnr, 50.0);
   std::cerr << "example 1 on " << GetParam() << ": PSNR " << psnr << " dB\n";
   RecordProperty("psnr_db", std::to_string(psnr));
@@ -121,7 +121,7 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
         want.at(x, int(y)) = acc / 81.0f;
       }
     });
-    double psnr = psnr_srgb(got, want);
+    double psnr = psnr_rgba(got, want);
     EXPECT_GE(psnr, 40.0) << "disparity " << d;
     std::cerr << "example 2 on " << GetParam() << " at disparity " << d << ": PSNR " << psnr
               << " dB\n";
@@ -148,11 +148,11 @@ TEST(HciCotton, PackedWithBc1RendersExample1OnBothBackends) {
                         "' --size 512x512 --quiet --backend " + backends[k]);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     got[k] = read_image(out);
-    double psnr = psnr_srgb(got[k], want);
+    double psnr = psnr_rgba(got[k], want);
     EXPECT_GE(psnr, 33.0) << backends[k];
     std::cerr << "packed bc1 example 1 on " << backends[k] << ": PSNR " << psnr << " dB\n";
   }
-  EXPECT_GE(psnr_srgb(got[1], got[0]), 45.0);
+  EXPECT_GE(psnr_rgba(got[1], got[0]), 45.0);
 }
 
 }  // namespace

@@ -74,14 +74,14 @@ TEST(PackedLightField, BothBackendsReadTheSameTexels) {
     Image cpu = render_scene_file(dir / "s.lfs", o);
     o.backend = Backend::Gpu;
     Image gpu = render_scene_file(dir / "s.lfs", o);
-    EXPECT_GE(psnr_srgb(gpu, cpu), 45.0) << format_name(format);
+    EXPECT_GE(psnr_rgba(gpu, cpu), 45.0) << format_name(format);
     if (format == TextureFormat::Rgba8Srgb) {
-      EXPECT_GE(psnr_srgb(cpu, unpacked_cpu), 60.0);
+      EXPECT_GE(psnr_rgba(cpu, unpacked_cpu), 60.0);
     }
     // The view files are not what a packed light field reads: removing them changes nothing.
     std::filesystem::remove_all(dir / "w.lf" / "views");
     o.backend = Backend::Cpu;
-    EXPECT_GE(psnr_srgb(render_scene_file(dir / "s.lfs", o), cpu), 100.0) << format_name(format);
+    EXPECT_GE(psnr_rgba(render_scene_file(dir / "s.lfs", o), cpu), 100.0) << format_name(format);
   }
 }
 

@@ -56,7 +56,7 @@ class GpuVsCpu : public ::testing::Test {
         "render " + render_line + "\n";
     Image cpu = render_backend(text, *lfs_, Backend::Cpu);
     Image gpu = render_backend(text, *lfs_, Backend::Gpu);
-    EXPECT_GE(psnr_srgb(gpu, cpu), min_psnr) << render_line;
+    EXPECT_GE(psnr_rgba(gpu, cpu), min_psnr) << render_line;
   }
 };
 LightFieldMap* GpuVsCpu::lfs_ = nullptr;
@@ -117,7 +117,7 @@ TEST(GpuBackend, OneByOneOneByNAndOnePixelGrids) {
     for (const char* eye : {"(0, 0, 0)", "(0.01, 0, 0)", "(-0.01, 0.01, 0)", "(0.003, 0.002, 0.4)"}) {
       const std::string text = std::string("lightfield L = load(\"/mem/") + name + ".lf\")\nrender project(" + eye +
                                ", plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0)), L)\n";
-      EXPECT_GE(psnr_srgb(render_backend(text, lfs, Backend::Gpu, 8), render_backend(text, lfs, Backend::Cpu, 8)),
+      EXPECT_GE(psnr_rgba(render_backend(text, lfs, Backend::Gpu, 8), render_backend(text, lfs, Backend::Cpu, 8)),
                 45.0)
           << name << " " << eye;
     }
@@ -136,7 +136,7 @@ TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
                                      "up: (0,0.5,0)), " + gpu_expr + ")\n", lfs, Backend::Gpu, 16);
     Image c = render_backend(decls + "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), "
                                      "up: (0,0.5,0)), " + cpu_expr + ")\n", lfs, Backend::Cpu, 16);
-    EXPECT_GE(psnr_srgb(g, c), 45.0) << gpu_expr;
+    EXPECT_GE(psnr_rgba(g, c), 45.0) << gpu_expr;
   };
   both("apply(screen2, S, W)", "apply(screen, S, W)");
   both("warp(S, shift)", "warp(S, transform(translate(0.01, 0, 0)))");
@@ -146,7 +146,7 @@ TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
   Image s = render_backend(decls + pin + "S)\n", lfs, Backend::Cpu, 16);
   Image w = render_backend(decls + pin + "W)\n", lfs, Backend::Cpu, 16);
   for (size_t k = 0; k < s.pixels.size(); ++k) s.pixels[k] = 0.5f * (s.pixels[k] + w.pixels[k]);
-  EXPECT_GE(psnr_srgb(g, s), 45.0);
+  EXPECT_GE(psnr_rgba(g, s), 45.0);
 }
 
 TEST(GpuBackend, TiledLayersEqualOneViewPerLayer) {
@@ -156,7 +156,7 @@ TEST(GpuBackend, TiledLayersEqualOneViewPerLayer) {
                         "render sum(i in cameras(S)) project(i, plane(center: (0,0,-0.8), right: (0.4,0,0), up: (0,0.4,0)), S)\n"}) {
     Image plain = render_backend(base + r, lfs, Backend::Gpu, 48);
     Image tiled = render_backend(base + r, lfs, Backend::Gpu, 48, 4);
-    EXPECT_GE(psnr_srgb(tiled, plain), 50.0) << r;
+    EXPECT_GE(psnr_rgba(tiled, plain), 50.0) << r;
   }
 }
 
@@ -173,8 +173,8 @@ TEST(GpuBackend, ThousandViewsInFiveHundredTwelveLayersEqualUntiled) {
   Image plain = render_backend(text, lfs, Backend::Gpu, 32);
   Image tiled = render_backend(text, lfs, Backend::Gpu, 32, 512);
   Image cpu = render_backend(text, lfs, Backend::Cpu, 32);
-  EXPECT_GE(psnr_srgb(tiled, plain), 50.0);
-  EXPECT_GE(psnr_srgb(tiled, cpu), 45.0);
+  EXPECT_GE(psnr_rgba(tiled, plain), 50.0);
+  EXPECT_GE(psnr_rgba(tiled, cpu), 45.0);
 }
 
 TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {

@@ -1,5 +1,6 @@
 #include "test_support.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -53,6 +54,22 @@ bool all_finite(const Image& img) {
     for (int c = 0; c < 4; ++c)
       if (!std::isfinite(p[c])) return false;
   return true;
+}
+
+double psnr_alpha(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height) return -INFINITY;
+  double sum = 0.0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) {
+    const double d = double(a.pixels[i].a) - b.pixels[i].a;
+    sum += d * d;
+  }
+  if (sum == 0.0 || a.pixels.empty()) return INFINITY;
+  return 10.0 * std::log10(double(a.pixels.size()) / sum);
+}
+
+double psnr_rgba(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height) return -INFINITY;
+  return std::min(psnr_srgb(a, b), psnr_alpha(a, b));
 }
 
 }  // namespace lf::test

@@ -28,6 +28,11 @@ CommandResult run_lfedit(const std::string& args);
 float max_abs_diff(const Image& a, const Image& b);
 // True when no channel of any pixel is NaN or Inf.
 bool all_finite(const Image& img);
+// PSNR over alpha alone (peak 1); infinite when every alpha is equal.
+double psnr_alpha(const Image& a, const Image& b);
+// The lower of psnr_srgb (colour) and psnr_alpha: what a comparison of two backends asserts, so
+// that a wrong output alpha fails it as a wrong colour does.
+double psnr_rgba(const Image& a, const Image& b);
 
 // The message of the lf::Error that `f` throws, or "" (and a test failure) when it throws none.
 template <typename F>
