@@ -7,7 +7,9 @@
 // with 16, 64 and 289 samples (error: PSNR against a 1024-sample render of the same aperture,
 // what too few samples cost). Each row is timed on the CPU and the GPU in the same run, and
 // their ratio printed. A last table times the CPU peer a user would write instead of lfedit: an
-// OpenCV warpAffine shift-and-sum of the 81 HCI cotton views, beside lfedit's 81-camera refocus.
+// OpenCV warpAffine shift-and-sum of the 81 HCI cotton views, beside lfedit's 81-camera refocus
+// of the same scene, with the PSNR of the one against the other. Every timing is the median of
+// several frames after a warm-up one; temporary files go to a folder of the process's own.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "bench.hpp"
 #include "field_program.hpp"
@@ -56,8 +59,8 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Times a scene on one backend: the median draw of `repeats` frames after a warm-up (GPU), or
-// of `repeats` frames (CPU). Start-up (context, upload, compile) is not in the figure.
+// Times a scene on one backend: the median of `repeats` frames after a warm-up frame, on either
+// backend. Start-up (context, upload, compile; the views' decoding) is not in the figure.
 struct Timed {
   double ms = 0.0;
   Image image;
@@ -71,6 +74,7 @@ Timed time_scene(const std::string& text, const LightFieldMap& lfs, RenderOption
   load_needed_views(needs, true);
   std::vector<double> ms;
   if (ro.backend == Backend::Cpu) {
+    t.image = render_cpu(scene, needs, ro);  // warm-up: caches, page faults, thread start
     for (int k = 0; k < repeats; ++k) {
       RenderStats st;
       t.image = render_cpu(scene, needs, ro, &st);
@@ -92,6 +96,36 @@ struct Row {
   int samples = 0;
   double cpu_ms = NAN, gpu_ms = NAN, cpu_psnr = NAN, gpu_psnr = NAN;
   std::string against;
+};
+
+// A field of the CSV file, quoted where it holds a comma or a quote.
+std::string csv_field(const std::string& v) {
+  if (v.find_first_of(",\"") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// A temporary folder of this process's own (two benchmarks at once do not share one), removed
+// with everything in it when the run ends, by error or not.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& what) {
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    path_ = std::filesystem::temp_directory_path() /
+            ("lfedit-" + what + "-" + std::to_string(::getpid()) + "-" + std::to_string(stamp));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
 };
 
 std::string fmt(double v, int precision) {
@@ -196,7 +230,8 @@ void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_s
 }
 
 // The CPU peer: an OpenCV shift-and-sum of the 81 cotton views (float, linear light), next to
-// lfedit's 81-camera refocus of the same scene.
+// lfedit's 81-camera refocus of the same scene. Both compute the same refocus, so the PSNR of
+// one against the other is printed too (colour; the peer has no alpha).
 std::string bench_opencv_peer(const BenchOptions& options) {
   const std::filesystem::path dir = options.hci;
   if (dir.empty() || !std::filesystem::exists(dir / "parameters.cfg"))
@@ -229,15 +264,23 @@ std::string bench_opencv_peer(const BenchOptions& options) {
     return cv::Mat(acc / 81.0);
   };
   std::vector<double> ms;
-  for (int k = 0; k < 7; ++k) {
+  cv::Mat peer = opencv_refocus();  // warm-up
+  for (int k = 0; k < (options.quick ? 3 : 7); ++k) {
     auto t0 = Clock::now();
-    cv::Mat r = opencv_refocus();
+    peer = opencv_refocus();
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
   double cv_ms = median(ms);
+  Image peer_image(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const cv::Vec3f& p = peer.at<cv::Vec3f>(y, x);
+      peer_image.at(x, y) = Rgba(p[0], p[1], p[2], 1.0f);
+    }
 
   // lfedit: the cotton light field ingested to a scratch folder, example 2 of LANGUAGE.md.
-  std::filesystem::path tmp = std::filesystem::temp_directory_path() / "lfedit-bench-cotton.lf";
+  const TempDir scratch("bench-cotton");
+  const std::filesystem::path tmp = scratch.path() / "cotton.lf";
   IngestOptions io;
   io.quiet = true;
   ingest_hci(dir, tmp, io);
@@ -259,11 +302,11 @@ std::string bench_opencv_peer(const BenchOptions& options) {
     if ((b == Backend::Cpu && options.backend == "gpu") || (b == Backend::Gpu && options.backend == "cpu"))
       continue;
     ro.backend = b;
-    Timed t = time_scene(text.str(), none, ro, b == Backend::Gpu ? 5 : 1);
+    Timed t = time_scene(text.str(), none, ro, b == Backend::Gpu ? 5 : (options.quick ? 1 : 3));
     s << "  lfedit refocus (" << (b == Backend::Cpu ? "cpu" : "gpu") << ")      " << fmt(t.ms, 1)
-      << " ms   OpenCV / lfedit = " << fmt(cv_ms / t.ms, 2) << "\n";
+      << " ms   OpenCV / lfedit = " << fmt(cv_ms / t.ms, 2)
+      << "   same refocus: PSNR " << fmt(psnr_srgb(t.image, peer_image), 2) << " dB\n";
   }
-  std::filesystem::remove_all(tmp);
   return s.str();
 }
 
@@ -297,11 +340,13 @@ std::string bench_render(const BenchOptions& options) {
       << r.samples << std::setw(11) << fmt(r.cpu_ms, 1) << std::setw(11) << fmt(r.gpu_ms, 1)
       << std::setw(10) << fmt(ratio, 2) << std::setw(10) << fmt(r.cpu_psnr, 2) << std::setw(10)
       << fmt(r.gpu_psnr, 2) << "  " << r.against << "\n";
-    csv << r.lf << "," << r.name << "," << r.samples << "," << r.cpu_ms << "," << r.gpu_ms << "," << ratio
-        << "," << r.cpu_psnr << "," << r.gpu_psnr << "," << r.against << "\n";
+    csv << csv_field(r.lf) << "," << csv_field(r.name) << "," << r.samples << "," << r.cpu_ms << ","
+        << r.gpu_ms << "," << ratio << "," << r.cpu_psnr << "," << r.gpu_psnr << ","
+        << csv_field(r.against) << "\n";
   }
   if (!startup.empty()) t << "\nGPU start-up (not in the draw times):\n" << startup;
-  if (!options.quick) t << bench_opencv_peer(options);
+  // The peer reads the real cotton views: with --quick only when --hci names them.
+  if (!options.quick || !options.hci.empty()) t << bench_opencv_peer(options);
   if (!options.csv.empty()) write_file_atomic(options.csv, csv.str());
   return t.str();
 }
@@ -312,8 +357,8 @@ namespace {
 // cotton at disparity 0.5) from each encoder's packed light field, against the unpacked one.
 std::string bench_pack_render(const std::filesystem::path& hci) {
   namespace fs = std::filesystem;
-  const fs::path tmp = fs::temp_directory_path() / "lfedit-bench-pack-render";
-  fs::remove_all(tmp);
+  const TempDir scratch("bench-pack-render");
+  const fs::path tmp = scratch.path();
   IngestOptions io;
   io.quiet = true;
   ingest_hci(hci, tmp / "unpacked.lf", io);
@@ -347,7 +392,6 @@ std::string bench_pack_render(const std::filesystem::path& hci) {
       << fmt(report.rgb_psnr, 2) << " dB, rendered image " << fmt(psnr_srgb(t.image, reference), 2)
       << " dB, " << fmt(t.ms, 1) << " ms/frame\n";
   }
-  fs::remove_all(tmp);
   return s.str();
 }
 

@@ -2,7 +2,12 @@
 // the demo's pictures have the known answer of their synthetic capture.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <vector>
 
 #include "lf/lightfield.hpp"
 #include "lf/synthetic.hpp"
@@ -114,19 +119,263 @@ TEST(Cli, GlslBodiesAreReportedAsUnsupportedOnTheCpuAtTheirPlace) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out.png"));
 }
 
-TEST(Cli, BadOptionsAreErrors) {
+TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
   auto dir = scratch_dir();
   small_lf(dir);
   auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nparam z = 1 in [0.5, 2]\nrender project(s)\n");
-  for (const char* opts : {"--size 512", "--set q=1", "--set z=9", "--set z", "--backend vulkan",
-                           "--frobnicate"}) {
-    auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() + "' " + opts);
-    EXPECT_NE(r.exit_code, 0) << opts;
-    EXPECT_FALSE(std::filesystem::exists(dir / "out.png")) << opts;
+  const struct {
+    const char* options;
+    const char* message;
+  } cases[] = {
+      {"--size 512", "lfedit render: --size: expected WxH such as 512x512, got '512'"},
+      {"--set q=1", "q"},
+      {"--set z=9", "z"},
+      {"--set z", "z"},
+      {"--backend vulkan", "lfedit render: --backend: expected cpu or gpu, got 'vulkan'"},
+      {"--repeat 0", "lfedit render: --repeat: expected a positive whole number, got '0'"},
+      {"--frobnicate",
+       "lfedit render: unknown option '--frobnicate' (options here: -o VALUE, --size VALUE, "
+       "--set VALUE, --backend VALUE, --max-layers VALUE, --repeat VALUE, --explain, "
+       "-q/--quiet, -h/--help)"},
+      {"--explain=yes", "lfedit render: option --explain takes no value"},
+      {"--size", "lfedit render: option --size needs a value"},
+      {"--size 8x8 --size 4x4", "lfedit render: option --size is given more than once"},
+  };
+  for (const auto& c : cases) {
+    auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() + "' " +
+                        c.options);
+    EXPECT_EQ(r.exit_code, 1) << c.options;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.options << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.png")) << c.options;
   }
   auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.jpg2").string() + "'");
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("unsupported output format"), std::string::npos) << r.output;
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("unsupported output format '.jpg2'"), std::string::npos) << r.output;
+}
+
+const char* kCommands[] = {"ingest", "pack", "info", "render", "demo", "bench"};
+
+TEST(Cli, HelpListsEveryCommandAndEachCommandsUsage) {
+  auto top = run_lfedit("--help");
+  EXPECT_EQ(top.exit_code, 0) << top.output;
+  EXPECT_EQ(top.output.rfind("usage: lfedit COMMAND", 0), 0u) << top.output;
+  for (const char* c : kCommands)
+    EXPECT_NE(top.output.find(std::string("\n  ") + c + " "), std::string::npos) << c << ": " << top.output;
+  EXPECT_EQ(run_lfedit("help").output, top.output);
+  for (const char* c : kCommands) {
+    auto help = run_lfedit(std::string("help ") + c);
+    EXPECT_EQ(help.exit_code, 0) << c;
+    EXPECT_EQ(help.output.rfind(std::string("usage: lfedit ") + c + " ", 0), 0u) << c << ": " << help.output;
+    // `lfedit COMMAND --help` and -h print the same usage, whatever else is on the line.
+    for (const char* h : {" --help", std::string(c) == "render" ? " x --bogus -h" : " -h"}) {
+      auto r = run_lfedit(std::string(c) + h);
+      EXPECT_EQ(r.exit_code, 0) << c << h;
+      EXPECT_EQ(r.output, help.output) << c << h;
+    }
+  }
+  auto render = run_lfedit("help render");
+  EXPECT_NE(render.output.find("--repeat N        draw N more frames"), std::string::npos) << render.output;
+}
+
+TEST(Cli, UnknownCommandExitsTwoAndEveryCommandTakesQuiet) {
+  auto r = run_lfedit("frobnicate --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("lfedit: unknown command 'frobnicate'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("usage: lfedit COMMAND"), std::string::npos) << r.output;
+  EXPECT_EQ(run_lfedit("help frobnicate").exit_code, 2);
+  EXPECT_EQ(run_lfedit("").exit_code, 2);
+  // -q and --quiet are options of every command: they are never 'unknown', and a command line
+  // that is otherwise wrong fails for its own reason.
+  for (const char* c : kCommands)
+    for (const char* q : {std::string(c) == "render" ? "--quiet" : "-q"}) {
+      auto e = run_lfedit(std::string(c) + " " + q + " --bogus");
+      EXPECT_EQ(e.exit_code, 1) << c << " " << q << ": " << e.output;
+      EXPECT_NE(e.output.find("unknown option '--bogus'"), std::string::npos) << c << ": " << e.output;
+      EXPECT_EQ(e.output.find("unknown option '" + std::string(q) + "'"), std::string::npos) << e.output;
+    }
+  // And runs that succeed with it.
+  auto dir = scratch_dir();
+  auto lf = small_lf(dir);
+  auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nrender project(s)\n");
+  auto info = run_lfedit("info '" + lf.string() + "' -q");
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  auto render = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "q.png").string() +
+                           "' --size 8x8 -q");
+  EXPECT_EQ(render.exit_code, 0) << render.output;
+  EXPECT_EQ(render.output, "");  // quiet: not even the 'wrote' line
+  auto loud = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "l.png").string() + "' --size 8x8");
+  EXPECT_NE(loud.output.find("wrote "), std::string::npos) << loud.output;
+}
+
+// The numbers after `key=` in `line`, in order.
+std::vector<double> numbers_after(const std::string& line, const std::vector<std::string>& keys) {
+  std::vector<double> out;
+  for (const auto& k : keys) {
+    const size_t at = line.find(k + "=");
+    if (at == std::string::npos) {
+      ADD_FAILURE() << "no " << k << "= in: " << line;
+      out.push_back(NAN);
+      continue;
+    }
+    out.push_back(std::strtod(line.c_str() + at + k.size() + 1, nullptr));
+  }
+  return out;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) lines.push_back(l);
+  return lines;
+}
+
+TEST(Cli, RepeatPrintsDrawTimesLastAndStartUpBeforeOnTheGpu) {
+  auto dir = scratch_dir();
+  small_lf(dir);
+  auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nrender project(s)\n");
+  for (const char* backend : {"gpu", "cpu"}) {
+    // No -o: --repeat alone renders and times, writing nothing.
+    auto r = run_lfedit("render '" + scene.string() + "' --repeat 4 --size 16x16 --quiet --backend " + backend);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto lines = lines_of(r.output);
+    ASSERT_FALSE(lines.empty());
+    EXPECT_EQ(lines.back().rfind("draw_ms median=", 0), 0u) << r.output;
+    const auto ms = numbers_after(lines.back(), {"median", "min"});
+    EXPECT_TRUE(std::isfinite(ms[0]) && std::isfinite(ms[1])) << lines.back();
+    EXPECT_GT(ms[1], 0.0) << lines.back();
+    EXPECT_LE(ms[1], ms[0]) << lines.back();
+    if (std::string(backend) == "gpu") {
+      ASSERT_GE(lines.size(), 2u) << r.output;
+      const std::string& startup = lines[lines.size() - 2];
+      EXPECT_EQ(startup.rfind("startup_ms context=", 0), 0u) << r.output;
+      const auto st = numbers_after(startup, {"context", "upload", "compile", "passes"});
+      for (double v : st) EXPECT_TRUE(std::isfinite(v) && v >= 0.0) << startup;
+      EXPECT_EQ(st[3], 1.0) << startup;
+    } else {
+      EXPECT_EQ(r.output.find("startup_ms"), std::string::npos) << r.output;
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.png"));
+}
+
+TEST(Cli, InfoGpuDescribesTheDeviceAloneOrAfterALightField) {
+  auto r = run_lfedit("info --gpu");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("GPU: ", 0), 0u) << r.output;
+  for (const char* part : {"OpenGL:       4.", "GLSL:         4.", "reached via:  ", "array layers", "memory:"})
+    EXPECT_NE(r.output.find(part), std::string::npos) << part << ": " << r.output;
+  auto dir = scratch_dir();
+  auto lf = small_lf(dir);
+  auto both = run_lfedit("info '" + lf.string() + "' --gpu");
+  ASSERT_EQ(both.exit_code, 0) << both.output;
+  auto alone = run_lfedit("info '" + lf.string() + "'");
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  EXPECT_EQ(both.output, alone.output + "\n" + r.output);
+}
+
+TEST(Cli, ExplainOnTheGpuReportsDeviceUploadsOperatorsShaderAndDraws) {
+  auto dir = scratch_dir();
+  small_lf(dir);
+  auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nrender project(s) over project(s)\n");
+  auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() +
+                      "' --size 8x8 --explain --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // A pinhole at the centre camera of 3x3 views of 8x8 reads one view: 8 x 8 sRGB texels.
+  for (const char* part :
+       {"backend: gpu\ngpu:\n  GPU: ", "\n    reached via:  ",
+        "\n  texture of s: 1 of 9 views uploaded, 1 layers of 8x8, 256 B\n",
+        "\n  bytes uploaded: 256 B\n", "\n  operators compiled in: over project\n",
+        "\n  draw calls per frame: 1\n"})
+    EXPECT_NE(r.output.find(part), std::string::npos) << part << " not in: " << r.output;
+  const size_t shader = r.output.find("\n  shader: ");
+  ASSERT_NE(shader, std::string::npos) << r.output;
+  EXPECT_GT(std::strtol(r.output.c_str() + shader + 11, nullptr, 10), 500) << r.output;
+  EXPECT_NE(r.output.find(" lines\n", shader), std::string::npos) << r.output;
+  // On the CPU there is no GPU part.
+  auto cpu = run_lfedit("render '" + scene.string() + "' --size 8x8 --explain --backend cpu");
+  ASSERT_EQ(cpu.exit_code, 0) << cpu.output;
+  EXPECT_EQ(cpu.output.find("gpu:"), std::string::npos) << cpu.output;
+  EXPECT_NE(cpu.output.find("backend: cpu"), std::string::npos) << cpu.output;
+}
+
+TEST(Cli, APackedTiledLightFieldUploadsOnlyTheLayersTheSceneReads) {
+  auto dir = scratch_dir();
+  auto lf = small_lf(dir);
+  // 9 views in at most 3 layers: 2x2 tiles, four views a layer.
+  auto p = run_lfedit("pack '" + lf.string() + "' --format rgba8 --max-layers 3 --quiet");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nrender project(s)\n");
+  auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() +
+                      "' --size 8x8 --explain --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const size_t at = r.output.find("texture of s: ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
+  // The pinhole reads the centre view: its layer goes up, with the three views beside it, and
+  // no other layer.
+  EXPECT_NE(line.find("texture of s: 4 of 9 views uploaded, 3 layers of "), std::string::npos) << line;
+  EXPECT_NE(line.find("(2x2 tiles, gutter "), std::string::npos) << line;
+  EXPECT_NE(line.find("packed rgba8, uploaded as stored"), std::string::npos) << line;
+  const size_t x = line.find(" layers of ") + 11;
+  const long lw = std::strtol(line.c_str() + x, nullptr, 10);
+  const long lh = std::strtol(line.c_str() + line.find('x', x) + 1, nullptr, 10);
+  ASSERT_GT(lw * lh, 0) << line;
+  const size_t up = r.output.find("bytes uploaded: ");
+  ASSERT_NE(up, std::string::npos) << r.output;
+  const std::string uploaded = r.output.substr(up + 16, r.output.find('\n', up) - up - 16);
+  const long layer_bytes = 4 * lw * lh;
+  EXPECT_EQ(uploaded, layer_bytes < 1024 ? std::to_string(layer_bytes) + " B"
+                                         : (std::ostringstream() << std::fixed << std::setprecision(1)
+                                                                 << layer_bytes / 1024.0 << " KiB").str())
+      << r.output;
+  // The whole refocus reads every layer.
+  auto all = write(dir / "all.lfs", "lightfield s = load(\"s.lf\")\nrender sum(i in cameras(s)) "
+                   "project(i, plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), s)\n");
+  r = run_lfedit("render '" + all.string() + "' -o '" + (dir / "all.png").string() + "' --size 8x8 --explain --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("texture of s: 9 of 9 views uploaded"), std::string::npos) << r.output;
+}
+
+TEST(Bench, QuickRenderPrintsRowsWithFiniteDecibelsAndTimes) {
+  auto dir = scratch_dir();
+  auto r = run_lfedit("bench render --quick --quiet --csv '" + (dir / "b.csv").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("lfedit bench render: "), std::string::npos) << r.output;
+  std::ifstream csv(dir / "b.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "lightfield,case,samples,cpu_ms,gpu_ms,cpu_over_gpu,cpu_psnr_db,gpu_psnr_db,against");
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) {
+    // Fields, a quoted one holding commas ("refocus, disk aperture").
+    std::vector<std::string> f(1);
+    bool quoted = false;
+    for (char ch : line) {
+      if (ch == '"') {
+        quoted = !quoted;
+      } else if (ch == ',' && !quoted) {
+        f.emplace_back();
+      } else {
+        f.back() += ch;
+      }
+    }
+    ASSERT_EQ(f.size(), 9u) << line;
+    ++rows;
+    for (int k : {3, 4, 5}) {
+      const double ms = std::strtod(f[size_t(k)].c_str(), nullptr);
+      EXPECT_TRUE(std::isfinite(ms) && ms > 0.0) << line;
+    }
+    for (int k : {6, 7}) {
+      const double db = std::strtod(f[size_t(k)].c_str(), nullptr);
+      EXPECT_TRUE(std::isfinite(db) && db > 20.0) << line;
+    }
+    // Both backends agree on the error they make.
+    EXPECT_NEAR(std::strtod(f[6].c_str(), nullptr), std::strtod(f[7].c_str(), nullptr), 3.0) << line;
+    // The printed table has the row too.
+    EXPECT_NE(r.output.find(f[1]), std::string::npos) << line;
+  }
+  EXPECT_EQ(rows, 4);  // the pinhole and three refocus rows
 }
 
 TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
@@ -169,6 +418,22 @@ TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
       << info.output;
   info = run_lfedit("info '" + (dir / "backdrop.lf").string() + "'");
   EXPECT_NE(info.output.find("packed        texture.ktx2: bc1 (stb-hq)"), std::string::npos) << info.output;
+  // The twisted and the aperture pictures (GPU) against the CPU reference rendering the scene
+  // files the demo wrote beside them from the same packed light fields.
+  for (const char* name : {"twist", "aperture"}) {
+    const auto cpu_png = dir / (std::string(name) + "_cpu.png");
+    auto cpu_run = run_lfedit("render '" + (dir / (std::string(name) + ".lfs")).string() + "' -o '" +
+                              cpu_png.string() + "' --size 96x96 --backend cpu --quiet");
+    ASSERT_EQ(cpu_run.exit_code, 0) << cpu_run.output;
+    const Image gpu = read_image(dir / (std::string(name) + ".png")), cpu = read_image(cpu_png);
+    const double db = psnr_rgba(gpu, cpu);
+    std::cerr << "demo " << name << ": GPU against CPU " << db << " dB\n";
+    // Measured 65.8 dB (twist) and 61.0 dB (aperture) on llvmpipe, 8-bit PNGs both.
+    EXPECT_GE(db, std::string(name) == "twist" ? 64.8 : 60.0) << name;
+  }
+  // They are not the composite: the twist moved the spheres, the aperture blurred them.
+  EXPECT_LT(psnr_srgb(read_image(dir / "twist.png"), got), 35.0);
+  EXPECT_LT(psnr_srgb(read_image(dir / "aperture.png"), got), 35.0);
 }
 
 }  // namespace

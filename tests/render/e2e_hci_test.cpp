@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -60,9 +61,13 @@ TEST_P(HciCottonBackend, Example1ReproducesTheCentreView) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   Image got = read_image(out);
   Image want = read_image(shared_data() / "hci" / "cotton" / "input_Cam040.png");
-  double psnr = psnr_rgba(got, want);
-  EXPECT_GE(psnr, 50.0);
-  std::cerr << "example 1 on " << GetParam() << ": PSNR " << psnr << " dB\n";
+  // A pinhole at the centre camera through the ST rectangle reads each texel at its centre:
+  // identical pixels, alpha included (the README's claim), on both backends.
+  const double psnr = psnr_rgba(got, want);
+  EXPECT_EQ(max_abs_diff(got, want), 0.0f);
+  EXPECT_EQ(psnr, INFINITY);
+  std::cerr << "example 1 on " << GetParam() << ": PSNR " << psnr << " dB, max abs diff "
+            << max_abs_diff(got, want) << "\n";
   RecordProperty("psnr_db", std::to_string(psnr));
 }
 
@@ -121,10 +126,26 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
         want.at(x, int(y)) = acc / 81.0f;
       }
     });
-    double psnr = psnr_rgba(got, want);
-    EXPECT_GE(psnr, 40.0) << "disparity " << d;
-    std::cerr << "example 2 on " << GetParam() << " at disparity " << d << ": PSNR " << psnr
-              << " dB\n";
+    // The README's figures (colour PSNR, measured on this machine), less 1 dB. At disparity 0.5
+    // the half-texel shifts put samples of the outer cameras exactly on the ST rectangle's
+    // edge, where the CPU and this computation round differently: the image border's colour
+    // and alpha differ there, so that case has its own, lower figures; inside the border the
+    // two agree to the half-float EXR's precision.
+    const bool cpu = std::string(GetParam()) == "cpu";
+    const bool edge_tie = d == 0.5 && cpu;
+    const double colour_db = cpu ? (edge_tie ? 52.1 : 88.9) : 60.1;
+    const double alpha_db = cpu ? (edge_tie ? 36.2 : 88.9) : 60.1;
+    const double colour = psnr_srgb(got, want), alpha = psnr_alpha(got, want);
+    EXPECT_GE(colour, colour_db) << "disparity " << d;
+    EXPECT_GE(alpha, alpha_db) << "disparity " << d;
+    float inner = 0.0f;
+    for (int y = 2; y < h - 2; ++y)
+      for (int x = 2; x < w - 2; ++x)
+        for (int c = 0; c < 4; ++c) inner = std::max(inner, std::abs(got.at(x, y)[c] - want.at(x, y)[c]));
+    EXPECT_LE(inner, cpu ? 5e-4f : 3e-3f) << "disparity " << d;
+    std::cerr << "example 2 on " << GetParam() << " at disparity " << d << ": colour PSNR " << colour
+              << " dB, alpha PSNR " << alpha << " dB, inside the border max abs diff " << inner
+              << "\n";
   }
 }
 
@@ -148,11 +169,31 @@ TEST(HciCotton, PackedWithBc1RendersExample1OnBothBackends) {
                         "' --size 512x512 --quiet --backend " + backends[k]);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     got[k] = read_image(out);
+    // Measured 43.77 dB (CPU) and 43.75 dB (GPU); the README says 43.8 on both.
     double psnr = psnr_rgba(got[k], want);
-    EXPECT_GE(psnr, 33.0) << backends[k];
+    EXPECT_GE(psnr, 42.7) << backends[k];
     std::cerr << "packed bc1 example 1 on " << backends[k] << ": PSNR " << psnr << " dB\n";
   }
-  EXPECT_GE(psnr_rgba(got[1], got[0]), 45.0);
+  const double gpu_vs_cpu = psnr_rgba(got[1], got[0]);
+  std::cerr << "packed bc1 example 1, GPU against CPU: PSNR " << gpu_vs_cpu << " dB\n";
+  EXPECT_GE(gpu_vs_cpu, 59.9);  // measured 60.9 dB
+}
+
+TEST(HciCotton, BenchPeerComputesTheSameRefocusAsLfedit) {
+  LF_REQUIRE_DATA("hci/cotton");
+  // The OpenCV shift-and-sum and lfedit's 81-camera refocus (GPU) of the same scene: measured
+  // 56.9 dB apart (llvmpipe's sRGB decoding; OpenCV's bilinear weights in fixed point).
+  auto r = run_lfedit("bench render --quick --quiet --backend gpu --hci '" +
+                      (shared_data() / "hci" / "cotton").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const size_t at = r.output.find("lfedit refocus (gpu)");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const size_t db = r.output.find("same refocus: PSNR ", at);
+  ASSERT_NE(db, std::string::npos) << r.output;
+  const double psnr = std::strtod(r.output.c_str() + db + 19, nullptr);
+  std::cerr << "bench peer: OpenCV against lfedit " << psnr << " dB\n";
+  EXPECT_GE(psnr, 55.9) << r.output;
+  EXPECT_NE(r.output.find("OpenCV shift-and-sum "), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -163,15 +163,49 @@ TEST(GpuContext, TwoContextsShareADisplayWithoutTerminatingIt) {
 }
 
 TEST(GpuContext, ForcedPlatformIsHonouredOrRefusedByName) {
-  for (const char* kind : {"device", "surfaceless"}) {
-    ScopedEnv env("LFEDIT_EGL_PLATFORM", kind);
+  // Each forced kind either reaches that platform (and says so) or fails naming the variable
+  // and the platform it tried. Were the variable ignored, all three would reach the same
+  // platform; here (surfaceless Mesa, no display) the default display fails outright.
+  struct Kind {
+    const char* name;
+    const char* platform;  // DeviceInfo::platform when reached
+    const char* attempt;   // how the error names the attempt
+  };
+  const Kind kinds[] = {{"device", "EGL device (EGL_EXT_platform_device)", "EGL device"},
+                        {"surfaceless", "Mesa surfaceless (EGL_MESA_platform_surfaceless)",
+                         "Mesa surfaceless"},
+                        {"default", "EGL default display", "EGL default display"}};
+  std::set<std::string> outcomes;
+  for (const Kind& k : kinds) {
+    ScopedEnv env("LFEDIT_EGL_PLATFORM", k.name);
     try {
       auto context = Context::create();
-      EXPECT_CONTAINS(context->info().platform, kind == std::string("device")
-                                                    ? "EGL_EXT_platform_device"
-                                                    : "EGL_MESA_platform_surfaceless");
+      EXPECT_EQ(context->info().platform, k.platform);
+      EXPECT_CONTAINS(context->info().describe(), k.platform);
+      outcomes.insert(context->info().platform);
     } catch (const Error& e) {
-      EXPECT_CONTAINS(e.what(), std::string("LFEDIT_EGL_PLATFORM=") + kind);
+      EXPECT_CONTAINS(e.what(), std::string("(LFEDIT_EGL_PLATFORM=") + k.name + ")");
+      EXPECT_CONTAINS(e.what(), k.attempt);
+      outcomes.insert(std::string("error: ") + k.name);
+    }
+  }
+  EXPECT_GE(outcomes.size(), 2u) << "every forced platform gave the same result";
+  // The program's description follows the variable too.
+  const CommandResult surfaceless = run_lfedit("info --gpu");
+  EXPECT_EQ(surfaceless.exit_code, 0) << surfaceless.output;
+  {
+    ScopedEnv env("LFEDIT_EGL_PLATFORM", "surfaceless");
+    const CommandResult r = run_lfedit("info --gpu");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output, "reached via:  Mesa surfaceless (EGL_MESA_platform_surfaceless)");
+  }
+  {
+    ScopedEnv env("LFEDIT_EGL_PLATFORM", "default");
+    const CommandResult r = run_lfedit("info --gpu");
+    if (r.exit_code == 0) {
+      EXPECT_CONTAINS(r.output, "reached via:  EGL default display");
+    } else {
+      EXPECT_CONTAINS(r.output, "(LFEDIT_EGL_PLATFORM=default): EGL default display");
     }
   }
   ScopedEnv env("LFEDIT_EGL_PLATFORM", "wayland");
