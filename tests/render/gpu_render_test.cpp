@@ -177,6 +177,65 @@ TEST(GpuBackend, ThousandViewsInFiveHundredTwelveLayersEqualUntiled) {
   EXPECT_GE(psnr_rgba(tiled, cpu), 45.0);
 }
 
+TEST(GpuBackend, RefusesALensDependingOnASumVariableAtItsPlace) {
+  LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 3, 8)}};
+  const std::string text =
+      "lightfield S = load(\"/mem/s.lf\")\n"
+      "render sum(i in cameras(S)) sum(j in disk(center: i, right: (0.01, 0, 0), up: (0, 0.01, 0), "
+      "samples: 4)) project(j, plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), S)\n";
+  const std::string e = error_of([&] { render_backend(text, lfs, Backend::Gpu, 8); });
+  // The inner sum's lens, `disk(` at line 2, column 38.
+  EXPECT_NE(e.find("/mem/gpu.lfs:2:38: error: the GPU backend needs lenses that do not depend on "
+                   "an enclosing sum's variable"),
+            std::string::npos)
+      << e;
+  // The CPU evaluator renders it.
+  EXPECT_TRUE(all_finite(render_backend(text, lfs, Backend::Cpu, 8)));
+}
+
+// Renders on the GPU with at most `budget` samples a draw; the draw calls of the frame in
+// `passes`.
+Image render_split(const std::string& text, const LightFieldMap& lfs, int size, long long budget,
+                   int* passes) {
+  RenderOptions o;
+  o.width = o.height = size;
+  o.quiet = true;
+  o.backend = Backend::Gpu;
+  o.max_samples_per_draw = budget;
+  RenderStats stats;
+  Image im = render_scene_text(text, "/mem/split.lfs", lfs, o, &stats);
+  *passes = stats.passes;
+  return im;
+}
+
+TEST(GpuBackend, FramesSplitIntoTilesAndPassesEqualTheUnsplitFrame) {
+  LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 5, 16)}};
+  const std::string decl = "lightfield S = load(\"/mem/s.lf\")\n";
+  const std::string st = "plane(center: (0,0,-0.9), right: (0.45,0,0), up: (0,0.45,0))";
+  // A pinhole, 128 x 128 pixels, one sample each: tiles of 64 x 64 beyond 4096 samples a draw.
+  const std::string pinhole = decl + "render project((0.01, 0, 0), " + st + ", S)\n";
+  int passes = 0;
+  const Image whole = render_split(pinhole, lfs, 128, 1LL << 26, &passes);
+  EXPECT_EQ(passes, 1);
+  const Image tiled = render_split(pinhole, lfs, 128, 4096, &passes);
+  EXPECT_EQ(passes, 4);
+  EXPECT_EQ(max_abs_diff(tiled, whole), 0.0f);
+  // The 25-camera refocus: with one sample of budget, four tiles of 25 passes (one lens sample
+  // each, added up by blending); with room for the whole frame's 5 samples, one tile of 5
+  // passes.
+  const std::string refocus = decl + "render sum(i in cameras(S)) project(i, " + st + ", S)\n";
+  const Image one_draw = render_split(refocus, lfs, 128, 1LL << 26, &passes);
+  EXPECT_EQ(passes, 1);
+  const Image split = render_split(refocus, lfs, 128, 1, &passes);
+  EXPECT_EQ(passes, 4 * 25);
+  const Image chunks = render_split(refocus, lfs, 128, 5 * 128 * 128, &passes);
+  EXPECT_EQ(passes, 5);
+  // The same sums in another order: equal to float rounding.
+  EXPECT_LE(max_abs_diff(split, one_draw), 1e-6f);
+  EXPECT_LE(max_abs_diff(chunks, one_draw), 1e-6f);
+  EXPECT_GT(max_abs_diff(one_draw, whole), 0.01f);  // and the refocus is not the pinhole
+}
+
 TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {
   LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 3, 8)}};
   Scene scene = parse_scene_text(
