@@ -25,7 +25,9 @@ std::string known_options(const std::vector<std::string>& with_value,
                           const std::vector<std::string>& flags) {
   std::string out;
   for (const auto& o : with_value) out += (out.empty() ? "" : ", ") + o + " VALUE";
-  for (const auto& f : flags) out += (out.empty() ? "" : ", ") + f;
+  for (const auto& f : flags) {
+    if (f != "--quiet") out += (out.empty() ? "" : ", ") + f;  // named once, with -q, below
+  }
   return out + (out.empty() ? "" : ", ") + "-q/--quiet, -h/--help";
 }
 

@@ -288,6 +288,89 @@ TEST(ReadersTest, IngestCommandsRun) {
   EXPECT_NE(r.output.find("--units"), std::string::npos) << r.output;
 }
 
+// The light field `lfedit ingest stanford IN -o OUT OPTIONS` writes, or null (a test failure).
+std::shared_ptr<LightField> ingest_stanford_cli(const fs::path& in, const fs::path& out,
+                                                const std::string& options) {
+  const CommandResult r = run_lfedit("ingest stanford '" + in.string() + "' -o '" + out.string() +
+                                     "' --quiet " + options);
+  EXPECT_EQ(r.exit_code, 0) << options << ": " << r.output;
+  if (r.exit_code != 0) return nullptr;
+  return LightField::open(out);
+}
+
+TEST(ReadersTest, StanfordUnitsAndStHalfWidthScaleTheManifest) {
+  const fs::path dir = scratch_dir();
+  const Capture cap = small_capture();
+  const fs::path in = write_stanford(cap, dir / "in", false);  // positions named in mm
+  auto mm = ingest_stanford_cli(in, dir / "mm.lf", "--units mm");
+  ASSERT_TRUE(mm);
+  const LightFieldInfo& base = mm->info();
+  // The same numbers read as cm, m, or 2 mm a unit: camera offsets 10, 1000 and 2 times larger.
+  for (const auto& [units, factor] : std::vector<std::pair<std::string, double>>{
+           {"cm", 10.0}, {"m", 1000.0}, {"0.002", 2.0}}) {
+    auto lf = ingest_stanford_cli(in, dir / ("u" + units + ".lf"), "--units " + units);
+    ASSERT_TRUE(lf) << units;
+    ASSERT_EQ(lf->info().view_count(), base.view_count());
+    for (int v = 1; v < base.view_count(); ++v) {
+      const Vec3 want = factor * (base.camera_position(v) - base.camera_position(0));
+      const Vec3 got = lf->info().camera_position(v) - lf->info().camera_position(0);
+      EXPECT_NEAR(got.x, want.x, 1e-9 * factor) << units << " view " << v;
+      EXPECT_NEAR(got.y, want.y, 1e-9 * factor) << units << " view " << v;
+    }
+  }
+  // The ST rectangle's half width: 0.3 m instead of half the 1 m depth; square texels keep the
+  // height in proportion.
+  auto narrow = ingest_stanford_cli(in, dir / "narrow.lf", "--st-half-width 0.3");
+  ASSERT_TRUE(narrow);
+  EXPECT_NEAR(glm::length(narrow->info().st.right) / glm::length(base.st.right), 0.6, 1e-9);
+  EXPECT_NEAR(glm::length(narrow->info().st.up) / glm::length(base.st.up), 0.6, 1e-9);
+  EXPECT_NEAR(glm::length(base.st.right), 1.0, 1e-9);  // 2 x 0.5 m by default
+  // The option is only for stanford, and a bad number is named.
+  const fs::path manifest = write_grid(cap, dir / "grid");
+  CommandResult r = run_lfedit("ingest grid '" + manifest.string() + "' -o '" +
+                               (dir / "g.lf").string() + "' --st-half-width 0.3");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--st-half-width: only for lfedit ingest stanford"), std::string::npos)
+      << r.output;
+  r = run_lfedit("ingest stanford '" + in.string() + "' -o '" + (dir / "b.lf").string() +
+                 "' --st-half-width wide");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--st-half-width: expected a number, got 'wide'"), std::string::npos)
+      << r.output;
+}
+
+TEST(ReadersTest, GridAlphaFolderFromTheCommandLine) {
+  const fs::path dir = scratch_dir();
+  const Capture cap = small_capture();
+  const fs::path manifest = write_grid(cap, dir);
+  fs::create_directories(dir / "mattes");
+  const float code64 = srgb8_to_linear_table()[64];  // code 64 in the file
+  for (int v = 0; v < cap.info.view_count(); ++v) {
+    char name[64];
+    std::snprintf(name, sizeof name, "img_%02d_%02d.png", cap.info.views[size_t(v)].row,
+                  cap.info.views[size_t(v)].col);
+    write_image(dir / "mattes" / name, Image(cap.info.width, cap.info.height, Rgba(code64, code64, code64, 1.0f)));
+  }
+  const CommandResult r = run_lfedit("ingest grid '" + manifest.string() + "' -o '" +
+                                     (dir / "out.lf").string() + "' --alpha '" +
+                                     (dir / "mattes").string() + "' -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("with alpha"), std::string::npos) << r.output;
+  auto lf = LightField::open(dir / "out.lf");
+  EXPECT_EQ(lf->info().alpha, AlphaMode::Straight);
+  lf->load_all_views(Channels::Rgba);
+  for (int v = 0; v < lf->info().view_count(); ++v)
+    EXPECT_NEAR(lf->texel(v, 7, 5).a, 64.0f / 255.0f, 0.5f / 255.0f) << "view " << v;
+  // A missing matte is named.
+  fs::remove(dir / "mattes" / "img_01_02.png");
+  const CommandResult missing = run_lfedit("ingest grid '" + manifest.string() + "' -o '" +
+                                           (dir / "out2.lf").string() + "' --alpha '" +
+                                           (dir / "mattes").string() + "' -q");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find("img_01_02.png"), std::string::npos) << missing.output;
+  EXPECT_FALSE(fs::exists(dir / "out2.lf"));
+}
+
 // ---- ingest rig -------------------------------------------------------------------------------
 
 using Mat3 = std::array<double, 9>;  // row-major
@@ -512,6 +595,38 @@ TEST(ReadersTest, RigCommandPrintsTheCommonRectangle) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("common ST rectangle"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir / "o.lf" / "lightfield.json"));
+}
+
+TEST(ReadersTest, RigAlphaFolderFromTheCommandLine) {
+  const fs::path dir = scratch_dir();
+  const RigCase rc = write_rig(dir);
+  // Mattes of the raw images' size and names, coverage 128 / 255 everywhere: rectified, the
+  // views' alpha is that, where without them it is the scene's soft edges.
+  fs::create_directories(dir / "mattes");
+  const float code128 = srgb8_to_linear_table()[128];
+  for (int v = 0; v < 9; ++v)
+    write_image(dir / "mattes" / ("cam" + std::to_string(v) + ".png"),
+                Image(kRaw, kRaw, Rgba(code128, code128, code128, 1.0f)));
+  const std::string base =
+      "ingest rig '" + rc.rig.string() + "' '" + rc.images.string() + "' -q -o '";
+  CommandResult r = run_lfedit(base + (dir / "matte.lf").string() + "' --alpha '" + (dir / "mattes").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_lfedit(base + (dir / "plain.lf").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto matte = LightField::open(dir / "matte.lf"), plain = LightField::open(dir / "plain.lf");
+  matte->load_all_views(Channels::Rgba);
+  plain->load_all_views(Channels::Rgba);
+  EXPECT_EQ(matte->info().alpha, AlphaMode::Straight);
+  float worst = 0.0f, plain_spread = 0.0f;
+  const int w = matte->info().width, h = matte->info().height;
+  for (int v = 0; v < 9; ++v)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        worst = std::max(worst, std::abs(matte->texel(v, x, y).a - 128.0f / 255.0f));
+        plain_spread = std::max(plain_spread, std::abs(plain->texel(v, x, y).a - 128.0f / 255.0f));
+      }
+  EXPECT_LE(worst, 1.0f / 255.0f);
+  EXPECT_GT(plain_spread, 0.1f);  // the mattes, not the images, gave that alpha
 }
 
 }  // namespace
