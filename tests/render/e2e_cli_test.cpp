@@ -128,9 +128,10 @@ TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
     const char* message;
   } cases[] = {
       {"--size 512", "lfedit render: --size: expected WxH such as 512x512, got '512'"},
-      {"--set q=1", "q"},
-      {"--set z=9", "z"},
-      {"--set z", "z"},
+      {"--set q=1", "s.lfs: error: cannot set 'q': there is no param of that name (the scene's "
+                    "params are z)"},
+      {"--set z=9", "s.lfs:2:7: error: cannot set param 'z' to 9: it is outside its range [0.5, 2]"},
+      {"--set z", "s.lfs: error: cannot set 'z': expected NAME=VALUE, found no '='"},
       {"--backend vulkan", "lfedit render: --backend: expected cpu or gpu, got 'vulkan'"},
       {"--repeat 0", "lfedit render: --repeat: expected a positive whole number, got '0'"},
       {"--frobnicate",

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "lf/image.hpp"
 #include "parallel.hpp"
@@ -134,7 +136,9 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
     const bool cpu = std::string(GetParam()) == "cpu";
     const bool edge_tie = d == 0.5 && cpu;
     const double colour_db = cpu ? (edge_tie ? 52.1 : 88.9) : 60.1;
-    const double alpha_db = cpu ? (edge_tie ? 36.2 : 88.9) : 60.1;
+    // Measured: colour 89.9 / 89.9 / 53.1 / 89.9 dB (CPU), 61.1 to 61.3 dB (GPU); alpha 91.7 dB
+    // or more, but 37.2 dB on the CPU at disparity 0.5.
+    const double alpha_db = edge_tie ? 36.2 : 88.9;
     const double colour = psnr_srgb(got, want), alpha = psnr_alpha(got, want);
     EXPECT_GE(colour, colour_db) << "disparity " << d;
     EXPECT_GE(alpha, alpha_db) << "disparity " << d;
@@ -142,7 +146,7 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
     for (int y = 2; y < h - 2; ++y)
       for (int x = 2; x < w - 2; ++x)
         for (int c = 0; c < 4; ++c) inner = std::max(inner, std::abs(got.at(x, y)[c] - want.at(x, y)[c]));
-    EXPECT_LE(inner, cpu ? 5e-4f : 3e-3f) << "disparity " << d;
+    EXPECT_LE(inner, cpu ? 5e-4f : 2e-3f) << "disparity " << d;
     std::cerr << "example 2 on " << GetParam() << " at disparity " << d << ": colour PSNR " << colour
               << " dB, alpha PSNR " << alpha << " dB, inside the border max abs diff " << inner
               << "\n";
@@ -183,9 +187,29 @@ TEST(HciCotton, BenchPeerComputesTheSameRefocusAsLfedit) {
   LF_REQUIRE_DATA("hci/cotton");
   // The OpenCV shift-and-sum and lfedit's 81-camera refocus (GPU) of the same scene: measured
   // 56.9 dB apart (llvmpipe's sRGB decoding; OpenCV's bilinear weights in fixed point).
+  // Its temporary files go to a folder of the process's own under TMPDIR, removed after: a
+  // file where the benchmark once put its light field stays as it was, and nothing is left.
+  const auto tmp = scratch_dir() / "tmp";
+  std::filesystem::create_directories(tmp);
+  std::ofstream(tmp / "lfedit-bench-cotton.lf") << "another run's\n";
+  const char* old_tmpdir = std::getenv("TMPDIR");
+  const std::string saved = old_tmpdir ? old_tmpdir : "";
+  ::setenv("TMPDIR", tmp.c_str(), 1);
   auto r = run_lfedit("bench render --quick --quiet --backend gpu --hci '" +
                       (shared_data() / "hci" / "cotton").string() + "'");
+  if (old_tmpdir) {
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  } else {
+    ::unsetenv("TMPDIR");
+  }
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(tmp)) left.push_back(e.path().filename());
+  EXPECT_EQ(left, std::vector<std::string>{"lfedit-bench-cotton.lf"});
+  std::ifstream kept(tmp / "lfedit-bench-cotton.lf");
+  std::string line;
+  std::getline(kept, line);
+  EXPECT_EQ(line, "another run's");
   const size_t at = r.output.find("lfedit refocus (gpu)");
   ASSERT_NE(at, std::string::npos) << r.output;
   const size_t db = r.output.find("same refocus: PSNR ", at);
