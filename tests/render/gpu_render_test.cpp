@@ -33,6 +33,21 @@ std::shared_ptr<LightField> srgb_lightfield(const SynthScene& scene, int grid, i
   return LightField::from_views(cap.info, cap.views);
 }
 
+TEST(Comparisons, PsnrRgbaSeesAnAlphaOnlyDifference) {
+  // The backends are compared with psnr_rgba: a wrong alpha with the right colour must fail
+  // the comparison as a wrong colour does.
+  Image a(8, 8, Rgba(0.2f, 0.3f, 0.4f, 1.0f)), b = a;
+  for (auto& p : b.pixels) p.a = 0.9f;
+  EXPECT_EQ(psnr_srgb(a, b), INFINITY);
+  EXPECT_NEAR(psnr_alpha(a, b), 20.0, 1e-4);
+  EXPECT_NEAR(psnr_rgba(a, b), 20.0, 1e-4);
+  EXPECT_EQ(psnr_rgba(a, a), INFINITY);
+  b = a;
+  b.at(3, 3).r = 0.5f;
+  EXPECT_EQ(psnr_rgba(a, b), psnr_srgb(a, b));
+  EXPECT_EQ(psnr_rgba(a, Image(4, 8)), -INFINITY);  // sizes differ
+}
+
 class GpuVsCpu : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
