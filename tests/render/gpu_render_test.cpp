@@ -33,6 +33,21 @@ std::shared_ptr<LightField> srgb_lightfield(const SynthScene& scene, int grid, i
   return LightField::from_views(cap.info, cap.views);
 }
 
+TEST(Comparisons, PsnrRgbaSeesAnAlphaOnlyDifference) {
+  // The backends are compared with psnr_rgba: a wrong alpha with the right colour must fail
+  // the comparison as a wrong colour does.
+  Image a(8, 8, Rgba(0.2f, 0.3f, 0.4f, 1.0f)), b = a;
+  for (auto& p : b.pixels) p.a = 0.9f;
+  EXPECT_EQ(psnr_srgb(a, b), INFINITY);
+  EXPECT_NEAR(psnr_alpha(a, b), 20.0, 1e-4);
+  EXPECT_NEAR(psnr_rgba(a, b), 20.0, 1e-4);
+  EXPECT_EQ(psnr_rgba(a, a), INFINITY);
+  b = a;
+  b.at(3, 3).r = 0.5f;
+  EXPECT_EQ(psnr_rgba(a, b), psnr_srgb(a, b));
+  EXPECT_EQ(psnr_rgba(a, Image(4, 8)), -INFINITY);  // sizes differ
+}
+
 class GpuVsCpu : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -56,7 +71,7 @@ class GpuVsCpu : public ::testing::Test {
         "render " + render_line + "\n";
     Image cpu = render_backend(text, *lfs_, Backend::Cpu);
     Image gpu = render_backend(text, *lfs_, Backend::Gpu);
-    EXPECT_GE(psnr_srgb(gpu, cpu), min_psnr) << render_line;
+    EXPECT_GE(psnr_rgba(gpu, cpu), min_psnr) << render_line;
   }
 };
 LightFieldMap* GpuVsCpu::lfs_ = nullptr;
@@ -117,7 +132,7 @@ TEST(GpuBackend, OneByOneOneByNAndOnePixelGrids) {
     for (const char* eye : {"(0, 0, 0)", "(0.01, 0, 0)", "(-0.01, 0.01, 0)", "(0.003, 0.002, 0.4)"}) {
       const std::string text = std::string("lightfield L = load(\"/mem/") + name + ".lf\")\nrender project(" + eye +
                                ", plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0)), L)\n";
-      EXPECT_GE(psnr_srgb(render_backend(text, lfs, Backend::Gpu, 8), render_backend(text, lfs, Backend::Cpu, 8)),
+      EXPECT_GE(psnr_rgba(render_backend(text, lfs, Backend::Gpu, 8), render_backend(text, lfs, Backend::Cpu, 8)),
                 45.0)
           << name << " " << eye;
     }
@@ -136,7 +151,7 @@ TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
                                      "up: (0,0.5,0)), " + gpu_expr + ")\n", lfs, Backend::Gpu, 16);
     Image c = render_backend(decls + "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), "
                                      "up: (0,0.5,0)), " + cpu_expr + ")\n", lfs, Backend::Cpu, 16);
-    EXPECT_GE(psnr_srgb(g, c), 45.0) << gpu_expr;
+    EXPECT_GE(psnr_rgba(g, c), 45.0) << gpu_expr;
   };
   both("apply(screen2, S, W)", "apply(screen, S, W)");
   both("warp(S, shift)", "warp(S, transform(translate(0.01, 0, 0)))");
@@ -146,7 +161,7 @@ TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
   Image s = render_backend(decls + pin + "S)\n", lfs, Backend::Cpu, 16);
   Image w = render_backend(decls + pin + "W)\n", lfs, Backend::Cpu, 16);
   for (size_t k = 0; k < s.pixels.size(); ++k) s.pixels[k] = 0.5f * (s.pixels[k] + w.pixels[k]);
-  EXPECT_GE(psnr_srgb(g, s), 45.0);
+  EXPECT_GE(psnr_rgba(g, s), 45.0);
 }
 
 TEST(GpuBackend, TiledLayersEqualOneViewPerLayer) {
@@ -156,7 +171,7 @@ TEST(GpuBackend, TiledLayersEqualOneViewPerLayer) {
                         "render sum(i in cameras(S)) project(i, plane(center: (0,0,-0.8), right: (0.4,0,0), up: (0,0.4,0)), S)\n"}) {
     Image plain = render_backend(base + r, lfs, Backend::Gpu, 48);
     Image tiled = render_backend(base + r, lfs, Backend::Gpu, 48, 4);
-    EXPECT_GE(psnr_srgb(tiled, plain), 50.0) << r;
+    EXPECT_GE(psnr_rgba(tiled, plain), 50.0) << r;
   }
 }
 
@@ -173,8 +188,67 @@ TEST(GpuBackend, ThousandViewsInFiveHundredTwelveLayersEqualUntiled) {
   Image plain = render_backend(text, lfs, Backend::Gpu, 32);
   Image tiled = render_backend(text, lfs, Backend::Gpu, 32, 512);
   Image cpu = render_backend(text, lfs, Backend::Cpu, 32);
-  EXPECT_GE(psnr_srgb(tiled, plain), 50.0);
-  EXPECT_GE(psnr_srgb(tiled, cpu), 45.0);
+  EXPECT_GE(psnr_rgba(tiled, plain), 50.0);
+  EXPECT_GE(psnr_rgba(tiled, cpu), 45.0);
+}
+
+TEST(GpuBackend, RefusesALensDependingOnASumVariableAtItsPlace) {
+  LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 3, 8)}};
+  const std::string text =
+      "lightfield S = load(\"/mem/s.lf\")\n"
+      "render sum(i in cameras(S)) sum(j in disk(center: i, right: (0.01, 0, 0), up: (0, 0.01, 0), "
+      "samples: 4)) project(j, plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), S)\n";
+  const std::string e = error_of([&] { render_backend(text, lfs, Backend::Gpu, 8); });
+  // The inner sum's lens, `disk(` at line 2, column 38.
+  EXPECT_NE(e.find("/mem/gpu.lfs:2:38: error: the GPU backend needs lenses that do not depend on "
+                   "an enclosing sum's variable"),
+            std::string::npos)
+      << e;
+  // The CPU evaluator renders it.
+  EXPECT_TRUE(all_finite(render_backend(text, lfs, Backend::Cpu, 8)));
+}
+
+// Renders on the GPU with at most `budget` samples a draw; the draw calls of the frame in
+// `passes`.
+Image render_split(const std::string& text, const LightFieldMap& lfs, int size, long long budget,
+                   int* passes) {
+  RenderOptions o;
+  o.width = o.height = size;
+  o.quiet = true;
+  o.backend = Backend::Gpu;
+  o.max_samples_per_draw = budget;
+  RenderStats stats;
+  Image im = render_scene_text(text, "/mem/split.lfs", lfs, o, &stats);
+  *passes = stats.passes;
+  return im;
+}
+
+TEST(GpuBackend, FramesSplitIntoTilesAndPassesEqualTheUnsplitFrame) {
+  LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 5, 16)}};
+  const std::string decl = "lightfield S = load(\"/mem/s.lf\")\n";
+  const std::string st = "plane(center: (0,0,-0.9), right: (0.45,0,0), up: (0,0.45,0))";
+  // A pinhole, 128 x 128 pixels, one sample each: tiles of 64 x 64 beyond 4096 samples a draw.
+  const std::string pinhole = decl + "render project((0.01, 0, 0), " + st + ", S)\n";
+  int passes = 0;
+  const Image whole = render_split(pinhole, lfs, 128, 1LL << 26, &passes);
+  EXPECT_EQ(passes, 1);
+  const Image tiled = render_split(pinhole, lfs, 128, 4096, &passes);
+  EXPECT_EQ(passes, 4);
+  EXPECT_EQ(max_abs_diff(tiled, whole), 0.0f);
+  // The 25-camera refocus: with one sample of budget, four tiles of 25 passes (one lens sample
+  // each, added up by blending); with room for the whole frame's 5 samples, one tile of 5
+  // passes.
+  const std::string refocus = decl + "render sum(i in cameras(S)) project(i, " + st + ", S)\n";
+  const Image one_draw = render_split(refocus, lfs, 128, 1LL << 26, &passes);
+  EXPECT_EQ(passes, 1);
+  const Image split = render_split(refocus, lfs, 128, 1, &passes);
+  EXPECT_EQ(passes, 4 * 25);
+  const Image chunks = render_split(refocus, lfs, 128, 5 * 128 * 128, &passes);
+  EXPECT_EQ(passes, 5);
+  // The same sums in another order: equal to float rounding.
+  EXPECT_LE(max_abs_diff(split, one_draw), 1e-6f);
+  EXPECT_LE(max_abs_diff(chunks, one_draw), 1e-6f);
+  EXPECT_GT(max_abs_diff(one_draw, whole), 0.01f);  // and the refocus is not the pinhole
 }
 
 TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {
