@@ -25,18 +25,13 @@
 #include <utility>
 #include <vector>
 
+#include "lf/texture_layout.hpp"
+
 namespace lf {
 
-enum class TextureFormat { Bc1Srgb, Bc3Srgb, Rgba8Srgb };
-
-// The VkFormat number a KTX2 file stores for `f` (see the table above).
+// The VkFormat number a KTX2 file stores for `f` (see the table above); the packable formats
+// only (TextureFormat and its facts are in lf/texture_layout.hpp).
 int vk_format(TextureFormat f);
-// "bc1", "bc3", "rgba8": the name lightfield.json and the command line use.
-const char* format_name(TextureFormat f);
-// Bytes of one 4x4 block (BC1: 8, BC3: 16) or, for RGBA8, of one texel (4).
-int block_bytes(TextureFormat f);
-// Texels per block side: 4 for the BC formats, 1 for RGBA8.
-int block_size(TextureFormat f);
 
 struct Ktx2Texture {
   TextureFormat format = TextureFormat::Rgba8Srgb;

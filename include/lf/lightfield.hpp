@@ -49,11 +49,10 @@
 //       "layer_width": 512, "layer_height": 512            // tiles_x * tile_width, ...
 //     }
 //   }
-// Texture layout: view i (row-major) is slot i; slot s lives in layer s / (tiles_x * tiles_y),
-// tile (s % tiles_x, (s / tiles_x) % tiles_y), and its texel (x, y) (y down) at
-// (tx * tile_width + gutter + x, ty * tile_height + gutter + y) of that layer. One view per layer
-// has tiles 1x1, gutter 0 and tiles of the view's size; tiled layers (more views than the layer
-// limit) have a gutter and tile sizes that are multiples of 4, so no BC block spans two views.
+// Texture layout: view i (row-major) is slot i, addressed as lf/texture_layout.hpp says
+// (address_of_slot). One view per layer has tiles 1x1, gutter 0 and tiles of the view's size
+// (rounded up to 4 texels for BC); tiled layers (more views than the layer limit) have a gutter
+// and tile sizes that are multiples of 4, so no BC block spans two views.
 // View files are relative paths inside the folder (no "..", not absolute). write_lightfield
 // names them views/rRRR_cCCC.png (sRGB) or views/rRRR_cCCC.exr (linear).
 #pragma once
@@ -69,6 +68,7 @@
 
 #include "lf/geometry.hpp"
 #include "lf/image.hpp"
+#include "lf/texture_layout.hpp"
 
 namespace lf {
 
@@ -90,19 +90,14 @@ struct Provenance {
   std::string matting_json;                 // method and parameters, JSON object text or empty
 };
 
-// Where a packed texture (NAME.lf/texture.ktx2) keeps the views: the "texture" object of the
-// manifest (schema and addressing in the header comment). Formats and encoders are kept by name
-// so that the light field model does not depend on the texture code.
-struct TextureLayoutInfo {
+// A packed texture (NAME.lf/texture.ktx2): the "texture" object of the manifest (schema in the
+// header comment). read_manifest fills the layout's view size from view_size and gives every view
+// its slot (slot = view index); its format is one `lfedit pack` writes (lf::packable).
+struct PackedTexture {
   std::string file = "texture.ktx2";  // relative to the NAME.lf folder
-  std::string format;                 // "bc1", "bc3" or "rgba8"
   std::string encoder;                // "squish-range", ..., "stb-hq"; "none" for rgba8
-  int layers = 0;                     // array layers
-  int tiles_x = 1, tiles_y = 1;       // tiles per layer
-  int tile_width = 0, tile_height = 0;  // texels of one tile, gutters and padding included
-  int gutter = 0;                     // edge texels replicated around each view, per side
-  int layer_width = 0, layer_height = 0;  // tiles_x * tile_width, tiles_y * tile_height
-  bool operator==(const TextureLayoutInfo&) const = default;
+  TextureLayout layout;               // format, tiles, gutter, layers: where the views lie
+  bool operator==(const PackedTexture&) const = default;
 };
 
 struct LightFieldInfo {
@@ -117,7 +112,7 @@ struct LightFieldInfo {
   AlphaMode alpha = AlphaMode::Opaque;        // of the view files
   std::vector<ViewInfo> views;                // rows*cols entries, row-major
   Provenance provenance;
-  std::optional<TextureLayoutInfo> texture;   // set once packed (lfedit pack)
+  std::optional<PackedTexture> texture;       // set once packed (lfedit pack)
 
   int view_count() const { return rows * cols; }
   int view_index(int row, int col) const { return row * cols + col; }

@@ -55,21 +55,21 @@ struct PackOptions {
   void check() const;
 };
 
-// The layout of `view_count` views of w x h in layers: one view per layer (tiles 1x1, gutter
-// 0, tiles of w x h, rounded up to multiples of 4 when `block_aligned`, as BC textures must be)
-// while view_count <= max_layers; else tiles of round_up4(w) + 2 gutter by round_up4(h) + 2
-// gutter in the most nearly square grid per layer (smallest longer side, then fewest tiles)
-// that needs no more than max_layers layers. lf::Error naming --max-layers when no grid fits
-// max_layer_size. file, format and encoder are left for the caller.
-TextureLayoutInfo plan_pack_layout(int w, int h, int view_count, const PackOptions& options,
-                                   bool block_aligned = true);
+// The layout of `view_count` views of w x h in `format` (every view in its slot, slot = view):
+// plan_texture_layout (lf/texture_layout.hpp) with pack's choices: one view per layer while
+// view_count <= max_layers (tiles of w x h rounded up to the format's block size, gutter 0), else
+// tiles of round_up4(w) + 2 gutter by round_up4(h) + 2 gutter in the most nearly square grid.
+// lf::Error beginning with --max-layers when no grid fits max_layer_size.
+TextureLayout plan_pack_layout(int w, int h, int view_count, const PackOptions& options,
+                               TextureFormat format = TextureFormat::Bc1Srgb);
 
 // Texels of one layer row `y` (layer_width * 4 bytes, sRGB8 RGBA premultiplied) as the layout
 // places the views: each tile repeats its view's edge texels in its gutter and padding (so
-// bilinear filtering at a view's edge reads the edge, as clamp to edge would); slots
-// without a view are transparent black. `views[i]` are view i's srgb8 texels (w*h*4).
-void layer_row(const TextureLayoutInfo& layout, int w, int h,
-               const std::vector<const uint8_t*>& views, int layer, int y, uint8_t* out);
+// bilinear filtering at a view's edge reads the edge, as clamp to edge would); tiles without a
+// view are transparent black. `layer_views` are the views in `layer` (views_in_layer);
+// `views[v]` are view v's srgb8 texels (view_width * view_height * 4).
+void layer_row(const TextureLayout& layout, const std::vector<const uint8_t*>& views,
+               const std::vector<int>& layer_views, int y, uint8_t* out);
 
 // Compresses one 4x4 block of RGBA8 texels (row-major, 64 bytes) to BC1 (8 bytes) or BC3 (16
 // bytes) with `encoder`. Alpha is not used to weight colour: the texels are premultiplied, so a
@@ -78,8 +78,7 @@ void encode_block(BlockEncoder encoder, TextureFormat format, const uint8_t rgba
                   uint8_t* block);
 
 struct PackReport {
-  TextureLayoutInfo layout;  // as recorded in the manifest
-  TextureFormat format = TextureFormat::Bc1Srgb;
+  PackedTexture texture;  // as recorded in the manifest (format and encoder included)
   BlockEncoder encoder = BlockEncoder::SquishCluster;
   bool converted_from_linear = false;  // the views were float and were converted to sRGB8
   double rgb_psnr = 0.0;        // dB over the views' premultiplied sRGB-encoded RGB (peak 255)

@@ -71,7 +71,7 @@ int run_pack(const std::vector<std::string>& argv) {
   options.quiet = args.flag("--quiet");
   options.check();
   const PackReport report = pack_lightfield(dir, options);
-  std::printf("packed %s/%s: %s\n", dir.c_str(), report.layout.file.c_str(),
+  std::printf("packed %s/%s: %s\n", dir.c_str(), report.texture.file.c_str(),
               report.summary().c_str());
   return 0;
 }

@@ -2,6 +2,6 @@
 # and synthetic captures with exact radiance.
 add_library(lf_lightfield lightfield.cpp manifest.cpp synthetic.cpp)
 target_link_libraries(lf_lightfield
-  PUBLIC lf_base
-  PRIVATE lf_texture lf_base_private OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
+  PUBLIC lf_base lf_texture
+  PRIVATE lf_base_private OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
           lf_warnings)

@@ -370,31 +370,29 @@ bool LightField::packed() const {
 // sees the very texels a GPU samples from the compressed layers: each layer holding a wanted view
 // is decoded once, and the views' tiles are cut out of it.
 void LightField::load_packed_views(const std::vector<int>& views) {
-  const TextureLayoutInfo& layout = *info_.texture;
-  const fs::path file = dir_ / layout.file;
+  const PackedTexture& packed = *info_.texture;
+  const TextureLayout& layout = packed.layout;
+  const fs::path file = dir_ / packed.file;
   const Ktx2Texture tex = read_ktx2(file);
   if (tex.width != layout.layer_width || tex.height != layout.layer_height || tex.layers != layout.layers ||
-      format_name(tex.format) != layout.format)
+      tex.format != layout.format)
     throw Error(file.string() + ": the texture is " + format_name(tex.format) + " " +
                 std::to_string(tex.width) + "x" + std::to_string(tex.height) + "x" +
-                std::to_string(tex.layers) + " but lightfield.json's \"texture\" says " + layout.format +
-                " " + std::to_string(layout.layer_width) + "x" + std::to_string(layout.layer_height) +
-                "x" + std::to_string(layout.layers));
-  const int per_layer = layout.tiles_x * layout.tiles_y;
+                std::to_string(tex.layers) + " but lightfield.json's \"texture\" says " +
+                format_name(layout.format) + " " + std::to_string(layout.layer_width) + "x" +
+                std::to_string(layout.layer_height) + "x" + std::to_string(layout.layers));
   std::map<int, std::vector<int>> by_layer;
-  for (int v : views) by_layer[v / per_layer].push_back(v);
+  for (int v : views) by_layer[address_of_view(layout, v).layer].push_back(v);
   std::vector<std::pair<int, std::vector<int>>> jobs(by_layer.begin(), by_layer.end());
   parallel_for(0, jobs.size(), [&](size_t j) {
     const std::vector<uint8_t> texels = decode_layer(tex, jobs[j].first);
     for (int v : jobs[j].second) {
-      const int slot = v % per_layer;
-      const int x0 = (slot % layout.tiles_x) * layout.tile_width + layout.gutter;
-      const int y0 = ((slot / layout.tiles_x) % layout.tiles_y) * layout.tile_height + layout.gutter;
+      const TexelRect r = address_of_view(layout, v).view;
       ViewTexels t;
-      t.srgb8.resize(size_t(info_.width) * info_.height * 4);
-      for (int y = 0; y < info_.height; ++y)
-        std::memcpy(&t.srgb8[size_t(y) * info_.width * 4],
-                    &texels[(size_t(y0 + y) * tex.width + size_t(x0)) * 4], size_t(info_.width) * 4);
+      t.srgb8.resize(size_t(r.width) * r.height * 4);
+      for (int y = 0; y < r.height; ++y)
+        std::memcpy(&t.srgb8[size_t(y) * r.width * 4],
+                    &texels[(size_t(r.y + y) * tex.width + size_t(r.x)) * 4], size_t(r.width) * 4);
       t.has_alpha = true;
       texels_[size_t(v)] = std::move(t);
     }

@@ -201,28 +201,34 @@ std::string pretty_json(const ordered_json& j, int indent) {
 
 // The optional "texture" object: every field is checked alone and against the light field, so a
 // renderer can address the texture from the manifest without opening it.
-TextureLayoutInfo read_texture_layout(const ManifestReader& r, const json& t,
-                                      const LightFieldInfo& info) {
+PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
+                                  const LightFieldInfo& info) {
   const std::string at = "texture";
   if (!t.is_object()) r.fail(at, "expected an object, got " + ManifestReader::found(t));
-  TextureLayoutInfo tex;
-  tex.file = r.string(t, at, "file");
-  if (!is_safe_relative(tex.file)) {
+  PackedTexture packed;
+  packed.file = r.string(t, at, "file");
+  if (!is_safe_relative(packed.file)) {
     r.fail("texture.file",
-           "expected a relative path inside the light field folder, got \"" + tex.file + "\"");
+           "expected a relative path inside the light field folder, got \"" + packed.file + "\"");
   }
-  tex.format = r.string(t, at, "format");
-  if (tex.format != "bc1" && tex.format != "bc3" && tex.format != "rgba8") {
+  // The format's name is read here once; everything after this sees the enum.
+  const std::string format = r.string(t, at, "format");
+  const std::optional<TextureFormat> parsed = format_from_name(format);
+  if (!parsed || !packable(*parsed)) {
     r.fail("texture.format", "expected one of \"bc1\", \"bc3\", \"rgba8\", got \"" +
-                                 tex.format + "\"");
+                                 format + "\"");
   }
-  tex.encoder = r.string(t, at, "encoder");
-  if (tex.encoder.empty()) r.fail("texture.encoder", "expected an encoder name, got \"\"");
+  packed.encoder = r.string(t, at, "encoder");
+  if (packed.encoder.empty()) r.fail("texture.encoder", "expected an encoder name, got \"\"");
   auto positive = [&](const char* key) {
     const int v = r.integer(t, at, key);
     if (v < 1) r.fail(ManifestReader::join(at, key), "expected at least 1, got " + std::to_string(v));
     return v;
   };
+  TextureLayout& tex = packed.layout;
+  tex.format = *parsed;
+  tex.view_width = info.width;
+  tex.view_height = info.height;
   tex.layers = positive("layers");
   tex.tiles_x = positive("tiles_x");
   tex.tiles_y = positive("tiles_y");
@@ -232,6 +238,9 @@ TextureLayoutInfo read_texture_layout(const ManifestReader& r, const json& t,
   if (tex.gutter < 0) r.fail("texture.gutter", "expected 0 or more, got " + std::to_string(tex.gutter));
   tex.layer_width = positive("layer_width");
   tex.layer_height = positive("layer_height");
+  // Every view in its own slot, in order.
+  tex.slot_of_view.resize(size_t(info.view_count()));
+  for (size_t v = 0; v < tex.slot_of_view.size(); ++v) tex.slot_of_view[v] = int(v);
 
   // Consistency with the views: each tile holds a view and its gutters, the layers hold every
   // view and no layer is empty.
@@ -253,7 +262,7 @@ TextureLayoutInfo read_texture_layout(const ManifestReader& r, const json& t,
                                        n(tex.tiles_y * tex.tile_height) + ", got " +
                                        n(tex.layer_height));
   }
-  const long long per_layer = (long long)tex.tiles_x * tex.tiles_y;
+  const long long per_layer = tex.slots_per_layer();
   const long long needed = (info.view_count() + per_layer - 1) / per_layer;
   if (tex.layers != needed) {
     r.fail("texture.layers", n(info.view_count()) + " views in " + std::to_string(per_layer) +
@@ -261,17 +270,18 @@ TextureLayoutInfo read_texture_layout(const ManifestReader& r, const json& t,
                                  " layers, got " + n(tex.layers));
   }
   // BC textures are whole 4x4 blocks, and a tiled one keeps every block inside one view.
-  if (tex.format != "rgba8") {
-    if (tex.tile_width % 4 || tex.tile_height % 4) {
+  if (block_compressed(tex.format)) {
+    const int block = block_size(tex.format);
+    if (tex.tile_width % block || tex.tile_height % block) {
       r.fail("texture", "BC tiles must be multiples of 4 texels, got " + n(tex.tile_width) + "x" +
                             n(tex.tile_height));
     }
-    if (per_layer > 1 && tex.gutter % 4) {
+    if (per_layer > 1 && tex.gutter % block) {
       r.fail("texture.gutter", "tiled BC layers need a gutter that is a multiple of 4 (so no "
                                "block spans two views), got " + n(tex.gutter));
     }
   }
-  return tex;
+  return packed;
 }
 
 }  // namespace
@@ -394,10 +404,10 @@ std::string manifest_to_json(const LightFieldInfo& info) {
   }
   doc["provenance"] = std::move(prov);
   if (info.texture) {
-    const TextureLayoutInfo& t = *info.texture;
-    doc["texture"] = {{"file", t.file},
-                      {"format", t.format},
-                      {"encoder", t.encoder},
+    const TextureLayout& t = info.texture->layout;
+    doc["texture"] = {{"file", info.texture->file},
+                      {"format", format_name(t.format)},
+                      {"encoder", info.texture->encoder},
                       {"layers", t.layers},
                       {"tiles_x", t.tiles_x},
                       {"tiles_y", t.tiles_y},
@@ -593,10 +603,11 @@ std::string describe_lightfield(const LightField& lf) {
     << (in.color_space == ColorSpace::Srgb ? "8-bit sRGB" : "float linear") << " RGBA ("
     << lf.views_loaded() << " of " << in.view_count() << " views loaded)\n";
   if (in.texture) {
-    const TextureLayoutInfo& t = *in.texture;
-    s << "  packed        " << t.file << ": " << t.format << " (" << t.encoder << "), " << t.layers
+    const TextureLayout& t = in.texture->layout;
+    s << "  packed        " << in.texture->file << ": " << format_name(t.format) << " ("
+      << in.texture->encoder << "), " << t.layers
       << " layers of " << t.layer_width << " x " << t.layer_height;
-    if (t.tiles_x * t.tiles_y > 1)
+    if (t.slots_per_layer() > 1)
       s << ", " << t.tiles_x << " x " << t.tiles_y << " tiles of " << t.tile_width << " x "
         << t.tile_height << " (gutter " << t.gutter << ")";
     s << (lf.packed() ? "" : " — the file is missing") << "\n";

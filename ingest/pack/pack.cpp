@@ -51,8 +51,6 @@ Enum parse_name(const std::pair<const char*, Enum> (&table)[N], const std::strin
   throw Error(option + ": unknown " + what + " '" + name + "' (known: " + known + ")");
 }
 
-int round_up4(int v) { return (v + 3) / 4 * 4; }
-
 double psnr(double sum_sq, double count) {
   if (sum_sq == 0.0) return std::numeric_limits<double>::infinity();
   return 10.0 * std::log10(255.0 * 255.0 / (sum_sq / count));
@@ -116,19 +114,17 @@ bool all_opaque(const std::vector<const uint8_t*>& views, size_t texels) {
 
 // Squared errors of one decoded layer against the views it holds (their texels only, not the
 // gutters): {rgb, alpha}.
-std::pair<double, double> layer_error(const TextureLayoutInfo& L, int w, int h,
-                                      const std::vector<const uint8_t*>& views, int layer,
+std::pair<double, double> layer_error(const TextureLayout& L,
+                                      const std::vector<const uint8_t*>& views,
+                                      const std::vector<int>& layer_views,
                                       const std::vector<uint8_t>& decoded) {
   double rgb = 0.0, alpha = 0.0;
-  const int per_layer = L.tiles_x * L.tiles_y;
-  for (int s = layer * per_layer; s < std::min<int>((layer + 1) * per_layer, int(views.size()));
-       ++s) {
-    const int x0 = (s % L.tiles_x) * L.tile_width + L.gutter;
-    const int y0 = ((s / L.tiles_x) % L.tiles_y) * L.tile_height + L.gutter;
-    for (int y = 0; y < h; ++y) {
-      const uint8_t* src = views[size_t(s)] + size_t(y) * w * 4;
-      const uint8_t* dec = &decoded[(size_t(y0 + y) * L.layer_width + x0) * 4];
-      for (int k = 0; k < w * 4; ++k) {
+  for (int v : layer_views) {
+    const TexelRect r = address_of_view(L, v).view;
+    for (int y = 0; y < r.height; ++y) {
+      const uint8_t* src = views[size_t(v)] + size_t(y) * r.width * 4;
+      const uint8_t* dec = &decoded[(size_t(r.y + y) * L.layer_width + r.x) * 4];
+      for (int k = 0; k < r.width * 4; ++k) {
         const double d = double(src[k]) - double(dec[k]);
         ((k & 3) == 3 ? alpha : rgb) += d * d;
       }
@@ -185,78 +181,48 @@ void PackOptions::check() const {
   }
 }
 
-TextureLayoutInfo plan_pack_layout(int w, int h, int view_count, const PackOptions& options,
-                                   bool block_aligned) {
+TextureLayout plan_pack_layout(int w, int h, int view_count, const PackOptions& options,
+                               TextureFormat format) {
   options.check();
   LF_CHECK(w > 0 && h > 0 && view_count > 0, "plan_pack_layout: empty light field");
-  TextureLayoutInfo L;
-  if (view_count <= options.max_layers) {
-    L.tile_width = L.layer_width = block_aligned ? round_up4(w) : w;
-    L.tile_height = L.layer_height = block_aligned ? round_up4(h) : h;
-    L.layers = view_count;
-    return L;
-  }
-  L.gutter = options.gutter;
-  L.tile_width = round_up4(w) + 2 * L.gutter;
-  L.tile_height = round_up4(h) + 2 * L.gutter;
-  const int need = (view_count + options.max_layers - 1) / options.max_layers;  // tiles/layer
-  const int most_x = options.max_layer_size / L.tile_width;
-  const int most_y = options.max_layer_size / L.tile_height;
-  long long best_side = -1, best_tiles = 0;
-  for (int tx = 1; tx <= std::min(most_x, need); ++tx) {
-    const int ty = (need + tx - 1) / tx;
-    if (ty > most_y) continue;
-    const long long side =
-        std::max<long long>((long long)tx * L.tile_width, (long long)ty * L.tile_height);
-    const long long tiles = (long long)tx * ty;
-    if (best_side < 0 || side < best_side || (side == best_side && tiles < best_tiles)) {
-      best_side = side;
-      best_tiles = tiles;
-      L.tiles_x = tx;
-      L.tiles_y = ty;
-    }
-  }
-  if (best_side < 0) {
-    throw Error("--max-layers: " + std::to_string(view_count) + " views of " + std::to_string(w) +
-                "x" + std::to_string(h) + " in at most " + std::to_string(options.max_layers) +
-                " layers need " + std::to_string(need) + " tiles of " +
-                std::to_string(L.tile_width) + "x" + std::to_string(L.tile_height) +
-                " per layer, more than a layer of " + std::to_string(options.max_layer_size) + "x" +
-                std::to_string(options.max_layer_size) + " holds");
-  }
-  L.layer_width = L.tiles_x * L.tile_width;
-  L.layer_height = L.tiles_y * L.tile_height;
-  const int per_layer = L.tiles_x * L.tiles_y;
-  L.layers = (view_count + per_layer - 1) / per_layer;
-  return L;
+  LF_CHECK(packable(format), "plan_pack_layout: a format pack does not write");
+  std::vector<int> views(static_cast<size_t>(view_count));
+  for (int v = 0; v < view_count; ++v) views[size_t(v)] = v;
+  TexturePlanOptions plan;
+  plan.format = format;
+  plan.max_layers = options.max_layers;
+  plan.max_layer_size = options.max_layer_size;
+  plan.gutter = options.gutter;
+  plan.tiled_view_align = 4;  // RGBA8 tiles as BC ones, so the layout does not hang on the format
+  plan.error_prefix = "--max-layers";
+  plan.limits_by = "pack";
+  return plan_texture_layout(w, h, view_count, views, plan);
 }
 
-void layer_row(const TextureLayoutInfo& L, int w, int h, const std::vector<const uint8_t*>& views,
-               int layer, int y, uint8_t* out) {
-  const int ty = y / L.tile_height;
-  // Gutter and padding rows repeat the view's nearest edge row (clamp to edge).
-  const int vy = std::clamp(y % L.tile_height - L.gutter, 0, h - 1);
-  for (int tx = 0; tx < L.tiles_x; ++tx) {
-    uint8_t* tile = out + size_t(tx) * L.tile_width * 4;
-    const size_t slot = size_t(layer) * L.tiles_x * L.tiles_y + size_t(ty) * L.tiles_x + tx;
-    if (slot >= views.size()) {
-      std::fill(tile, tile + size_t(L.tile_width) * 4, uint8_t(0));
-      continue;
-    }
-    const uint8_t* row = views[slot] + size_t(vy) * w * 4;
-    const uint8_t* first = row;
-    const uint8_t* last = row + size_t(w - 1) * 4;
-    for (int x = 0; x < L.gutter; ++x) std::copy(first, first + 4, tile + x * 4);
-    std::copy(row, row + size_t(w) * 4, tile + size_t(L.gutter) * 4);
-    for (int x = L.gutter + w; x < L.tile_width; ++x) std::copy(last, last + 4, tile + x * 4);
+void layer_row(const TextureLayout& L, const std::vector<const uint8_t*>& views,
+               const std::vector<int>& layer_views, int y, uint8_t* out) {
+  std::fill(out, out + size_t(L.layer_width) * 4, uint8_t(0));  // tiles without a view
+  for (int v : layer_views) {
+    const TextureAddress a = address_of_view(L, v);
+    if (y < a.tile.y || y >= a.tile.y + a.tile.height) continue;
+    // Gutter and padding repeat the view's nearest edge texel (clamp to edge).
+    const int vy = std::clamp(y - a.view.y, 0, a.view.height - 1);
+    const uint8_t* row = views[size_t(v)] + size_t(vy) * a.view.width * 4;
+    const uint8_t* last = row + size_t(a.view.width - 1) * 4;
+    uint8_t* tile = out + size_t(a.tile.x) * 4;
+    const int left = a.view.x - a.tile.x, right = left + a.view.width;
+    for (int x = 0; x < left; ++x) std::copy(row, row + 4, tile + size_t(x) * 4);
+    std::copy(row, row + size_t(a.view.width) * 4, tile + size_t(left) * 4);
+    for (int x = right; x < a.tile.width; ++x) std::copy(last, last + 4, tile + size_t(x) * 4);
   }
 }
 
 std::string PackReport::summary() const {
   std::ostringstream s;
-  s << layout.format << " " << layout.encoder << ": " << layout.layers << " layers ("
-    << layout.tiles_x << "x" << layout.tiles_y << " tiles of " << layout.tile_width << "x"
-    << layout.tile_height << ", gutter " << layout.gutter << ")";
+  const TextureLayout& L = texture.layout;
+  s << format_name(L.format) << " " << texture.encoder << ": " << L.layers << " layers ("
+    << L.tiles_x << "x" << L.tiles_y << " tiles of " << L.tile_width << "x" << L.tile_height
+    << ", gutter " << L.gutter << ")";
   if (converted_from_linear) s << ", converted from linear";
   s << ", RGB PSNR " << db(rgb_psnr) << " dB, alpha PSNR " << db(alpha_psnr) << " dB, "
     << fixed(mpix_per_s(), 2) << " Mpix/s (" << fixed(mpix_per_s_per_core(), 2) << " per core, "
@@ -288,11 +254,12 @@ Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackR
       format = TextureFormat::Rgba8Srgb;
       break;
   }
-  const bool bc = format != TextureFormat::Rgba8Srgb;
+  const bool bc = block_compressed(format);
 
-  TextureLayoutInfo L = plan_pack_layout(w, h, in.view_count(), options, bc);
-  L.format = format_name(format);
-  L.encoder = bc ? encoder_name(options.encoder) : "none";
+  const TextureLayout L = plan_pack_layout(w, h, in.view_count(), options, format);
+  std::vector<std::vector<int>> layer_views(size_t(L.layers));
+  for (int v = 0; v < in.view_count(); ++v)
+    layer_views[size_t(address_of_view(L, v).layer)].push_back(v);
 
   Ktx2Texture tex;
   tex.format = format;
@@ -318,7 +285,7 @@ Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackR
     const int r = int(task % size_t(rows_per_layer));
     uint8_t* layer_out = tex.data.data() + size_t(layer) * layer_bytes;
     if (!bc) {
-      layer_row(L, w, h, views, layer, r, layer_out + size_t(r) * L.layer_width * 4);
+      layer_row(L, views, layer_views[size_t(layer)], r, layer_out + size_t(r) * L.layer_width * 4);
       if (r % 4 == 3 || r == L.layer_height - 1) progress.advance(size_t(block_cols));
       return;
     }
@@ -326,7 +293,7 @@ Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackR
     const size_t pitch = size_t(L.layer_width) * 4;
     std::vector<uint8_t> rows(pitch * 4);
     for (int k = 0; k < 4; ++k)
-      layer_row(L, w, h, views, layer, r * 4 + k, &rows[size_t(k) * pitch]);
+      layer_row(L, views, layer_views[size_t(layer)], r * 4 + k, &rows[size_t(k) * pitch]);
     uint8_t block[64];
     for (int bx = 0; bx < block_cols; ++bx) {
       for (int k = 0; k < 4; ++k) {
@@ -345,7 +312,7 @@ Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackR
     // Error of what the GPU will read: every layer decoded, against the source texels.
     std::vector<std::pair<double, double>> errors(size_t(L.layers));
     parallel_for(0, size_t(L.layers), [&](size_t layer) {
-      errors[layer] = layer_error(L, w, h, views, int(layer), decode_layer(tex, int(layer)));
+      errors[layer] = layer_error(L, views, layer_views[layer], decode_layer(tex, int(layer)));
     });
     double rgb = 0.0, alpha = 0.0;
     for (const auto& [e_rgb, e_alpha] : errors) {
@@ -353,8 +320,8 @@ Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackR
       alpha += e_alpha;
     }
     const double texels = double(in.view_count()) * w * h;
-    report->layout = L;
-    report->format = format;
+    report->texture.layout = L;
+    report->texture.encoder = bc ? encoder_name(options.encoder) : "none";
     report->encoder = options.encoder;
     report->converted_from_linear = in.color_space == ColorSpace::Linear;
     report->rgb_psnr = psnr(rgb, texels * 3);
@@ -377,7 +344,7 @@ PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
   PackReport report;
   Ktx2Texture tex = pack_texture(*lf, options, &report);
   LightFieldInfo info = lf->info();
-  info.texture = report.layout;
+  info.texture = report.texture;
   const std::string manifest = manifest_to_json(info);
   // The texture carries the manifest it was made with, so a reader can tell a texture that
   // does not belong to the manifest beside it.
@@ -385,7 +352,7 @@ PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
 
   // Texture first, then the manifest that names it: until the manifest is replaced, the old
   // one stays in force.
-  write_ktx2(folder / report.layout.file, tex);
+  write_ktx2(folder / report.texture.file, tex);
   write_file_atomic(folder / "lightfield.json", manifest);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
@@ -418,7 +385,7 @@ std::string plot_rows(const std::vector<BenchRow>& rows, const fs::path& png) {
     std::ofstream d(data);
     for (const BenchRow& r : rows) {
       d << r.report.mpix_per_s() << " " << r.report.rgb_psnr << " \"" << r.light_field << " "
-        << r.report.layout.encoder << "\"\n";
+        << r.report.texture.encoder << "\"\n";
     }
     std::ofstream g(script);
     g << "set terminal pngcairo size 900,600\n"
@@ -497,11 +464,13 @@ std::string bench_pack(const BenchPackOptions& options) {
   for (const BenchRow& r : rows) {
     const PackReport& p = r.report;
     std::snprintf(line, sizeof line, "%-18s %-6s %-17s %9s %9s %9.2f %9.2f %8.2f\n",
-                  r.light_field.c_str(), p.layout.format.c_str(), p.layout.encoder.c_str(),
+                  r.light_field.c_str(), format_name(p.texture.layout.format),
+                  p.texture.encoder.c_str(),
                   db(p.rgb_psnr).c_str(), db(p.alpha_psnr).c_str(), p.mpix_per_s(),
                   p.mpix_per_s_per_core(), p.seconds);
     table << line;
-    csv << r.light_field << "," << p.layout.format << "," << p.layout.encoder << ","
+    csv << r.light_field << "," << format_name(p.texture.layout.format) << ","
+        << p.texture.encoder << ","
         << db(p.rgb_psnr) << "," << db(p.alpha_psnr) << "," << fixed(p.mpix_per_s(), 3) << ","
         << fixed(p.mpix_per_s_per_core(), 3) << "," << p.threads << "," << fixed(p.seconds, 3)
         << "\n";

@@ -60,6 +60,8 @@ uint32_t dfd_model(TextureFormat f) {
       return kModelBc3;
     case TextureFormat::Rgba8Srgb:
       return kModelRgbsda;
+    case TextureFormat::Rgba32F:
+      break;  // not written to KTX2 files
   }
   internal_error(__FILE__, __LINE__, "unknown texture format");
 }
@@ -78,6 +80,8 @@ std::vector<DfdSample> dfd_samples(TextureFormat f) {
               {8, 7, kChannelGreen, 0, 255},
               {16, 7, kChannelBlue, 0, 255},
               {24, 7, kChannelAlpha | kQualifierLinear, 0, 255}};
+    case TextureFormat::Rgba32F:
+      break;  // not written to KTX2 files
   }
   internal_error(__FILE__, __LINE__, "unknown texture format");
 }
@@ -336,35 +340,11 @@ int vk_format(TextureFormat f) {
       return 138;  // VK_FORMAT_BC3_SRGB_BLOCK
     case TextureFormat::Rgba8Srgb:
       return 43;  // VK_FORMAT_R8G8B8A8_SRGB
+    case TextureFormat::Rgba32F:
+      break;  // not written to KTX2 files
   }
   internal_error(__FILE__, __LINE__, "unknown texture format");
 }
-
-const char* format_name(TextureFormat f) {
-  switch (f) {
-    case TextureFormat::Bc1Srgb:
-      return "bc1";
-    case TextureFormat::Bc3Srgb:
-      return "bc3";
-    case TextureFormat::Rgba8Srgb:
-      return "rgba8";
-  }
-  internal_error(__FILE__, __LINE__, "unknown texture format");
-}
-
-int block_bytes(TextureFormat f) {
-  switch (f) {
-    case TextureFormat::Bc1Srgb:
-      return 8;
-    case TextureFormat::Bc3Srgb:
-      return 16;
-    case TextureFormat::Rgba8Srgb:
-      return 4;
-  }
-  internal_error(__FILE__, __LINE__, "unknown texture format");
-}
-
-int block_size(TextureFormat f) { return f == TextureFormat::Rgba8Srgb ? 1 : 4; }
 
 size_t Ktx2Texture::layer_bytes() const {
   const size_t bs = size_t(block_size(format));
@@ -373,6 +353,7 @@ size_t Ktx2Texture::layer_bytes() const {
 
 std::string encode_ktx2(const Ktx2Texture& tex) {
   const int bs = block_size(tex.format);
+  LF_CHECK(packable(tex.format), "KTX2 texture in a format lfedit does not write");
   LF_CHECK(tex.width > 0 && tex.height > 0 && tex.layers > 0, "KTX2 texture without texels");
   LF_CHECK(tex.width % bs == 0 && tex.height % bs == 0, "KTX2 size not block-aligned");
   LF_CHECK(uint32_t(tex.width) <= kMaxSide && uint32_t(tex.height) <= kMaxSide &&
@@ -577,6 +558,7 @@ void decode_bc3_block(const uint8_t block[16], uint8_t rgba[64]) {
 
 std::vector<uint8_t> decode_layer(const Ktx2Texture& tex, int layer) {
   LF_CHECK(layer >= 0 && layer < tex.layers, "KTX2 layer out of range");
+  LF_CHECK(packable(tex.format), "KTX2 texture in a format lfedit does not read");
   const size_t layer_bytes = tex.layer_bytes();
   LF_CHECK(tex.data.size() == layer_bytes * size_t(tex.layers), "KTX2 data size disagrees");
   const uint8_t* src = tex.data.data() + layer_bytes * size_t(layer);

@@ -386,7 +386,7 @@ std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOpt
     s << "\n    channels: "
       << (need.channels == Channels::Rgb ? "RGB (opaque: alpha is never read)" : "RGBA") << "\n";
     if (need.channels == Channels::Rgba && !need.alpha_read_by_operators) {
-      const bool bc3 = info.texture && info.texture->format == "bc3";
+      const bool bc3 = info.texture && info.texture->layout.format == TextureFormat::Bc3Srgb;
       s << "    alpha: read by no operator, only passed on to the output's alpha"
         << (bc3 ? " (its BC3 texture's alpha blocks serve nothing else)" : "") << "\n";
     }

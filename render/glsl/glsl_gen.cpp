@@ -611,22 +611,25 @@ class Generator {
 
   // One bilinear texture tap at texel coordinates xy (top row first) of the view in `slot`
   // (lf_slot_tap), or of view `view` (lf_tap). textureLod: there are no mipmaps, and taps in
-  // loops and branches need no derivatives (which cost a software rasterizer dearly).
+  // loops and branches need no derivatives (which cost a software rasterizer dearly). Where each
+  // slot's view lies is lf::address_of_slot's answer, baked in as a table: the view rectangle's
+  // corner in texels and the layer.
   static std::string tap_functions(int i, const TextureLayout& L) {
     std::ostringstream s;
-    s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
-    if (L.slots_per_layer() == 1) {
-      s << "  return textureLod(u_lf" << i << ", vec3((xy + 0.5) / vec2(" << glsl_float(L.layer_width) << ", "
-        << glsl_float(L.layer_height) << "), float(slot)), 0.0);\n";
-    } else {
-      s << "  int layer = slot / " << L.slots_per_layer() << ";\n";
-      s << "  int tile = slot - layer * " << L.slots_per_layer() << ";\n";
-      s << "  vec2 corner = vec2(float(tile % " << L.tiles_x << ") * " << glsl_float(L.tile_width)
-        << ", float(tile / " << L.tiles_x << ") * " << glsl_float(L.tile_height) << ") + "
-        << glsl_float(L.gutter) << ";\n";
-      s << "  return textureLod(u_lf" << i << ", vec3((corner + xy + 0.5) / vec2(" << glsl_float(L.layer_width)
-        << ", " << glsl_float(L.layer_height) << "), float(layer)), 0.0);\n";
+    int slots = 0;  // the uploaded views
+    for (int slot : L.slot_of_view) slots += slot >= 0;
+    s << "const vec3 lf_slot_origin" << i << "[" << slots << "] = vec3[" << slots << "](";
+    for (int slot = 0; slot < slots; ++slot) {
+      const TextureAddress a = address_of_slot(L, slot);
+      s << (slot ? ", " : "") << "vec3(" << glsl_float(a.view.x) << ", " << glsl_float(a.view.y)
+        << ", " << glsl_float(a.layer) << ")";
     }
+    s << ");\n";
+    s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
+    s << "  vec3 origin = lf_slot_origin" << i << "[slot];\n";
+    s << "  return textureLod(u_lf" << i << ", vec3((origin.xy + xy + 0.5) / vec2("
+      << glsl_float(L.layer_width) << ", " << glsl_float(L.layer_height)
+      << "), origin.z), 0.0);\n";
     s << "}\n";
     s << "vec4 lf_tap" << i << "(int view, vec2 xy) {\n";
     bool identity = true;

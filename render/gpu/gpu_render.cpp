@@ -380,8 +380,9 @@ std::string GpuRenderer::explain() const {
     if (b.lf->packed()) {
       // Whole layers of the packed texture go up: the views in layers some wanted view is in.
       std::set<int> layers;
-      for (int v : m.needs->lightfields[i].views) layers.insert(b.layout.layer_of_slot(v));
-      for (int v = 0; v < b.lf->info().view_count(); ++v) uploaded += layers.count(b.layout.layer_of_slot(v)) > 0;
+      for (int v : m.needs->lightfields[i].views) layers.insert(address_of_view(b.layout, v).layer);
+      for (int v = 0; v < b.lf->info().view_count(); ++v)
+        uploaded += layers.count(address_of_view(b.layout, v).layer) > 0;
     } else {
       for (int slot : b.layout.slot_of_view) uploaded += slot >= 0;
     }
@@ -389,18 +390,11 @@ std::string GpuRenderer::explain() const {
                                                                   : m.scene->lightfields[i].name)
       << ": " << uploaded << " of " << b.lf->info().view_count() << " views uploaded, " << b.layout.layers
       << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height
-      << (b.lf->packed() ? " (packed " + b.lf->info().texture->format + ", uploaded as stored)" : std::string());
+      << (b.lf->packed() ? std::string(" (packed ") + format_name(b.layout.format) + ", uploaded as stored)"
+                         : std::string());
     if (b.layout.slots_per_layer() > 1)
       s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter " << b.layout.gutter << ")";
-    long long bytes = b.layout.bytes();
-    if (b.lf->packed()) {
-      const std::string& f = b.lf->info().texture->format;
-      const long long per_layer = f == "rgba8" ? 4LL * b.layout.layer_width * b.layout.layer_height
-                                               : (f == "bc1" ? 8LL : 16LL) * (b.layout.layer_width / 4) *
-                                                     (b.layout.layer_height / 4);
-      bytes = per_layer * b.layout.layers;
-    }
-    s << ", " << gpu::describe_bytes(bytes) << "\n";
+    s << ", " << gpu::describe_bytes(b.layout.bytes()) << "\n";  // in the layout's format
   }
   s << "  bytes uploaded: " << gpu::describe_bytes(m.bytes_uploaded) << "\n";
   s << "  operators compiled in:";

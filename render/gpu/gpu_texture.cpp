@@ -21,8 +21,6 @@ std::string size_text(long long w, long long h) {
   return std::to_string(w) + "x" + std::to_string(h);
 }
 
-long long ceil_div(long long a, long long b) { return (a + b - 1) / b; }
-
 int gl_int(GLenum name) {
   GLint v = 0;
   glGetIntegerv(name, &v);
@@ -107,69 +105,15 @@ long long memory_limit(const DeviceInfo& device) {
 TextureLayout plan_layout(const std::string& name, int w, int h, int view_count,
                           const std::vector<int>& views, int max_layers, int max_texture_size,
                           int gutter) {
-  LF_CHECK(w > 0 && h > 0 && view_count > 0, "plan_layout: empty views or light field");
-  LF_CHECK(max_layers > 0 && max_texture_size > 0 && gutter >= 0, "plan_layout: bad limits");
-  LF_CHECK(!views.empty(), "plan_layout: no views to upload");
-  TextureLayout layout;
-  layout.view_width = w;
-  layout.view_height = h;
-  layout.slot_of_view.assign(size_t(view_count), -1);
-  for (size_t i = 0; i < views.size(); ++i) {
-    LF_CHECK(views[i] >= 0 && views[i] < view_count, "plan_layout: view index out of range");
-    LF_CHECK(i == 0 || views[i] > views[i - 1], "plan_layout: views not sorted and distinct");
-    layout.slot_of_view[size_t(views[i])] = int(i);
-  }
-  const long long n = (long long)views.size();
-
-  if (n <= max_layers && w <= max_texture_size && h <= max_texture_size) {
-    // One view per layer: no tiling, so no gutter; GL_CLAMP_TO_EDGE does the gutter's work.
-    layout.gutter = 0;
-    layout.tile_width = layout.layer_width = w;
-    layout.tile_height = layout.layer_height = h;
-    layout.layers = int(n);
-    return layout;
-  }
-
-  const long long tile_w = (long long)w + 2LL * gutter;
-  const long long tile_h = (long long)h + 2LL * gutter;
-  const long long fit_x = max_texture_size / tile_w;  // tiles a layer can hold along x
-  const long long fit_y = max_texture_size / tile_h;
-  const long long per_layer = ceil_div(n, max_layers);  // tiles each layer needs at least
-  if (fit_x * fit_y < per_layer) {
-    const long long fit = fit_x * fit_y;
-    throw Error("light field '" + name + "': " + std::to_string(n) + " views of " +
-                size_text(w, h) + " need " + std::to_string(n) + " layers, or " +
-                std::to_string(per_layer) + " tiles of " + size_text(tile_w, tile_h) + " (gutter " +
-                std::to_string(gutter) + ") in each of " + std::to_string(max_layers) +
-                " layers; the GPU allows " + std::to_string(max_layers) + " layers of at most " +
-                size_text(max_texture_size, max_texture_size) + " texels, which hold " +
-                (fit == 0 ? std::string("no such tile")
-                          : std::to_string(fit) + (fit == 1 ? " such tile" : " such tiles")) +
-                " each");
-  }
-  // The grid with the shortest longer side holds the views in the least square-ish memory;
-  // among equals, fewest tiles wastes least.
-  long long best_x = 0, best_y = 0, best_side = 0;
-  for (long long tx = 1; tx <= std::min(fit_x, per_layer); ++tx) {
-    const long long ty = ceil_div(per_layer, tx);
-    if (ty > fit_y) continue;
-    const long long side = std::max(tx * tile_w, ty * tile_h);
-    if (best_x == 0 || side < best_side || (side == best_side && tx * ty < best_x * best_y)) {
-      best_x = tx;
-      best_y = ty;
-      best_side = side;
-    }
-  }
-  LF_CHECK(best_x > 0, "plan_layout: no grid found although one fits");
-  layout.gutter = gutter;
-  layout.tile_width = int(tile_w);
-  layout.tile_height = int(tile_h);
-  layout.tiles_x = int(best_x);
-  layout.tiles_y = int(best_y);
-  layout.layer_width = int(best_x * tile_w);
-  layout.layer_height = int(best_y * tile_h);
-  layout.layers = int(ceil_div(n, best_x * best_y));
-  return layout;
+  TexturePlanOptions plan;
+  plan.format = TextureFormat::Rgba8Srgb;
+  plan.max_layers = max_layers;
+  plan.max_layer_size = max_texture_size;
+  plan.gutter = gutter;
+  plan.tiled_view_align = 1;  // a tile is the view and its gutter, nothing more
+  plan.error_prefix = "light field '" + name + "'";
+  plan.limits_by = "the GPU";
+  return plan_texture_layout(w, h, view_count, views, plan);
 }
 
 TextureLayout plan_layout_for(const std::string& name, const LightField& lf,
@@ -180,7 +124,8 @@ TextureLayout plan_layout_for(const std::string& name, const LightField& lf,
       max_layers > 0 ? std::min(max_layers, device.max_array_layers) : device.max_array_layers;
   TextureLayout layout = plan_layout(name, info.width, info.height, info.view_count(), views,
                                      layers, device.max_texture_size, gutter);
-  layout.bytes_per_texel = info.color_space == ColorSpace::Srgb ? 4 : 16;
+  layout.format =
+      info.color_space == ColorSpace::Srgb ? TextureFormat::Rgba8Srgb : TextureFormat::Rgba32F;
   return layout;
 }
 
@@ -194,11 +139,11 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
                                          const std::vector<int>& views, const DeviceInfo& device) {
   const LightFieldInfo& info = lf.info();
   LF_CHECK(info.texture.has_value(), "upload_packed of a light field that is not packed");
-  const TextureLayoutInfo& p = *info.texture;
-  const std::filesystem::path file = lf.dir() / p.file;
+  const TextureLayout& p = info.texture->layout;
+  const std::filesystem::path file = lf.dir() / info.texture->file;
   const Ktx2Texture tex = read_ktx2(file);  // checked field by field
   if (tex.width != p.layer_width || tex.height != p.layer_height || tex.layers != p.layers ||
-      format_name(tex.format) != p.format)
+      tex.format != p.format)
     throw Error(file.string() + ": the texture does not match lightfield.json's \"texture\" object");
   if (p.layers > device.max_array_layers || p.layer_width > device.max_texture_size ||
       p.layer_height > device.max_texture_size)
@@ -206,25 +151,17 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
                 " layers of " + size_text(p.layer_width, p.layer_height) + " but the GPU allows " +
                 std::to_string(device.max_array_layers) + " layers of at most " +
                 size_text(device.max_texture_size, device.max_texture_size) + "; pack it again with --max-layers");
+  LF_CHECK(p.view_width == info.width && p.view_height == info.height &&
+               p.slot_of_view.size() == size_t(info.view_count()),
+           "upload_packed: the manifest's layout is not the light field's");
   ArrayTexture texture;
-  TextureLayout& L = texture.layout_;
-  L.view_width = info.width;
-  L.view_height = info.height;
-  L.gutter = p.gutter;
-  L.tile_width = p.tile_width;
-  L.tile_height = p.tile_height;
-  L.tiles_x = p.tiles_x;
-  L.tiles_y = p.tiles_y;
-  L.layers = p.layers;
-  L.layer_width = p.layer_width;
-  L.layer_height = p.layer_height;
-  L.slot_of_view.resize(size_t(info.view_count()));
-  for (size_t v = 0; v < L.slot_of_view.size(); ++v) L.slot_of_view[v] = int(v);
-  L.bytes_per_texel = 4;
+  texture.layout_ = p;  // the pack's tiling, every view in its own slot
+  const TextureLayout& L = texture.layout_;
   switch (tex.format) {
     case TextureFormat::Bc1Srgb: texture.format_ = kSrgbAlphaDxt1; break;
     case TextureFormat::Bc3Srgb: texture.format_ = kSrgbAlphaDxt5; break;
     case TextureFormat::Rgba8Srgb: texture.format_ = GL_SRGB8_ALPHA8; break;
+    case TextureFormat::Rgba32F: internal_error(__FILE__, __LINE__, "a packed RGBA32F texture");
   }
   const long long bytes = (long long)tex.layer_bytes() * p.layers;
   if (const long long limit = memory_limit(device); limit > 0 && bytes > limit)
@@ -236,7 +173,7 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY)
     throw Error("light field '" + name + "': the GPU is out of memory for its texture (" + describe_bytes(bytes) + ")");
   else if (e != GL_NO_ERROR)
-    throw Error("light field '" + name + "': the GPU refuses its " + p.format + " texture (" + gl_error_name(e) +
+    throw Error("light field '" + name + "': the GPU refuses its " + format_name(p.format) + " texture (" + gl_error_name(e) +
                 " from glTextureStorage3D)");
   glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -247,7 +184,7 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
   reset_unpack_state();
   std::vector<bool> wanted(size_t(p.layers), false);
-  for (int v : views) wanted[size_t(v / L.slots_per_layer())] = true;
+  for (int v : views) wanted[size_t(address_of_view(L, v).layer)] = true;
   for (int layer = 0; layer < p.layers; ++layer) {
     if (!wanted[size_t(layer)]) continue;
     const uint8_t* data = tex.data.data() + tex.layer_bytes() * size_t(layer);
@@ -283,7 +220,7 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
   ArrayTexture texture;
   texture.format_ = srgb8 ? GL_SRGB8_ALPHA8 : GL_RGBA32F;
   texture.layout_ = layout;
-  texture.layout_.bytes_per_texel = srgb8 ? 4 : 16;
+  texture.layout_.format = srgb8 ? TextureFormat::Rgba8Srgb : TextureFormat::Rgba32F;
   const TextureLayout& L = texture.layout_;
   const GLenum type = srgb8 ? GL_UNSIGNED_BYTE : GL_FLOAT;
 
@@ -329,7 +266,7 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
   reset_unpack_state();
   std::vector<uint8_t> tile8;
   std::vector<float> tile32;
-  const long long tile_bytes = (long long)L.tile_width * L.tile_height * L.bytes_per_texel;
+  const long long tile_bytes = (long long)L.tile_width * L.tile_height * block_bytes(L.format);
   for (size_t v = 0; v < L.slot_of_view.size(); ++v) {
     const int slot = L.slot_of_view[v];
     if (slot < 0) continue;
@@ -344,19 +281,18 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
       build_tile(t.linear.data(), L.view_width, L.view_height, L.gutter, &tile32);
       pixels = tile32.data();
     }
-    glTextureSubImage3D(texture.id_, 0, L.tile_x_of_slot(slot) * L.tile_width,
-                        L.tile_y_of_slot(slot) * L.tile_height, L.layer_of_slot(slot), L.tile_width,
-                        L.tile_height, 1, GL_RGBA, type, pixels);
+    const TextureAddress a = address_of_slot(L, slot);
+    glTextureSubImage3D(texture.id_, 0, a.tile.x, a.tile.y, a.layer, a.tile.width, a.tile.height, 1,
+                        GL_RGBA, type, pixels);
     texture.uploaded_ += tile_bytes;
   }
   // Unused tiles are never sampled; clearing them keeps the texture's content deterministic
   // (what a read-back or a texture dump shows).
   for (size_t slot = 0; slot < slot_used.size(); ++slot) {
     if (slot_used[slot]) continue;
-    const int s = int(slot);
-    glClearTexSubImage(texture.id_, 0, L.tile_x_of_slot(s) * L.tile_width,
-                       L.tile_y_of_slot(s) * L.tile_height, L.layer_of_slot(s), L.tile_width,
-                       L.tile_height, 1, GL_RGBA, type, nullptr);
+    const TextureAddress a = address_of_slot(L, int(slot));
+    glClearTexSubImage(texture.id_, 0, a.tile.x, a.tile.y, a.layer, a.tile.width, a.tile.height, 1,
+                       GL_RGBA, type, nullptr);
   }
   check_gl("uploading a light field texture");
   return texture;

@@ -1,21 +1,14 @@
 // Light fields on the GPU: the layout of a light field's views in a GL_TEXTURE_2D_ARRAY, the
 // texture itself, and the float framebuffer a composition renders into.
 //
-// Texel addressing (what the GLSL generator relies on). Texel (x, y) of view v, y counted from
-// the TOP of the view (as in lf::Image and LightField::texel), is at
-//   layer L = s / (tiles_x * tiles_y), where s = slot_of_view[v],
-//   tile  (tx, ty) = (s % tiles_x, (s / tiles_x) % tiles_y),
-//   integer texel coordinates (tx * tile_width + gutter + x, ty * tile_height + gutter + y)
-// of that layer. Rows are uploaded top row first, so texture row 0 (t near 0) is the view's top
-// row: a view's ST coordinate b (up) maps to t increasing DOWN the view. In normalized texture
-// coordinates, the centre of texel (x, y) is at
-//   s = (tx * tile_width + gutter + x + 0.5) / layer_width,
-//   t = (ty * tile_height + gutter + y + 0.5) / layer_height,
-// and a light field's ST point (a, b) (LightField's convention: pixel centre at a = (x + 0.5) / w,
-// b = 1 - (y + 0.5) / h) samples at
-//   s = (tx * tile_width + gutter + a * view_width) / layer_width,
-//   t = (ty * tile_height + gutter + (1 - b) * view_height) / layer_height.
-// Hardware bilinear filtering within [0, view_width] x [0, view_height] of a tile then matches
+// Where a view's texels lie is the one texture layout of lf/texture_layout.hpp
+// (lf::TextureLayout, planned by lf::plan_texture_layout, addressed by lf::address_of_slot). Rows are uploaded top
+// row first, so texture row 0 (t near 0) is the view's top row: a view's ST coordinate b (up)
+// maps to t increasing DOWN the view. With view texels at rectangle (x0, y0, w, h) of their
+// layer (TextureAddress::view), a light field's ST point (a, b) (LightField's convention: pixel
+// centre at a = (x + 0.5) / w, b = 1 - (y + 0.5) / h) samples at
+//   s = (x0 + a * w) / layer_width,   t = (y0 + (1 - b) * h) / layer_height.
+// Hardware bilinear filtering within the view's rectangle then matches
 // LightField::sample_view's clamp to the edge texels: the gutter repeats them (gutter >= 1
 // suffices for bilinear; the default 2 leaves room for a half-texel of slack either side), and a
 // one-view-per-layer layout (gutter 0) gets the same from GL_CLAMP_TO_EDGE.
@@ -26,48 +19,26 @@
 
 #include "lf/image.hpp"
 #include "lf/lightfield.hpp"
+#include "lf/texture_layout.hpp"
 
 namespace lf::gpu {
 
 struct DeviceInfo;
 
-// Where each uploaded view of a light field lives in its array texture (see the header comment).
-struct TextureLayout {
-  int view_width = 0, view_height = 0;
-  int gutter = 0;                         // texels of edge replication around each tile, per side
-  int tile_width = 0, tile_height = 0;    // view + 2 * gutter
-  int tiles_x = 1, tiles_y = 1;           // tiles per layer along x and y
-  int layers = 0;                         // array layers used
-  int layer_width = 0, layer_height = 0;  // texels of one layer: tiles_x * tile_width, ...
-  // Per view of the light field: its slot, or -1 when the view is not uploaded. Slot s lives in
-  // layer s / (tiles_x * tiles_y), tile (s % tiles_x, (s / tiles_x) % tiles_y).
-  std::vector<int> slot_of_view;
-  // Bytes per texel of the texture's format: 4 for 8-bit sRGB (GL_SRGB8_ALPHA8), 16 for float
-  // (GL_RGBA32F). plan_layout() cannot know the storage and leaves 4; plan_layout_for() and
-  // ArrayTexture::upload() set it from the light field.
-  int bytes_per_texel = 4;
-
-  int slots_per_layer() const { return tiles_x * tiles_y; }
-  int layer_of_slot(int slot) const { return slot / slots_per_layer(); }
-  int tile_x_of_slot(int slot) const { return slot % tiles_x; }
-  int tile_y_of_slot(int slot) const { return (slot / tiles_x) % tiles_y; }
-  long long texels() const { return (long long)layers * layer_width * layer_height; }
-  long long bytes() const { return texels() * bytes_per_texel; }  // texture memory
-};
-
-// Plans the layout for uploading `views` (sorted, distinct indices of a light field with
-// `view_count` views of w x h). One view per layer (tiles 1x1, gutter 0) while views.size() <=
-// max_layers; otherwise tiles of (w + 2 gutter) x (h + 2 gutter) packed into the most nearly
-// square grid per layer (smallest longer side, then fewest tiles) such that layers <= max_layers
-// and each layer side <= max_texture_size. Throws lf::Error naming `name` and all the sizes
-// when that is impossible. `views` must not be empty (LF_CHECK): a light field whose views are
-// all pruned away needs no texture.
+// The layout for uploading `views` (sorted, distinct indices of a light field with
+// `view_count` views of w x h): lf::plan_texture_layout with the GPU's choices, in RGBA8 (the
+// format plan_layout_for and ArrayTexture::upload set from the light field's storage). One view
+// per layer (tiles 1x1, gutter 0) while views.size() <= max_layers and a view fits
+// max_texture_size; otherwise tiles of (w + 2 gutter) x (h + 2 gutter), no alignment, in the most
+// nearly square grid per layer. Throws lf::Error naming `name` and all the sizes when that is
+// impossible. `views` must not be empty (LF_CHECK): a light field whose views are all pruned away
+// needs no texture.
 TextureLayout plan_layout(const std::string& name, int w, int h, int view_count,
                           const std::vector<int>& views, int max_layers, int max_texture_size,
                           int gutter = 2);
 // plan_layout for light field `lf` under the device's limits (a configured layer limit, e.g.
-// the paper's 512, may lower them; 0 keeps the device's), with bytes_per_texel set from the
-// light field's storage.
+// the paper's 512, may lower them; 0 keeps the device's), in the format of the light field's
+// storage: Rgba8Srgb for 8-bit sRGB, Rgba32F for float.
 TextureLayout plan_layout_for(const std::string& name, const LightField& lf,
                               const std::vector<int>& views, const DeviceInfo& device,
                               int max_layers = 0, int gutter = 2);
@@ -105,7 +76,7 @@ class ArrayTexture {
 
   unsigned id() const { return id_; }                      // the GL texture name
   unsigned internal_format() const { return format_; }     // GL_SRGB8_ALPHA8 or GL_RGBA32F
-  const TextureLayout& layout() const { return layout_; }  // bytes_per_texel as allocated
+  const TextureLayout& layout() const { return layout_; }  // format as allocated
   long long bytes() const { return layout_.bytes(); }      // texture memory allocated
   long long bytes_uploaded() const { return uploaded_; }   // texels sent, gutters included
 

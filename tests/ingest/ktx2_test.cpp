@@ -50,6 +50,8 @@ Expected expected_for(TextureFormat f) {
       return {138, 130, 4, 16, {0x1F, 0x00}, 64};
     case TextureFormat::Rgba8Srgb:
       return {43, 1, 1, 4, {0x00, 0x01, 0x02, 0x1F}, 8};
+    case TextureFormat::Rgba32F:
+      break;  // never in a KTX2 file
   }
   return {};
 }

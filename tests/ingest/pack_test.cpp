@@ -55,20 +55,19 @@ struct DecodedPsnr {
 };
 
 // Decodes `tex` and compares each view's tile (interior) with the light field's 8-bit texels.
-DecodedPsnr decoded_psnr(const LightField& lf, const TextureLayoutInfo& L, const Ktx2Texture& tex) {
+DecodedPsnr decoded_psnr(const LightField& lf, const TextureLayout& L, const Ktx2Texture& tex) {
   const LightFieldInfo& in = lf.info();
   double rgb = 0.0, alpha = 0.0;
-  const int per_layer = L.tiles_x * L.tiles_y;
   for (int layer = 0; layer < L.layers; ++layer) {
     const std::vector<uint8_t> texels = decode_layer(tex, layer);
-    for (int s = layer * per_layer; s < std::min(in.view_count(), (layer + 1) * per_layer); ++s) {
-      const std::vector<uint8_t>& src = lf.view_texels(s).srgb8;
-      const int x0 = (s % L.tiles_x) * L.tile_width + L.gutter;
-      const int y0 = ((s / L.tiles_x) % L.tiles_y) * L.tile_height + L.gutter;
+    for (int v : views_in_layer(L, layer)) {
+      const std::vector<uint8_t>& src = lf.view_texels(v).srgb8;
+      const TexelRect r = address_of_view(L, v).view;
+      EXPECT_EQ(r.width, in.width);
       for (int y = 0; y < in.height; ++y) {
         for (int x = 0; x < in.width * 4; ++x) {
           const double d = double(src[size_t(y * in.width * 4 + x)]) -
-                           double(texels[size_t((y0 + y) * L.layer_width * 4 + x0 * 4 + x)]);
+                           double(texels[size_t((r.y + y) * L.layer_width * 4 + r.x * 4 + x)]);
           (x % 4 == 3 ? alpha : rgb) += d * d;
         }
       }
@@ -95,10 +94,10 @@ Packed pack_and_read(const fs::path& dir, const PackOptions& options) {
   p.manifest = read_manifest(dir / "lightfield.json");
   EXPECT_TRUE(p.manifest.texture.has_value());
   if (!p.manifest.texture) return p;
-  const TextureLayoutInfo& L = *p.manifest.texture;
-  EXPECT_EQ(L, p.report.layout);
-  EXPECT_EQ(L.file, "texture.ktx2");
-  p.tex = read_ktx2(dir / L.file);
+  EXPECT_EQ(*p.manifest.texture, p.report.texture);
+  EXPECT_EQ(p.manifest.texture->file, "texture.ktx2");
+  const TextureLayout& L = p.manifest.texture->layout;
+  p.tex = read_ktx2(dir / p.manifest.texture->file);
   EXPECT_EQ(p.tex.width, L.layer_width);
   EXPECT_EQ(p.tex.height, L.layer_height);
   EXPECT_EQ(p.tex.layers, L.layers);
@@ -123,11 +122,11 @@ TEST(Pack, OpaqueViewsPickBc1AndEveryEncoderStaysAbove30dB) {
     const Packed p = pack_and_read(dir, quiet_options(PackFormat::Auto, e));
     ASSERT_TRUE(p.manifest.texture);
     EXPECT_EQ(p.tex.format, TextureFormat::Bc1Srgb);
-    EXPECT_EQ(p.manifest.texture->format, "bc1");
+    EXPECT_EQ(p.manifest.texture->layout.format, TextureFormat::Bc1Srgb);
     EXPECT_EQ(p.manifest.texture->encoder, encoder_name(e));
-    EXPECT_EQ(p.manifest.texture->layers, 6);  // one view per layer
-    EXPECT_EQ(p.manifest.texture->gutter, 0);
-    const DecodedPsnr err = decoded_psnr(*lf, *p.manifest.texture, p.tex);
+    EXPECT_EQ(p.manifest.texture->layout.layers, 6);  // one view per layer
+    EXPECT_EQ(p.manifest.texture->layout.gutter, 0);
+    const DecodedPsnr err = decoded_psnr(*lf, p.manifest.texture->layout, p.tex);
     EXPECT_GE(err.rgb, 30.0);
     EXPECT_TRUE(std::isinf(err.alpha));
     EXPECT_NEAR(p.report.rgb_psnr, err.rgb, 1e-6);
@@ -143,8 +142,8 @@ TEST(Pack, SoftAlphaPicksBc3AndEveryEncoderStaysAbove30dB) {
     const Packed p = pack_and_read(dir, quiet_options(PackFormat::Auto, e));
     ASSERT_TRUE(p.manifest.texture);
     EXPECT_EQ(p.tex.format, TextureFormat::Bc3Srgb);
-    EXPECT_EQ(p.manifest.texture->format, "bc3");
-    const DecodedPsnr err = decoded_psnr(*lf, *p.manifest.texture, p.tex);
+    EXPECT_EQ(p.manifest.texture->layout.format, TextureFormat::Bc3Srgb);
+    const DecodedPsnr err = decoded_psnr(*lf, p.manifest.texture->layout, p.tex);
     EXPECT_GE(err.rgb, 30.0);
     EXPECT_GE(err.alpha, 30.0);
     EXPECT_NEAR(p.report.alpha_psnr, err.alpha, 1e-6);
@@ -159,7 +158,7 @@ TEST(Pack, Rgba8IsExactAndViewSizesNeedNotBeMultiplesOf4) {
   ASSERT_TRUE(p.manifest.texture);
   EXPECT_EQ(p.tex.format, TextureFormat::Rgba8Srgb);
   EXPECT_EQ(p.manifest.texture->encoder, "none");
-  const DecodedPsnr err = decoded_psnr(*lf, *p.manifest.texture, p.tex);
+  const DecodedPsnr err = decoded_psnr(*lf, p.manifest.texture->layout, p.tex);
   EXPECT_TRUE(std::isinf(err.rgb));
   EXPECT_TRUE(std::isinf(err.alpha));
   EXPECT_TRUE(std::isinf(p.report.rgb_psnr));
@@ -167,7 +166,7 @@ TEST(Pack, Rgba8IsExactAndViewSizesNeedNotBeMultiplesOf4) {
   // BC on views of 10x7: the edge blocks are partial and still decode close to the views.
   const Packed bc = pack_and_read(dir, quiet_options(PackFormat::Bc3, BlockEncoder::SquishCluster));
   ASSERT_TRUE(bc.manifest.texture);
-  EXPECT_GE(decoded_psnr(*lf, *bc.manifest.texture, bc.tex).rgb, 30.0);
+  EXPECT_GE(decoded_psnr(*lf, bc.manifest.texture->layout, bc.tex).rgb, 30.0);
 }
 
 TEST(Pack, LinearLightFieldsAreConvertedToTheSrgbTexels8BitStorageHolds) {
@@ -207,7 +206,7 @@ TEST(Pack, TilesViewsWithGuttersThatRepeatTheEdges) {
   options.max_layers = 4;
   const Packed p = pack_and_read(dir, options);
   ASSERT_TRUE(p.manifest.texture);
-  const TextureLayoutInfo& L = *p.manifest.texture;
+  const TextureLayout& L = p.manifest.texture->layout;
   EXPECT_LE(L.layers, 4);
   EXPECT_GE(L.layers * L.tiles_x * L.tiles_y, 25);
   EXPECT_EQ(L.gutter, 4);
@@ -216,12 +215,12 @@ TEST(Pack, TilesViewsWithGuttersThatRepeatTheEdges) {
   EXPECT_EQ(L.tile_width % 4, 0);
   EXPECT_EQ(L.layer_width, L.tiles_x * L.tile_width);
 
-  const int per_layer = L.tiles_x * L.tiles_y;
   for (int v = 0; v < 25; ++v) {
-    const std::vector<uint8_t> layer = decode_layer(p.tex, v / per_layer);
+    const TextureAddress a = address_of_view(L, v);
+    const std::vector<uint8_t> layer = decode_layer(p.tex, a.layer);
     const std::vector<uint8_t>& src = lf->view_texels(v).srgb8;
-    const int tx = (v % L.tiles_x) * L.tile_width,
-              ty = ((v / L.tiles_x) % L.tiles_y) * L.tile_height;
+    const int tx = a.tile.x, ty = a.tile.y;
+    ASSERT_EQ(a.tile.width, L.tile_width);
     // Every texel of the tile, gutter and padding included, is the view's nearest texel.
     for (int y = 0; y < L.tile_height; ++y) {
       for (int x = 0; x < L.tile_width; ++x) {
@@ -240,8 +239,8 @@ TEST(Pack, TilesViewsWithGuttersThatRepeatTheEdges) {
   options.encoder = BlockEncoder::SquishCluster;
   const Packed bc = pack_and_read(dir, options);
   ASSERT_TRUE(bc.manifest.texture);
-  EXPECT_EQ(bc.manifest.texture->tiles_x, L.tiles_x);
-  const DecodedPsnr err = decoded_psnr(*lf, *bc.manifest.texture, bc.tex);
+  EXPECT_EQ(bc.manifest.texture->layout.tiles_x, L.tiles_x);
+  const DecodedPsnr err = decoded_psnr(*lf, bc.manifest.texture->layout, bc.tex);
   EXPECT_GE(err.rgb, 30.0);
   EXPECT_GE(err.alpha, 30.0);
 }
@@ -249,7 +248,7 @@ TEST(Pack, TilesViewsWithGuttersThatRepeatTheEdges) {
 TEST(Pack, LayoutPlansOneViewPerLayerUpToTheLimit) {
   PackOptions o;
   o.max_layers = 81;
-  TextureLayoutInfo L = plan_pack_layout(512, 512, 81, o);
+  TextureLayout L = plan_pack_layout(512, 512, 81, o);
   EXPECT_EQ(L.layers, 81);
   EXPECT_EQ(L.tiles_x * L.tiles_y, 1);
   EXPECT_EQ(L.gutter, 0);
@@ -330,6 +329,8 @@ TEST(Pack, ManifestTextureObjectIsValidatedFieldByField) {
     return error_of([&] { read_manifest(dir / "lightfield.json"); });
   };
   EXPECT_NE(error_with("\"bc1\"", "\"bc7\"").find("texture.format"), std::string::npos);
+  // A format the GPU uploads but pack never writes.
+  EXPECT_NE(error_with("\"bc1\"", "\"rgba32f\"").find("texture.format"), std::string::npos);
   EXPECT_NE(error_with("\"layers\": 4", "\"layers\": 3").find("texture.layers"), std::string::npos);
   EXPECT_NE(error_with("\"layers\": 4", "\"layers\": \"4\"").find("texture.layers"),
             std::string::npos);

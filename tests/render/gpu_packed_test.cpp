@@ -39,13 +39,14 @@ void pack_by_hand(const std::filesystem::path& dir, TextureFormat format) {
   }
   write_ktx2(dir / "texture.ktx2", tex);
   LightFieldInfo packed = info;
-  TextureLayoutInfo layout;
-  layout.format = format_name(format);
-  layout.encoder = format == TextureFormat::Rgba8Srgb ? "none" : "squish-range";
+  PackedTexture texture;
+  texture.encoder = format == TextureFormat::Rgba8Srgb ? "none" : "squish-range";
+  TextureLayout& layout = texture.layout;
+  layout.format = format;
   layout.layers = info.view_count();
   layout.tile_width = layout.layer_width = info.width;
   layout.tile_height = layout.layer_height = info.height;
-  packed.texture = layout;
+  packed.texture = texture;
   write_file_atomic(dir / "lightfield.json", manifest_to_json(packed));
 }
 

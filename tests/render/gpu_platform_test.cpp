@@ -23,7 +23,6 @@ namespace {
 using gpu::ArrayTexture;
 using gpu::Context;
 using gpu::RenderTarget;
-using gpu::TextureLayout;
 
 // `part` occurs in `text` (a string), with the text in the failure message.
 #define EXPECT_CONTAINS(text, part)                   \
@@ -340,11 +339,11 @@ void expect_valid_layout(const TextureLayout& L, const std::vector<int>& views, 
     EXPECT_EQ(s >= 0, wanted) << "view " << v;
     if (s < 0) continue;
     ++placed;
-    EXPECT_LT(L.layer_of_slot(s), L.layers);
-    EXPECT_LT(L.tile_x_of_slot(s), L.tiles_x);
-    EXPECT_LT(L.tile_y_of_slot(s), L.tiles_y);
-    EXPECT_TRUE(
-        places.insert({L.layer_of_slot(s), L.tile_x_of_slot(s), L.tile_y_of_slot(s)}).second)
+    const TextureAddress a = address_of_slot(L, s);
+    EXPECT_LT(a.layer, L.layers);
+    EXPECT_LT(a.tile_x, L.tiles_x);
+    EXPECT_LT(a.tile_y, L.tiles_y);
+    EXPECT_TRUE(places.insert({a.layer, a.tile_x, a.tile_y}).second)
         << "two views share slot " << s;
   }
   EXPECT_EQ(placed, int(views.size()));
@@ -411,7 +410,7 @@ TEST(GpuLayout, ImpossibleLayoutNamesTheLightFieldAndTheSizes) {
 template <typename T>
 std::vector<T> texture_contents(const ArrayTexture& texture) {
   const TextureLayout& L = texture.layout();
-  std::vector<T> out(size_t(L.texels()) * 4);
+  std::vector<T> out(size_t(L.layers) * L.layer_width * L.layer_height * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glGetTextureImage(texture.id(), 0, GL_RGBA, sizeof(T) == 1 ? GL_UNSIGNED_BYTE : GL_FLOAT,
                     GLsizei(out.size() * sizeof(T)), out.data());
@@ -433,9 +432,8 @@ void expect_tiles_hold_views(const LightField& lf, const ArrayTexture& texture,
   int mismatches = 0;
   for (size_t s = 0; s < view_of_slot.size(); ++s) {
     const int slot = int(s), v = view_of_slot[s];
-    const int layer = L.layer_of_slot(slot);
-    const int x0 = L.tile_x_of_slot(slot) * L.tile_width;
-    const int y0 = L.tile_y_of_slot(slot) * L.tile_height;
+    const TextureAddress a = address_of_slot(L, slot);
+    const int layer = a.layer, x0 = a.tile.x, y0 = a.tile.y;
     const ViewTexels* texels = v >= 0 ? &lf.view_texels(v) : nullptr;
     for (int ty = 0; ty < L.tile_height; ++ty) {
       for (int tx = 0; tx < L.tile_width; ++tx) {
@@ -491,7 +489,8 @@ TEST(GpuTexture, FloatViewsOneLayerEachRoundTripExactly) {
   auto lf = patterned_lightfield(2, 3, 7, 4, ColorSpace::Linear);
   const TextureLayout layout = gpu::plan_layout_for("float", *lf, {1, 2, 5}, context->info());
   EXPECT_EQ(layout.layers, 3);
-  EXPECT_EQ(layout.bytes_per_texel, 16);
+  EXPECT_EQ(layout.format, TextureFormat::Rgba32F);
+  EXPECT_EQ(block_bytes(layout.format), 16);
   ArrayTexture texture = ArrayTexture::upload("float", *lf, layout, context->info());
   EXPECT_EQ(texture.internal_format(), unsigned(GL_RGBA32F));
   EXPECT_EQ(texture.bytes(), 3LL * 7 * 4 * 16);
