@@ -391,6 +391,42 @@ TEST(GpuLayout, EveryLayoutKeepsItsPromisesOrIsImpossible) {
   }
 }
 
+// What gpu::plan_layout produced before it and pack's planner were merged into
+// lf::plan_texture_layout (recorded from the code of commit bf0d4d1): unaligned tiles of the view
+// and a gutter of 2, one view per layer while they fit.
+TEST(GpuLayout, LayoutsAreThoseOfBefore) {
+  struct Known {
+    int w, h, n, max_layers, max_size;
+    int layers, tiles_x, tiles_y, tile_w, tile_h, gutter, layer_w, layer_h;
+  };
+  const Known known[] = {
+      {512, 512, 81, 2048, 16384, 55, 1, 1, 512, 512, 0, 512, 512},
+      {512, 512, 81, 16, 16384, 14, 2, 2, 516, 516, 2, 1032, 1032},
+      {64, 64, 1024, 512, 16384, 342, 1, 2, 68, 68, 2, 68, 136},
+      {30, 6, 40, 3, 300, 3, 2, 5, 34, 10, 2, 68, 50},
+      {5, 17, 40, 2, 300, 2, 7, 2, 9, 21, 2, 63, 42},
+      {13, 7, 100, 8, 4096, 8, 3, 3, 17, 11, 2, 51, 33},
+      {96, 96, 81, 9, 16384, 7, 3, 3, 100, 100, 2, 300, 300},
+      {6, 5, 25, 4, 16384, 3, 2, 3, 10, 9, 2, 20, 27},
+      {33, 33, 289, 4, 2048, 4, 7, 7, 37, 37, 2, 259, 259},
+      {7, 9, 17, 3, 1000, 3, 2, 2, 11, 13, 2, 22, 26},
+      {13, 7, 5, 8, 4096, 4, 1, 1, 13, 7, 0, 13, 7},
+      {30, 6, 9, 9, 300, 7, 1, 1, 30, 6, 0, 30, 6},
+  };
+  for (const Known& k : known) {
+    SCOPED_TRACE(::testing::Message() << k.n << " views of " << k.w << "x" << k.h << ", "
+                                      << k.max_layers << " layers of " << k.max_size);
+    std::vector<int> views;  // two of every three views
+    for (int i = 0; i < k.n; i += 1 + (i % 3 == 2)) views.push_back(i);
+    const TextureLayout L = gpu::plan_layout("lf", k.w, k.h, k.n, views, k.max_layers, k.max_size);
+    EXPECT_EQ(std::tuple(L.layers, L.tiles_x, L.tiles_y, L.tile_width, L.tile_height, L.gutter,
+                         L.layer_width, L.layer_height),
+              std::tuple(k.layers, k.tiles_x, k.tiles_y, k.tile_w, k.tile_h, k.gutter, k.layer_w,
+                         k.layer_h));
+    EXPECT_EQ(L.format, TextureFormat::Rgba8Srgb);
+  }
+}
+
 TEST(GpuLayout, ImpossibleLayoutNamesTheLightFieldAndTheSizes) {
   std::vector<int> views(25);
   for (int i = 0; i < 25; ++i) views[size_t(i)] = i;
