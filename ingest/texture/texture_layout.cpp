@@ -1,4 +1,5 @@
-// The texture formats' facts, the layout planner and the texture addressing (lf/texture_layout.hpp).
+// The texture formats' facts, the layout planner and the texture addressing
+// (lf/texture_layout.hpp).
 #include "lf/texture_layout.hpp"
 
 #include <algorithm>

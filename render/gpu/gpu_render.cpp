@@ -390,8 +390,9 @@ std::string GpuRenderer::explain() const {
                                                                   : m.scene->lightfields[i].name)
       << ": " << uploaded << " of " << b.lf->info().view_count() << " views uploaded, " << b.layout.layers
       << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height
-      << (b.lf->packed() ? std::string(" (packed ") + format_name(b.layout.format) + ", uploaded as stored)"
-                         : std::string());
+      << (b.lf->packed()
+              ? std::string(" (packed ") + format_name(b.layout.format) + ", uploaded as stored)"
+              : std::string());
     if (b.layout.slots_per_layer() > 1)
       s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter " << b.layout.gutter << ")";
     s << ", " << gpu::describe_bytes(b.layout.bytes()) << "\n";  // in the layout's format

@@ -173,7 +173,8 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY)
     throw Error("light field '" + name + "': the GPU is out of memory for its texture (" + describe_bytes(bytes) + ")");
   else if (e != GL_NO_ERROR)
-    throw Error("light field '" + name + "': the GPU refuses its " + format_name(p.format) + " texture (" + gl_error_name(e) +
+    throw Error("light field '" + name + "': the GPU refuses its " + format_name(p.format) +
+                " texture (" + gl_error_name(e) +
                 " from glTextureStorage3D)");
   glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);

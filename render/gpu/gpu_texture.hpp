@@ -2,11 +2,11 @@
 // texture itself, and the float framebuffer a composition renders into.
 //
 // Where a view's texels lie is the one texture layout of lf/texture_layout.hpp
-// (lf::TextureLayout, planned by lf::plan_texture_layout, addressed by lf::address_of_slot). Rows are uploaded top
-// row first, so texture row 0 (t near 0) is the view's top row: a view's ST coordinate b (up)
-// maps to t increasing DOWN the view. With view texels at rectangle (x0, y0, w, h) of their
-// layer (TextureAddress::view), a light field's ST point (a, b) (LightField's convention: pixel
-// centre at a = (x + 0.5) / w, b = 1 - (y + 0.5) / h) samples at
+// (lf::TextureLayout, planned by lf::plan_texture_layout, addressed by lf::address_of_slot).
+// Rows are uploaded top row first, so texture row 0 (t near 0) is the view's top row: a view's
+// ST coordinate b (up) maps to t increasing DOWN the view. With the view's texels at rectangle
+// (x0, y0, w, h) of their layer (TextureAddress::view), a light field's ST point (a, b)
+// (LightField's convention: pixel centre at a = (x + 0.5) / w, b = 1 - (y + 0.5) / h) samples at
 //   s = (x0 + a * w) / layer_width,   t = (y0 + (1 - b) * h) / layer_height.
 // Hardware bilinear filtering within the view's rectangle then matches
 // LightField::sample_view's clamp to the edge texels: the gutter repeats them (gutter >= 1
