@@ -612,25 +612,46 @@ class Generator {
   // One bilinear texture tap at texel coordinates xy (top row first) of the view in `slot`
   // (lf_slot_tap), or of view `view` (lf_tap). textureLod: there are no mipmaps, and taps in
   // loops and branches need no derivatives (which cost a software rasterizer dearly). Where each
-  // slot's view lies is lf::address_of_slot's answer, baked in as a table: the view rectangle's
-  // corner in texels and the layer.
+  // slot's view lies is lf::address_of_slot's answer: where that answer is "layer = slot, the
+  // same corner in every layer" (one view per layer) the tap says so, with no table to read
+  // (per-lane table reads cost llvmpipe some 10% of a refocus); otherwise it reads the answers
+  // from a table of each slot's view corner in texels and layer.
   static std::string tap_functions(int i, const TextureLayout& L) {
     std::ostringstream s;
     int slots = 0;  // the uploaded views
     for (int slot : L.slot_of_view) slots += slot >= 0;
-    s << "const vec3 lf_slot_origin" << i << "[" << slots << "] = vec3[" << slots << "](";
-    for (int slot = 0; slot < slots; ++slot) {
-      const TextureAddress a = address_of_slot(L, slot);
-      s << (slot ? ", " : "") << "vec3(" << glsl_float(a.view.x) << ", " << glsl_float(a.view.y)
-        << ", " << glsl_float(a.layer) << ")";
+    std::vector<TextureAddress> address;
+    for (int slot = 0; slot < slots; ++slot) address.push_back(address_of_slot(L, slot));
+    bool layer_per_slot = true;
+    for (const TextureAddress& a : address) {
+      layer_per_slot &= a.layer == a.slot && a.view.x == address[0].view.x &&
+                        a.view.y == address[0].view.y;
     }
-    s << ");\n";
-    s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
-    s << "  vec3 origin = lf_slot_origin" << i << "[slot];\n";
-    s << "  return textureLod(u_lf" << i << ", vec3((origin.xy + xy + 0.5) / vec2("
-      << glsl_float(L.layer_width) << ", " << glsl_float(L.layer_height)
-      << "), origin.z), 0.0);\n";
-    s << "}\n";
+    const std::string size =
+        "vec2(" + glsl_float(L.layer_width) + ", " + glsl_float(L.layer_height) + ")";
+    if (layer_per_slot) {
+      const bool at_origin = address.empty() || (address[0].view.x == 0 && address[0].view.y == 0);
+      const std::string corner =
+          at_origin ? std::string()
+                    : "vec2(" + glsl_float(address[0].view.x) + ", " +
+                          glsl_float(address[0].view.y) + ") + ";
+      s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
+      s << "  return textureLod(u_lf" << i << ", vec3((" << corner << "xy + 0.5) / " << size
+        << ", float(slot)), 0.0);\n";
+      s << "}\n";
+    } else {
+      s << "const vec3 lf_slot_origin" << i << "[" << slots << "] = vec3[" << slots << "](";
+      for (const TextureAddress& a : address) {
+        s << (a.slot ? ", " : "") << "vec3(" << glsl_float(a.view.x) << ", "
+          << glsl_float(a.view.y) << ", " << glsl_float(a.layer) << ")";
+      }
+      s << ");\n";
+      s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
+      s << "  vec3 origin = lf_slot_origin" << i << "[slot];\n";
+      s << "  return textureLod(u_lf" << i << ", vec3((origin.xy + xy + 0.5) / " << size
+        << ", origin.z), 0.0);\n";
+      s << "}\n";
+    }
     s << "vec4 lf_tap" << i << "(int view, vec2 xy) {\n";
     bool identity = true;
     for (size_t k = 0; k < L.slot_of_view.size(); ++k) identity &= L.slot_of_view[k] == int(k);
