@@ -50,8 +50,8 @@ struct TexelRect {
 // Where the views of a light field lie in a 2D array texture (see the header comment).
 struct TextureLayout {
   TextureFormat format = TextureFormat::Rgba8Srgb;  // of the texels
-  int view_width = 0, view_height = 0;  // texels of one view
-  int gutter = 0;                       // texels replicated around each view, per side
+  int view_width = 0, view_height = 0;              // texels of one view
+  int gutter = 0;                                   // texels replicated around each view, per side
   // Texels of one tile: the view, 2 * gutter, and padding up to the planner's alignment.
   int tile_width = 0, tile_height = 0;
   int tiles_x = 1, tiles_y = 1;           // tiles per layer along x and y
@@ -88,8 +88,8 @@ std::vector<int> views_in_layer(const TextureLayout& layout, int layer);
 
 struct TexturePlanOptions {
   TextureFormat format = TextureFormat::Rgba8Srgb;
-  int max_layers = 2048;        // most array layers
-  int max_layer_size = 16384;   // largest layer side in texels
+  int max_layers = 2048;       // most array layers
+  int max_layer_size = 16384;  // largest layer side in texels
   // Texels replicated around each view, per side, when views share layers (one view per layer
   // has none: the sampler's clamp to edge does the same). A multiple of the format's block size.
   int gutter = 2;

@@ -30,8 +30,7 @@ long long ceil_div(long long a, long long b) { return (a + b - 1) / b; }
 long long round_up(long long v, long long m) { return ceil_div(v, m) * m; }
 
 bool overlap(const TexelRect& a, const TexelRect& b) {
-  return a.x < b.x + b.width && b.x < a.x + a.width && a.y < b.y + b.height &&
-         b.y < a.y + a.height;
+  return a.x < b.x + b.width && b.x < a.x + a.width && a.y < b.y + b.height && b.y < a.y + a.height;
 }
 
 bool inside(const TexelRect& in, const TexelRect& out) {
@@ -167,9 +166,9 @@ void check_plan(int w, int h, int view_count, const std::vector<int>& views,
   if (!possible) {
     const std::string e = error_of([&] { plan_texture_layout(w, h, view_count, views, o); });
     EXPECT_EQ(e.rfind(o.error_prefix + ": ", 0), 0u) << e;
-    EXPECT_NE(e.find(std::to_string(n) + " views of " + std::to_string(w) + "x" +
-                     std::to_string(h)),
-              std::string::npos)
+    EXPECT_NE(
+        e.find(std::to_string(n) + " views of " + std::to_string(w) + "x" + std::to_string(h)),
+        std::string::npos)
         << e;
     EXPECT_NE(e.find("tiles of " + std::to_string(tile_w) + "x" + std::to_string(tile_h) +
                      " (gutter " + std::to_string(o.gutter) + ")"),
@@ -262,10 +261,10 @@ TEST(TexturePlan, EveryLayoutKeepsItsPromisesOrIsImpossible) {
     for (int n : {1, 2, 5, 9, 17, 40, 81}) {
       for (int max_layers : {1, 2, 3, 8, 81}) {
         for (int max_size : {4, 20, 45, 100, 300}) {
-          for (auto [w, h] : {std::pair{1, 1}, std::pair{8, 8}, std::pair{30, 6},
-                              std::pair{5, 17}, std::pair{13, 7}}) {
-            for (auto [gutter, align] : {std::pair{0, 1}, std::pair{4, 1}, std::pair{4, 4},
-                                         std::pair{2, 1}}) {
+          for (auto [w, h] : {std::pair{1, 1}, std::pair{8, 8}, std::pair{30, 6}, std::pair{5, 17},
+                              std::pair{13, 7}}) {
+            for (auto [gutter, align] :
+                 {std::pair{0, 1}, std::pair{4, 1}, std::pair{4, 4}, std::pair{2, 1}}) {
               if (gutter % block_size(format)) continue;
               TexturePlanOptions o;
               o.format = format;
@@ -361,17 +360,17 @@ TEST(TexturePlan, PackLayoutsAreThoseOfBefore) {
   for (const Known& k : known) {
     for (TextureFormat format : k.bc ? std::vector{TextureFormat::Bc1Srgb, TextureFormat::Bc3Srgb}
                                      : std::vector{TextureFormat::Rgba8Srgb}) {
-      SCOPED_TRACE(::testing::Message() << format_name(format) << ": " << k.n << " views of "
-                                        << k.w << "x" << k.h << ", " << k.max_layers
-                                        << " layers of " << k.max_size);
+      SCOPED_TRACE(::testing::Message()
+                   << format_name(format) << ": " << k.n << " views of " << k.w << "x" << k.h
+                   << ", " << k.max_layers << " layers of " << k.max_size);
       PackOptions o;
       o.max_layers = k.max_layers;
       o.max_layer_size = k.max_size;
       const TextureLayout L = plan_pack_layout(k.w, k.h, k.n, o, format);
       EXPECT_EQ(std::tuple(L.layers, L.tiles_x, L.tiles_y, L.tile_width, L.tile_height, L.gutter,
                            L.layer_width, L.layer_height),
-                std::tuple(k.layers, k.tiles_x, k.tiles_y, k.tile_w, k.tile_h, k.gutter,
-                           k.layer_w, k.layer_h));
+                std::tuple(k.layers, k.tiles_x, k.tiles_y, k.tile_w, k.tile_h, k.gutter, k.layer_w,
+                           k.layer_h));
       EXPECT_EQ(L.format, format);
       EXPECT_EQ(L.slot_of_view, every_view(k.n));  // every view, slot = view
     }
@@ -421,10 +420,10 @@ TEST(TexturePlan, ManifestTextureObjectsOfBeforeStillLoad) {
   // View 13: slot 13, layer 1, tile 4 of 9 (column 1, row 1).
   EXPECT_EQ(address_of_view(L, 13).view, (TexelRect{24, 20, 10, 6}));
   const std::string written = manifest_to_json(read);
-  for (const char* field : {"\"file\": \"texture.ktx2\"", "\"format\": \"bc3\"",
-                            "\"encoder\": \"squish-cluster\"", "\"layers\": 3", "\"tiles_x\": 3",
-                            "\"tiles_y\": 3", "\"tile_width\": 20", "\"tile_height\": 16",
-                            "\"gutter\": 4", "\"layer_width\": 60", "\"layer_height\": 48"}) {
+  for (const char* field :
+       {"\"file\": \"texture.ktx2\"", "\"format\": \"bc3\"", "\"encoder\": \"squish-cluster\"",
+        "\"layers\": 3", "\"tiles_x\": 3", "\"tiles_y\": 3", "\"tile_width\": 20",
+        "\"tile_height\": 16", "\"gutter\": 4", "\"layer_width\": 60", "\"layer_height\": 48"}) {
     EXPECT_NE(written.find(field), std::string::npos) << field << " in\n" << written;
   }
   write_text(dir / "lightfield.json", written);
