@@ -24,14 +24,13 @@ class InternalError : public std::logic_error {
 
 [[noreturn]] inline void internal_error(const char* file, int line, const std::string& what) {
   std::ostringstream s;
-  s << "internal error at " << file << ":" << line << ": " << what
-    << " (this is a bug in lfedit)";
+  s << "internal error at " << file << ":" << line << ": " << what << " (this is a bug in lfedit)";
   throw InternalError(s.str());
 }
 
 }  // namespace lf
 
-#define LF_CHECK(cond, what)                                      \
-  do {                                                            \
+#define LF_CHECK(cond, what)                                       \
+  do {                                                             \
     if (!(cond)) ::lf::internal_error(__FILE__, __LINE__, (what)); \
   } while (0)

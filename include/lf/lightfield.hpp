@@ -77,17 +77,17 @@ inline constexpr int kLightFieldFormatVersion = 1;
 struct ViewInfo {
   int row = 0;
   int col = 0;
-  double a = 0.0;    // position on the UV rectangle
+  double a = 0.0;  // position on the UV rectangle
   double b = 0.0;
   std::string file;  // relative to the NAME.lf folder, e.g. "views/r000_c000.png"
 };
 
 // Where the data came from and how it was processed; free-form fields are kept as JSON text.
 struct Provenance {
-  std::string source;                       // e.g. "hci:/path/to/cotton" or "synthetic:spheres"
-  std::string tool;                         // the lfedit command that made it
-  std::optional<double> calibration_rms_px; // set by ingest rig
-  std::string matting_json;                 // method and parameters, JSON object text or empty
+  std::string source;                        // e.g. "hci:/path/to/cotton" or "synthetic:spheres"
+  std::string tool;                          // the lfedit command that made it
+  std::optional<double> calibration_rms_px;  // set by ingest rig
+  std::string matting_json;                  // method and parameters, JSON object text or empty
 };
 
 // A packed texture (NAME.lf/texture.ktx2): the "texture" object of the manifest (schema in the
@@ -104,7 +104,7 @@ struct LightFieldInfo {
   int version = kLightFieldFormatVersion;
   int rows = 0;
   int cols = 0;
-  int width = 0;   // view resolution in texels
+  int width = 0;  // view resolution in texels
   int height = 0;
   Rect uv;
   Rect st;
@@ -112,7 +112,7 @@ struct LightFieldInfo {
   AlphaMode alpha = AlphaMode::Opaque;        // of the view files
   std::vector<ViewInfo> views;                // rows*cols entries, row-major
   Provenance provenance;
-  std::optional<PackedTexture> texture;       // set once packed (lfedit pack)
+  std::optional<PackedTexture> texture;  // set once packed (lfedit pack)
 
   int view_count() const { return rows * cols; }
   int view_index(int row, int col) const { return row * cols + col; }

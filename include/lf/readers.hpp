@@ -134,23 +134,22 @@ LightFieldInfo ingest_stanford(const std::filesystem::path& dir, const std::file
 // RIG.json, the camera and the field; as are missing images and cameras that share no region.
 struct RigCameraReport {
   std::string name;
-  double condition = 0.0;       // condition number of the (unit-norm) homography
-  double coverage = 0.0;        // fraction of the whole ST rectangle the camera covers
+  double condition = 0.0;  // condition number of the (unit-norm) homography
+  double coverage = 0.0;   // fraction of the whole ST rectangle the camera covers
   // How far (texels) the camera's covered region reaches past the common rectangle at its
   // nearest side: 0 for the cameras that bound it. A camera far from all others is misplaced
   // or mis-calibrated.
   int margin = 0;
 };
 struct RigReport {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // common rectangle in texels of the whole ST rectangle
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;   // common rectangle in texels of the whole ST rectangle
   int full_width = 0, full_height = 0;  // view_size
   Rect st;                              // the common rectangle in the light field's frame
   std::vector<RigCameraReport> cameras;
-  std::string summary() const;          // several lines for the command to print
+  std::string summary() const;  // several lines for the command to print
 };
 LightFieldInfo ingest_rig(const std::filesystem::path& rig_json,
-                          const std::filesystem::path& images_dir,
-                          const std::filesystem::path& out, const IngestOptions& options = {},
-                          RigReport* report = nullptr);
+                          const std::filesystem::path& images_dir, const std::filesystem::path& out,
+                          const IngestOptions& options = {}, RigReport* report = nullptr);
 
 }  // namespace lf

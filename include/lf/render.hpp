@@ -26,7 +26,7 @@ enum class Backend {
 };
 
 struct RenderOptions {
-  int width = 512;   // output size in pixels
+  int width = 512;  // output size in pixels
   int height = 512;
   bool quiet = false;  // no progress on the terminal
   Backend backend = Backend::Gpu;
@@ -40,16 +40,15 @@ struct RenderOptions {
   void check() const;
 };
 
-
 // What the scene reads, worked out from the geometry before any view is decoded.
 struct LightFieldNeeds {
-  int index = -1;                  // into Scene::lightfields
-  std::shared_ptr<LightField> lf;  // opened (manifest only) when the render expression uses it
-  bool views_read = false;         // false when only cameras() refers to it
-  std::vector<int> views;          // the views any ray of the render can touch, sorted
+  int index = -1;                      // into Scene::lightfields
+  std::shared_ptr<LightField> lf;      // opened (manifest only) when the render expression uses it
+  bool views_read = false;             // false when only cameras() refers to it
+  std::vector<int> views;              // the views any ray of the render can touch, sorted
   Channels channels = Channels::Rgba;  // Rgb for opaque light fields: alpha is never read
-  size_t file_bytes = 0;           // size on disk of those view files
-  size_t decoded_bytes = 0;        // their texels in memory
+  size_t file_bytes = 0;               // size on disk of those view files
+  size_t decoded_bytes = 0;            // their texels in memory
   // Whether an operator reads its alpha (over, in, composite with alpha factors, *, GLSL, …);
   // false when alpha is only carried to the output.
   bool alpha_read_by_operators = false;
@@ -80,12 +79,12 @@ std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOpt
 
 struct RenderStats {
   double seconds = 0.0;
-  long long rays = 0;            // light field samples taken
-  long long nonfinite_fixed = 0; // pixels that were not finite and were cleared (should be 0)
+  long long rays = 0;             // light field samples taken
+  long long nonfinite_fixed = 0;  // pixels that were not finite and were cleared (should be 0)
   // GPU backend: start-up (context, texture upload, compile) and each frame's draw + read-back.
   double context_ms = 0.0, upload_ms = 0.0, compile_ms = 0.0;
   std::vector<double> draw_ms;
-  int passes = 0;                // draw calls per frame (lens passes x output tiles)
+  int passes = 0;  // draw calls per frame (lens passes x output tiles)
 };
 
 // Renders the scene's render expression on the CPU. `needs` must come from analyze_scene and

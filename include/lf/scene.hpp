@@ -38,9 +38,9 @@ using NodePtr = std::shared_ptr<const Node>;
 }  // namespace ir
 
 struct LightFieldDecl {
-  std::string name;                // the first declaration name it was bound to, or "" if inline
-  std::filesystem::path path;      // resolved against the scene file's folder
-  SourceLoc loc;                   // of the load(...) form
+  std::string name;            // the first declaration name it was bound to, or "" if inline
+  std::filesystem::path path;  // resolved against the scene file's folder
+  SourceLoc loc;               // of the load(...) form
 };
 
 struct ParamDecl {
@@ -54,20 +54,20 @@ struct GlslFunction {
   enum class Kind { Apply, Warp, Blend };
   Kind kind = Kind::Apply;
   std::string name;
-  std::string params;    // the parameter list text between the parentheses
-  std::string body;      // the text between the braces, verbatim
-  SourceLoc loc;         // of the name
-  SourceLoc body_loc;    // of the first character after '{' (for mapping glslang errors)
+  std::string params;  // the parameter list text between the parentheses
+  std::string body;    // the text between the braces, verbatim
+  SourceLoc loc;       // of the name
+  SourceLoc body_loc;  // of the first character after '{' (for mapping glslang errors)
 };
 
 struct Scene {
-  std::filesystem::path file;      // the scene file (or a name given for text)
-  std::string source;              // its full text, for diagnostics
+  std::filesystem::path file;               // the scene file (or a name given for text)
+  std::string source;                       // its full text, for diagnostics
   std::vector<LightFieldDecl> lightfields;  // one per distinct load() path, in first-use order
   std::vector<ParamDecl> params;
   std::vector<GlslFunction> glsl;
-  ir::NodePtr render;              // Type Image or Clear (a LightField is projected through the
-                                   // canonical pinhole, noted in implicit_project)
+  ir::NodePtr render;  // Type Image or Clear (a LightField is projected through the
+                       // canonical pinhole, noted in implicit_project)
   bool implicit_project = false;
   SourceLoc render_loc;
 

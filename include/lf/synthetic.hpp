@@ -29,7 +29,7 @@ struct SynthTexture {
 };
 
 struct SynthPlane {
-  Rect rect;               // the textured rectangle (texture coordinates: a*|right|, b*|up|)
+  Rect rect;  // the textured rectangle (texture coordinates: a*|right|, b*|up|)
   SynthTexture texture;
   double soft_edge = 0.0;  // metres over which alpha ramps from 0 at the border to full
   float opacity = 1.0f;    // alpha multiplier
@@ -38,8 +38,8 @@ struct SynthPlane {
 struct SynthSphere {
   Vec3 center{0.0};
   double radius = 0.1;
-  SynthTexture texture;     // on (longitude, latitude) times radius
-  double soft_edge = 0.0;   // fraction of the radius over which alpha falls at the silhouette
+  SynthTexture texture;    // on (longitude, latitude) times radius
+  double soft_edge = 0.0;  // fraction of the radius over which alpha falls at the silhouette
   float opacity = 1.0f;
   // Diffuse shading under a fixed light from the upper left front, (-0.4, 0.5, 1) normalized:
   // colour *= 1 - shading + shading * max(0, n . light). 0 leaves the texture as it is. The
@@ -67,7 +67,7 @@ struct CaptureOptions {
   double st_depth = 1.0;       // the ST plane is z = -st_depth
   double st_half_width = 0.5;  // ST rectangle: centre (0,0,-st_depth) +- half extents
   double st_half_height = 0.5;
-  int width = 64;              // view resolution
+  int width = 64;  // view resolution
   int height = 64;
   ColorSpace color_space = ColorSpace::Srgb;  // how the views are to be stored
   std::string source = "synthetic";
@@ -87,7 +87,7 @@ Capture render_capture(const SynthScene& scene, const CaptureOptions& options);
 
 // Ready-made scenes used by the demo and the tests.
 SynthScene synth_checker_plane(double depth, double half_extent, double period);
-SynthScene synth_spheres();     // two soft-edged textured spheres, no background (alpha)
-SynthScene synth_backdrop();    // a textured wall with a soft-edged card in front (opaque)
+SynthScene synth_spheres();   // two soft-edged textured spheres, no background (alpha)
+SynthScene synth_backdrop();  // a textured wall with a soft-edged card in front (opaque)
 
 }  // namespace lf

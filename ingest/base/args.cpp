@@ -1,9 +1,9 @@
 // The argument parser shared by every subcommand.
 #include "args.hpp"
 
-#include <cmath>
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "lf/error.hpp"
 
@@ -119,7 +119,6 @@ void parse_size(const std::string& text, const std::string& option, int* width, 
   *width = w;
   *height = h;
 }
-
 
 double parse_number(const std::string& text, const std::string& option) {
   size_t used = 0;

@@ -1,17 +1,17 @@
 // `lfedit ingest`, `lfedit pack` and `lfedit bench pack`: parse, call the library, print.
+#include "ingest_commands.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <stdexcept>
 
-#include "ingest_commands.hpp"
-
 #include "args.hpp"
-#include "lf/error.hpp"
-#include "lf/readers.hpp"
-#include "lf/lightfield.hpp"
 #include "bench_pack.hpp"
+#include "lf/error.hpp"
+#include "lf/lightfield.hpp"
 #include "lf/pack.hpp"
+#include "lf/readers.hpp"
 
 namespace lf {
 
@@ -34,7 +34,6 @@ constexpr const char* kIngestUsage =
 
 constexpr const char* kKinds = "lfedit ingest knows: hci, grid, stanford, rig";
 
-
 double parse_units(const std::string& text) {
   if (text == "mm") return 0.001;
   if (text == "cm") return 0.01;
@@ -53,13 +52,10 @@ constexpr const char* kPackUsage =
     "  outnumber N, default 2048) and records its layout in NAME.lf/lightfield.json.\n"
     "  auto: BC1 when every alpha is 1, else BC3. Default encoder: squish-cluster.\n";
 
-
-
 }  // namespace
 
 int run_pack(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--format", "--encoder", "--max-layers"},
-                  {});
+  const Args args(argv, {"--format", "--encoder", "--max-layers"}, {});
   const std::string& dir = args.need(0, "a light field folder (lfedit pack NAME.lf)");
   if (args.positional().size() > 1) {
     throw Error("unexpected argument '" + args.positional()[1] + "'");
@@ -77,8 +73,7 @@ int run_pack(const std::vector<std::string>& argv) {
 }
 
 int run_bench_pack(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--hci", "--csv", "--plot", "--size"},
-                  {});
+  const Args args(argv, {"--hci", "--csv", "--plot", "--size"}, {});
   if (!args.positional().empty()) {
     throw Error("unexpected argument '" + args.positional()[0] + "'");
   }

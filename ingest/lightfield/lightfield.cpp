@@ -6,11 +6,11 @@
 #include "lf/lightfield.hpp"
 
 #include <algorithm>
-#include <cstring>
-#include <map>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <functional>
+#include <map>
 
 #include "files.hpp"
 #include "lf/error.hpp"
@@ -304,8 +304,8 @@ std::shared_ptr<LightField> LightField::from_views(LightFieldInfo info, std::vec
     const Image& image = views[i];
     if (image.width != in.width || image.height != in.height ||
         image.pixels.size() != size_t(in.width) * size_t(in.height)) {
-      throw Error(where + ": " + view_label(in, i) + " is " + std::to_string(image.width) +
-                  "x" + std::to_string(image.height) + " but the light field's views are " +
+      throw Error(where + ": " + view_label(in, i) + " is " + std::to_string(image.width) + "x" +
+                  std::to_string(image.height) + " but the light field's views are " +
                   std::to_string(in.width) + "x" + std::to_string(in.height));
     }
     if (const std::string bad = detail::first_nonfinite(image); !bad.empty()) {
@@ -374,8 +374,8 @@ void LightField::load_packed_views(const std::vector<int>& views) {
   const TextureLayout& layout = packed.layout;
   const fs::path file = dir_ / packed.file;
   const Ktx2Texture tex = read_ktx2(file);
-  if (tex.width != layout.layer_width || tex.height != layout.layer_height || tex.layers != layout.layers ||
-      tex.format != layout.format)
+  if (tex.width != layout.layer_width || tex.height != layout.layer_height ||
+      tex.layers != layout.layers || tex.format != layout.format)
     throw Error(file.string() + ": the texture is " + format_name(tex.format) + " " +
                 std::to_string(tex.width) + "x" + std::to_string(tex.height) + "x" +
                 std::to_string(tex.layers) + " but lightfield.json's \"texture\" says " +

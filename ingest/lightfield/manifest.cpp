@@ -198,7 +198,6 @@ std::string pretty_json(const ordered_json& j, int indent) {
   return inline_json(j);
 }
 
-
 // The optional "texture" object: every field is checked alone and against the light field, so a
 // renderer can address the texture from the manifest without opening it.
 PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
@@ -215,14 +214,14 @@ PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
   const std::string format = r.string(t, at, "format");
   const std::optional<TextureFormat> parsed = format_from_name(format);
   if (!parsed || !packable(*parsed)) {
-    r.fail("texture.format", "expected one of \"bc1\", \"bc3\", \"rgba8\", got \"" +
-                                 format + "\"");
+    r.fail("texture.format", "expected one of \"bc1\", \"bc3\", \"rgba8\", got \"" + format + "\"");
   }
   packed.encoder = r.string(t, at, "encoder");
   if (packed.encoder.empty()) r.fail("texture.encoder", "expected an encoder name, got \"\"");
   auto positive = [&](const char* key) {
     const int v = r.integer(t, at, key);
-    if (v < 1) r.fail(ManifestReader::join(at, key), "expected at least 1, got " + std::to_string(v));
+    if (v < 1)
+      r.fail(ManifestReader::join(at, key), "expected at least 1, got " + std::to_string(v));
     return v;
   };
   TextureLayout& tex = packed.layout;
@@ -235,7 +234,8 @@ PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
   tex.tile_width = positive("tile_width");
   tex.tile_height = positive("tile_height");
   tex.gutter = r.integer(t, at, "gutter");
-  if (tex.gutter < 0) r.fail("texture.gutter", "expected 0 or more, got " + std::to_string(tex.gutter));
+  if (tex.gutter < 0)
+    r.fail("texture.gutter", "expected 0 or more, got " + std::to_string(tex.gutter));
   tex.layer_width = positive("layer_width");
   tex.layer_height = positive("layer_height");
   // Every view in its own slot, in order.
@@ -254,13 +254,14 @@ PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
                                       n(info.height) + " with a gutter of " + n(tex.gutter));
   }
   if (tex.layer_width != tex.tiles_x * tex.tile_width) {
-    r.fail("texture.layer_width", "expected tiles_x * tile_width = " +
-                                      n(tex.tiles_x * tex.tile_width) + ", got " + n(tex.layer_width));
+    r.fail("texture.layer_width",
+           "expected tiles_x * tile_width = " + n(tex.tiles_x * tex.tile_width) + ", got " +
+               n(tex.layer_width));
   }
   if (tex.layer_height != tex.tiles_y * tex.tile_height) {
-    r.fail("texture.layer_height", "expected tiles_y * tile_height = " +
-                                       n(tex.tiles_y * tex.tile_height) + ", got " +
-                                       n(tex.layer_height));
+    r.fail("texture.layer_height",
+           "expected tiles_y * tile_height = " + n(tex.tiles_y * tex.tile_height) + ", got " +
+               n(tex.layer_height));
   }
   const long long per_layer = tex.slots_per_layer();
   const long long needed = (info.view_count() + per_layer - 1) / per_layer;
@@ -277,8 +278,10 @@ PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
                             n(tex.tile_height));
     }
     if (per_layer > 1 && tex.gutter % block) {
-      r.fail("texture.gutter", "tiled BC layers need a gutter that is a multiple of 4 (so no "
-                               "block spans two views), got " + n(tex.gutter));
+      r.fail("texture.gutter",
+             "tiled BC layers need a gutter that is a multiple of 4 (so no "
+             "block spans two views), got " +
+                 n(tex.gutter));
     }
   }
   return packed;
@@ -479,10 +482,9 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
     parallel_for(0, info.views.size(), [&](size_t i) {
       const Image image = make_view(int(i));
       if (image.width != info.width || image.height != info.height) {
-        throw Error(where + ": " + view_label(info, i) + " is " +
-                    std::to_string(image.width) + "x" + std::to_string(image.height) +
-                    " but the light field's views are " + std::to_string(info.width) + "x" +
-                    std::to_string(info.height));
+        throw Error(where + ": " + view_label(info, i) + " is " + std::to_string(image.width) +
+                    "x" + std::to_string(image.height) + " but the light field's views are " +
+                    std::to_string(info.width) + "x" + std::to_string(info.height));
       }
       write_image(tmp / info.views[i].file, image);
       progress.advance();
@@ -605,8 +607,8 @@ std::string describe_lightfield(const LightField& lf) {
   if (in.texture) {
     const TextureLayout& t = in.texture->layout;
     s << "  packed        " << in.texture->file << ": " << format_name(t.format) << " ("
-      << in.texture->encoder << "), " << t.layers
-      << " layers of " << t.layer_width << " x " << t.layer_height;
+      << in.texture->encoder << "), " << t.layers << " layers of " << t.layer_width << " x "
+      << t.layer_height;
     if (t.slots_per_layer() > 1)
       s << ", " << t.tiles_x << " x " << t.tiles_y << " tiles of " << t.tile_width << " x "
         << t.tile_height << " (gutter " << t.gutter << ")";

@@ -2,8 +2,6 @@
 // of error against time, the atomic write of texture and manifest, and `lfedit bench pack`.
 #include "lf/pack.hpp"
 
-#include "bench_pack.hpp"
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,11 +13,12 @@
 #include <limits>
 #include <sstream>
 
+#include "bench_pack.hpp"
 #include "files.hpp"
 #include "lf/error.hpp"
 #include "lf/readers.hpp"
-#include "parallel.hpp"
 #include "lf/synthetic.hpp"
+#include "parallel.hpp"
 
 namespace lf {
 
@@ -465,15 +464,13 @@ std::string bench_pack(const BenchPackOptions& options) {
     const PackReport& p = r.report;
     std::snprintf(line, sizeof line, "%-18s %-6s %-17s %9s %9s %9.2f %9.2f %8.2f\n",
                   r.light_field.c_str(), format_name(p.texture.layout.format),
-                  p.texture.encoder.c_str(),
-                  db(p.rgb_psnr).c_str(), db(p.alpha_psnr).c_str(), p.mpix_per_s(),
-                  p.mpix_per_s_per_core(), p.seconds);
+                  p.texture.encoder.c_str(), db(p.rgb_psnr).c_str(), db(p.alpha_psnr).c_str(),
+                  p.mpix_per_s(), p.mpix_per_s_per_core(), p.seconds);
     table << line;
-    csv << r.light_field << "," << format_name(p.texture.layout.format) << ","
-        << p.texture.encoder << ","
-        << db(p.rgb_psnr) << "," << db(p.alpha_psnr) << "," << fixed(p.mpix_per_s(), 3) << ","
-        << fixed(p.mpix_per_s_per_core(), 3) << "," << p.threads << "," << fixed(p.seconds, 3)
-        << "\n";
+    csv << r.light_field << "," << format_name(p.texture.layout.format) << "," << p.texture.encoder
+        << "," << db(p.rgb_psnr) << "," << db(p.alpha_psnr) << "," << fixed(p.mpix_per_s(), 3)
+        << "," << fixed(p.mpix_per_s_per_core(), 3) << "," << p.threads << ","
+        << fixed(p.seconds, 3) << "\n";
   }
   table << "threads: " << worker_count() << "\n";
   if (!options.csv.empty()) {

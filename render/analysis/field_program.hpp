@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "ir.hpp"
 #include "lf/geometry.hpp"
 #include "lf/image.hpp"
 #include "lf/lightfield.hpp"
 #include "lf/render.hpp"
-#include "ir.hpp"
 #include "lf/scene.hpp"
 
 namespace lf::detail {
@@ -55,13 +55,13 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const ir::Node& n, cons
 struct RayOp {
   enum class Kind { Affine, Twist, Blend };
   Kind kind = Kind::Affine;
-  Mat4 m{1.0};                  // Affine: r -> m r
-  Vec3 axis{0.0, 1.0, 0.0};     // Twist: unit axis through `origin`
+  Mat4 m{1.0};               // Affine: r -> m r
+  Vec3 axis{0.0, 1.0, 0.0};  // Twist: unit axis through `origin`
   Vec3 origin{0.0};
   double radians_per_metre = 0.0;
   std::shared_ptr<RayOp> f1, f2;  // Blend: the two warps, and the points that weight them
   Vec3 w1{0.0}, w2{0.0};
-  Rect uv, st;                  // Twist, Blend: the leaf's planes in this op's frame
+  Rect uv, st;  // Twist, Blend: the leaf's planes in this op's frame
 };
 
 // Applies ops in order; returns false when the ray became undefined (parallel to a plane,
@@ -75,14 +75,14 @@ struct FieldNode {
   const LightField* lf = nullptr;
   int lightfield_index = -1;
   std::vector<RayOp> chain;
-  bool rigid = true;       // the chain has only affine ops
-  Mat4 to_leaf{1.0};       // for rigid chains: the whole chain as one matrix
+  bool rigid = true;  // the chain has only affine ops
+  Mat4 to_leaf{1.0};  // for rigid chains: the whole chain as one matrix
   // Combine
   ir::Op op = ir::Op::PorterDuffOp;
   ir::PorterDuff pd = ir::PorterDuff::Over;
   ir::Op fa = ir::Op::BlendOne, fb = ir::Op::BlendOne;  // Composite factors
   ir::ApplyFn apply_fn = ir::ApplyFn::Multiply;
-  int a = -1, b = -1;      // child indices
+  int a = -1, b = -1;  // child indices
 };
 
 // A compiled field expression; the CPU evaluates it with eval_field (cpu/cpu_eval.hpp).

@@ -12,8 +12,8 @@
 
 #include "field_program.hpp"
 #include "lf/error.hpp"
-#include "parallel.hpp"
 #include "lf/render.hpp"
+#include "parallel.hpp"
 
 namespace lf {
 namespace detail {
@@ -211,7 +211,9 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const Node& n, const En
 
 namespace {
 
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // Rotates p about the line through `origin` along the unit vector `axis` (Rodrigues' formula).
 Vec3 rotate_about(const Vec3& p, const Vec3& origin, const Vec3& axis, double angle) {
@@ -273,7 +275,8 @@ bool apply_op(const RayOp& op, Ray& ray) {
       double w = (d1 + d2 > 0.0) ? d2 / (d1 + d2) : 0.5;  // weight of F1
       if (!std::isfinite(w)) w = 0.5;
       Vec3 pu1, ps1, pu2, ps2;
-      if (!plane_points(r1, op.uv, op.st, &pu1, &ps1) || !plane_points(r2, op.uv, op.st, &pu2, &ps2))
+      if (!plane_points(r1, op.uv, op.st, &pu1, &ps1) ||
+          !plane_points(r2, op.uv, op.st, &pu2, &ps2))
         return false;
       return ray_through(w * pu1 + (1.0 - w) * pu2, w * ps1 + (1.0 - w) * ps2, ray);
     }

@@ -163,7 +163,8 @@ class ViewFinder {
     const LightFieldInfo& info = lf.info();
     const Rect& uv = info.uv;
     Vec3 normal = glm::normalize(uv.normal());
-    double extent = std::max({glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin)});
+    double extent =
+        std::max({glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin)});
     double height = glm::dot(eye - uv.origin, normal);
     std::set<int>& out = sets_[i];
     if (std::abs(height) <= 1e-9 * std::max(1.0, extent)) {
@@ -250,7 +251,8 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
     need.index = int(i);
     if (!any.count(int(i))) continue;
     try {
-      auto found = in_memory ? in_memory->find(scene.lightfields[i].path) : LightFieldMap::const_iterator{};
+      auto found =
+          in_memory ? in_memory->find(scene.lightfields[i].path) : LightFieldMap::const_iterator{};
       if (in_memory && found != in_memory->end())
         need.lf = found->second;
       else
@@ -264,7 +266,8 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
   collect_ops(*root, needs.operators);
   std::set<int> alpha_readers;
   collect_alpha_readers(*root, false, alpha_readers);
-  for (auto& need : needs.lightfields) need.alpha_read_by_operators = alpha_readers.count(need.index) > 0;
+  for (auto& need : needs.lightfields)
+    need.alpha_read_by_operators = alpha_readers.count(need.index) > 0;
 
   EvalContext cx{&scene, &needs, options.backend == Backend::Gpu};
   if (options.backend == Backend::Cpu) detail::reject_cpu_unsupported(cx, *root);
@@ -377,7 +380,8 @@ std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOpt
   s << "\n";
   s << "rays per pixel: " << needs.lens_samples_per_pixel
     << " (lens samples times the projections each one looks through)\n";
-  s << "backend: " << (options.backend == Backend::Cpu ? "cpu (reference evaluator)" : "gpu") << "\n";
+  s << "backend: " << (options.backend == Backend::Cpu ? "cpu (reference evaluator)" : "gpu")
+    << "\n";
   return s.str();
 }
 

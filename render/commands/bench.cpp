@@ -10,6 +10,10 @@
 // OpenCV warpAffine shift-and-sum of the 81 HCI cotton views, beside lfedit's 81-camera refocus
 // of the same scene, with the PSNR of the one against the other. Every timing is the median of
 // several frames after a warm-up one; temporary files go to a folder of the process's own.
+#include "bench.hpp"
+
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,20 +22,18 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
-#include <unistd.h>
 
-#include "bench.hpp"
+#include "args.hpp"
 #include "field_program.hpp"
 #include "ingest_commands.hpp"
-#include "render_commands.hpp"
-#include "args.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
-#include "lf/readers.hpp"
 #include "lf/pack.hpp"
-#include "parallel.hpp"
+#include "lf/readers.hpp"
 #include "lf/render.hpp"
 #include "lf/synthetic.hpp"
+#include "parallel.hpp"
+#include "render_commands.hpp"
 
 namespace lf {
 
@@ -141,8 +143,8 @@ struct LfSize {
 };
 
 // The benchmark rows of one light field size.
-void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_size, std::vector<Row>& rows,
-                      std::string* startup) {
+void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_size,
+                      std::vector<Row>& rows, std::string* startup) {
   CaptureOptions cap;
   cap.rows = size.rows;
   cap.cols = size.cols;
@@ -174,14 +176,16 @@ void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_s
 
   // Pinhole at the centre camera, against the exact radiance.
   {
-    const Vec3 eye = capture.info.camera_position(capture.info.view_index(size.rows / 2, size.cols / 2));
+    const Vec3 eye =
+        capture.info.camera_position(capture.info.view_index(size.rows / 2, size.cols / 2));
     std::ostringstream s;
     s << std::setprecision(17) << decl << "render project((" << eye.x << ", " << eye.y << ", 0), "
       << plane_text(1.0, 0.5) << ", L)\n";
     Image exact(out_size, out_size);
     parallel_for(0, size_t(out_size), [&](size_t y) {
       for (int x = 0; x < out_size; ++x)
-        exact.at(x, int(y)) = truth.radiance(detail::pixel_ray(eye, capture.info.st, x, int(y), out_size, out_size));
+        exact.at(x, int(y)) =
+            truth.radiance(detail::pixel_ray(eye, capture.info.st, x, int(y), out_size, out_size));
     });
     Row row{name, "pinhole at a camera", 1};
     row.against = "exact";
@@ -195,8 +199,9 @@ void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_s
       row.gpu_ms = t.ms;
       row.gpu_psnr = psnr_srgb(t.image, exact);
       std::ostringstream st;
-      st << name << ": context " << fmt(t.stats.context_ms, 1) << " ms, upload " << fmt(t.stats.upload_ms, 1)
-         << " ms, compile " << fmt(t.stats.compile_ms, 1) << " ms (pinhole)";
+      st << name << ": context " << fmt(t.stats.context_ms, 1) << " ms, upload "
+         << fmt(t.stats.upload_ms, 1) << " ms, compile " << fmt(t.stats.compile_ms, 1)
+         << " ms (pinhole)";
       *startup += st.str() + "\n";
     }
     rows.push_back(row);
@@ -205,8 +210,8 @@ void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_s
   const double focus = 0.8, radius = 0.06;
   auto refocus = [&](int samples) {
     std::ostringstream s;
-    s << std::setprecision(17) << decl << "render sum(i in disk(center: (0, 0, 0), right: (" << radius
-      << ", 0, 0), up: (0, " << radius << ", 0), samples: " << samples << ")) project(i, "
+    s << std::setprecision(17) << decl << "render sum(i in disk(center: (0, 0, 0), right: ("
+      << radius << ", 0, 0), up: (0, " << radius << ", 0), samples: " << samples << ")) project(i, "
       << plane_text(focus, 0.5 * focus) << ", L)\n";
     return s.str();
   };
@@ -299,13 +304,14 @@ std::string bench_opencv_peer(const BenchOptions& options) {
     << ", float, " << worker_count() << " threads), disparity " << d << "\n";
   s << "  OpenCV shift-and-sum      " << fmt(cv_ms, 1) << " ms\n";
   for (Backend b : {Backend::Cpu, Backend::Gpu}) {
-    if ((b == Backend::Cpu && options.backend == "gpu") || (b == Backend::Gpu && options.backend == "cpu"))
+    if ((b == Backend::Cpu && options.backend == "gpu") ||
+        (b == Backend::Gpu && options.backend == "cpu"))
       continue;
     ro.backend = b;
     Timed t = time_scene(text.str(), none, ro, b == Backend::Gpu ? 5 : (options.quick ? 1 : 3));
     s << "  lfedit refocus (" << (b == Backend::Cpu ? "cpu" : "gpu") << ")      " << fmt(t.ms, 1)
-      << " ms   OpenCV / lfedit = " << fmt(cv_ms / t.ms, 2)
-      << "   same refocus: PSNR " << fmt(psnr_srgb(t.image, peer_image), 2) << " dB\n";
+      << " ms   OpenCV / lfedit = " << fmt(cv_ms / t.ms, 2) << "   same refocus: PSNR "
+      << fmt(psnr_srgb(t.image, peer_image), 2) << " dB\n";
   }
   return s.str();
 }
@@ -409,7 +415,8 @@ int run_bench(const std::vector<std::string>& argv) {
   }
   Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes"});
   const std::string& what = args.need(0, "what to measure (render or pack)");
-  if (what != "render") throw Error("bench: unknown benchmark '" + what + "'; available: render, pack");
+  if (what != "render")
+    throw Error("bench: unknown benchmark '" + what + "'; available: render, pack");
   BenchOptions options;
   options.quick = args.flag("--quick");
   options.csv = args.value("--csv").value_or("");

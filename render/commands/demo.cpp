@@ -7,14 +7,13 @@
 #include <fstream>
 #include <sstream>
 
-#include "render_commands.hpp"
-
 #include "args.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/pack.hpp"
 #include "lf/render.hpp"
 #include "lf/synthetic.hpp"
+#include "render_commands.hpp"
 
 namespace lf {
 
@@ -129,13 +128,14 @@ int run_demo(const std::vector<std::string>& argv) {
                  "param k = 240 in [-720, 720]\n"
                  "warp twisted = twist(axis: (0, 1, 0), origin: (0, 0, -1.05), "
                  "degrees_per_metre: k)\n"
-                 "render project((0, 0, 0), " + focal_plane("1.0") +
-                 ", warp(spheres, twisted) over backdrop)\n");
+                 "render project((0, 0, 0), " +
+                 focal_plane("1.0") + ", warp(spheres, twisted) over backdrop)\n");
   write_text(dir / "aperture.lfs",
              "# A wide disk aperture (64 samples) focused on the near sphere.\n" + decls +
                  "param depth = 0.8 in [0.3, 10.0]\n" +
                  "render sum(i in disk(center: (0, 0, 0), right: (0.08, 0, 0), up: (0, 0.08, 0), "
-                 "samples: 64)) project(i, " + focal_plane("depth") + ", spheres over backdrop)\n");
+                 "samples: 64)) project(i, " +
+                 focal_plane("depth") + ", spheres over backdrop)\n");
 
   // 4. Render.
   RenderOptions ro;

@@ -4,13 +4,12 @@
 #include <cstdio>
 #include <iostream>
 
-#include "render_commands.hpp"
-
 #include "args.hpp"
 #include "gpu_context.hpp"
 #include "ingest_commands.hpp"
 #include "lf/error.hpp"
 #include "lf/render.hpp"
+#include "render_commands.hpp"
 
 namespace lf {
 
@@ -26,7 +25,6 @@ void check_output_name(const std::filesystem::path& out) {
   if (!parent.empty() && !std::filesystem::is_directory(parent))
     throw Error(out.string() + ": the folder " + parent.string() + " does not exist");
 }
-
 
 constexpr const char* kRenderUsage =
     "usage: lfedit render SCENE.lfs -o OUT.png|OUT.exr|OUT.tif [--size WxH] [--set NAME=VALUE]...\n"
@@ -67,17 +65,19 @@ constexpr const char* kBenchUsage =
 }  // namespace
 
 int run_render(const std::vector<std::string>& argv) {
-  Args args(argv, {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat"},
-            {"--explain"}, {"--set"});
+  Args args(argv, {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat"}, {"--explain"},
+            {"--set"});
   const std::string& scene_file = args.need(0, "a scene file (SCENE.lfs)");
   RenderOptions options;
-  if (auto size = args.value("--size")) parse_size(*size, "--size", &options.width, &options.height);
+  if (auto size = args.value("--size"))
+    parse_size(*size, "--size", &options.width, &options.height);
   options.quiet = args.flag("--quiet");
   std::string backend = args.value("--backend").value_or("gpu");
   if (backend != "cpu" && backend != "gpu")
     throw Error("--backend: expected cpu or gpu, got '" + backend + "'");
   options.backend = backend == "cpu" ? Backend::Cpu : Backend::Gpu;
-  if (auto m = args.value("--max-layers")) options.max_layers = parse_positive_int(*m, "--max-layers");
+  if (auto m = args.value("--max-layers"))
+    options.max_layers = parse_positive_int(*m, "--max-layers");
   int repeat = 0;
   if (auto r = args.value("--repeat")) repeat = parse_positive_int(*r, "--repeat");
   auto out = args.value("-o");
@@ -140,7 +140,8 @@ int run_info(const std::vector<std::string>& argv) {
 std::vector<Command> render_commands() {
   return {
       {"info", run_info, "describe a light field or the GPU: info NAME.lf, info --gpu", kInfoUsage},
-      {"render", run_render, "render a scene: render SCENE.lfs -o OUT.png --size WxH", kRenderUsage},
+      {"render", run_render, "render a scene: render SCENE.lfs -o OUT.png --size WxH",
+       kRenderUsage},
       {"demo", run_demo, "run the whole pipeline on a built-in synthetic capture", kDemoUsage},
       {"bench", run_bench, "measure error against run time: bench render|pack [...]", kBenchUsage},
   };

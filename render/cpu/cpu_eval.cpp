@@ -25,19 +25,32 @@ Rgba porter_duff(ir::PorterDuff op, const Rgba& a, const Rgba& b) {
   using ir::PorterDuff;
   const float aa = a.a, ab = b.a;
   switch (op) {
-    case PorterDuff::Clear: return Rgba(0.0f);
-    case PorterDuff::Copy: return a;
-    case PorterDuff::Dest: return b;
-    case PorterDuff::Over: return a + b * (1.0f - aa);
-    case PorterDuff::DestOver: return a * (1.0f - ab) + b;
-    case PorterDuff::In: return a * ab;
-    case PorterDuff::DestIn: return b * aa;
-    case PorterDuff::Out: return a * (1.0f - ab);
-    case PorterDuff::DestOut: return b * (1.0f - aa);
-    case PorterDuff::Atop: return a * ab + b * (1.0f - aa);
-    case PorterDuff::DestAtop: return a * (1.0f - ab) + b * aa;
-    case PorterDuff::Xor: return a * (1.0f - ab) + b * (1.0f - aa);
-    case PorterDuff::Plus: return a + b;
+    case PorterDuff::Clear:
+      return Rgba(0.0f);
+    case PorterDuff::Copy:
+      return a;
+    case PorterDuff::Dest:
+      return b;
+    case PorterDuff::Over:
+      return a + b * (1.0f - aa);
+    case PorterDuff::DestOver:
+      return a * (1.0f - ab) + b;
+    case PorterDuff::In:
+      return a * ab;
+    case PorterDuff::DestIn:
+      return b * aa;
+    case PorterDuff::Out:
+      return a * (1.0f - ab);
+    case PorterDuff::DestOut:
+      return b * (1.0f - aa);
+    case PorterDuff::Atop:
+      return a * ab + b * (1.0f - aa);
+    case PorterDuff::DestAtop:
+      return a * (1.0f - ab) + b * aa;
+    case PorterDuff::Xor:
+      return a * (1.0f - ab) + b * (1.0f - aa);
+    case PorterDuff::Plus:
+      return a + b;
   }
   return Rgba(0.0f);
 }
@@ -45,11 +58,16 @@ Rgba porter_duff(ir::PorterDuff op, const Rgba& a, const Rgba& b) {
 namespace {
 float factor(ir::Op f, float other_alpha) {
   switch (f) {
-    case Op::BlendZero: return 0.0f;
-    case Op::BlendOne: return 1.0f;
-    case Op::BlendAlpha: return other_alpha;
-    case Op::BlendOneMinusAlpha: return 1.0f - other_alpha;
-    default: internal_error(__FILE__, __LINE__, "composite factor");
+    case Op::BlendZero:
+      return 0.0f;
+    case Op::BlendOne:
+      return 1.0f;
+    case Op::BlendAlpha:
+      return other_alpha;
+    case Op::BlendOneMinusAlpha:
+      return 1.0f - other_alpha;
+    default:
+      internal_error(__FILE__, __LINE__, "composite factor");
   }
 }
 }  // namespace
@@ -60,23 +78,34 @@ Rgba composite(ir::Op fa, ir::Op fb, const Rgba& a, const Rgba& b) {
 
 Rgba apply_builtin(ir::ApplyFn fn, const Rgba& a, const Rgba& b) {
   switch (fn) {
-    case ir::ApplyFn::Multiply: return a * b;
-    case ir::ApplyFn::Screen: return a + b - a * b;
-    case ir::ApplyFn::Add: return a + b;
-    case ir::ApplyFn::Min: return glm::min(a, b);
-    case ir::ApplyFn::Max: return glm::max(a, b);
-    case ir::ApplyFn::Glsl: break;
+    case ir::ApplyFn::Multiply:
+      return a * b;
+    case ir::ApplyFn::Screen:
+      return a + b - a * b;
+    case ir::ApplyFn::Add:
+      return a + b;
+    case ir::ApplyFn::Min:
+      return glm::min(a, b);
+    case ir::ApplyFn::Max:
+      return glm::max(a, b);
+    case ir::ApplyFn::Glsl:
+      break;
   }
   internal_error(__FILE__, __LINE__, "glsl apply reached the CPU evaluator");
 }
 
 Rgba combine(const FieldNode& node, const Rgba& a, const Rgba& b) {
   switch (node.op) {
-    case Op::PorterDuffOp: return porter_duff(node.pd, a, b);
-    case Op::Composite: return composite(node.fa, node.fb, a, b);
-    case Op::Multiply: return a * b;
-    case Op::Apply: return apply_builtin(node.apply_fn, a, b);
-    default: internal_error(__FILE__, __LINE__, "combine op");
+    case Op::PorterDuffOp:
+      return porter_duff(node.pd, a, b);
+    case Op::Composite:
+      return composite(node.fa, node.fb, a, b);
+    case Op::Multiply:
+      return a * b;
+    case Op::Apply:
+      return apply_builtin(node.apply_fn, a, b);
+    default:
+      internal_error(__FILE__, __LINE__, "combine op");
   }
 }
 
@@ -232,7 +261,8 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
     std::vector<Rgba> buf;
     ev.eval(*root, tile, env, buf);
     for (int y = 0; y < tile.h; ++y)
-      for (int x = 0; x < tile.w; ++x) out.at(tile.x0 + x, tile.y0 + y) = buf[size_t(y) * tile.w + x];
+      for (int x = 0; x < tile.w; ++x)
+        out.at(tile.x0 + x, tile.y0 + y) = buf[size_t(y) * tile.w + x];
     rays += ev.rays();
     progress.advance();
   });
@@ -248,7 +278,8 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
     }
   }
   if (stats) {
-    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     stats->rays = rays;
     stats->nonfinite_fixed = fixed_pixels;
   }

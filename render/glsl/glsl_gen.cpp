@@ -39,8 +39,7 @@ const std::map<std::string, std::string>& helper_library() {
        "}\n"},
       {"lf_translate",
        "mat4 lf_translate(vec3 t) { mat4 m = mat4(1.0); m[3] = vec4(t, 1.0); return m; }\n"},
-      {"lf_scale",
-       "mat4 lf_scale(float s) { mat4 m = mat4(s); m[3][3] = 1.0; return m; }\n"},
+      {"lf_scale", "mat4 lf_scale(float s) { mat4 m = mat4(s); m[3][3] = 1.0; return m; }\n"},
       {"lf_rotate",
        "mat4 lf_rotate(vec3 axis, float degrees) {\n"
        "  vec3 a = normalize(axis);\n"
@@ -89,7 +88,8 @@ const std::map<std::string, std::string>& helper_library() {
       {"lf_blend_mix",
        "// The paper's F_look: two warped rays mixed through their plane points, F1 weighted by\n"
        "// d2 / (d1 + d2), d the distance from w1 and w2 to the ray.\n"
-       "Ray lf_blend_mix(Ray r, Ray r1, bool ok1, Ray r2, bool ok2, vec3 w1, vec3 w2, inout bool ok,\n"
+       "Ray lf_blend_mix(Ray r, Ray r1, bool ok1, Ray r2, bool ok2, vec3 w1, vec3 w2, inout bool "
+       "ok,\n"
        "                 mat4 to_frame, vec3 uo, vec3 ur, vec3 uu, vec3 so, vec3 sr, vec3 su) {\n"
        "  if (!ok1 && !ok2) { ok = false; return r; }\n"
        "  if (!ok1 || !ok2) return ok1 ? r1 : r2;\n"
@@ -125,9 +125,9 @@ const std::map<std::string, std::string>& helper_library() {
 // The order in which helpers must appear (a helper before those that call it).
 const std::vector<std::string>& helper_order() {
   static const std::vector<std::string> order = {
-      "lf_xform", "lf_translate", "lf_scale", "lf_rotate", "lf_plane_points", "lf_twist",
-      "lf_blend_mix", "pd_over", "pd_dest_over", "pd_in", "pd_dest_in", "pd_out", "pd_dest_out",
-      "pd_atop", "pd_dest_atop", "pd_xor"};
+      "lf_xform",     "lf_translate", "lf_scale",     "lf_rotate", "lf_plane_points", "lf_twist",
+      "lf_blend_mix", "pd_over",      "pd_dest_over", "pd_in",     "pd_dest_in",      "pd_out",
+      "pd_dest_out",  "pd_atop",      "pd_dest_atop", "pd_xor"};
   return order;
 }
 
@@ -135,19 +135,20 @@ const std::vector<std::string>& helper_order() {
 struct ChainOp {
   enum class Kind { Affine, Twist, Blend, Glsl };
   Kind kind = Kind::Affine;
-  std::string m;                       // Affine: the mat4 applied to the ray
-  std::string axis, origin, rate;      // Twist
-  std::shared_ptr<ChainOp> f1, f2;     // Blend
+  std::string m;                    // Affine: the mat4 applied to the ray
+  std::string axis, origin, rate;   // Twist
+  std::shared_ptr<ChainOp> f1, f2;  // Blend
   std::string w1, w2;
-  std::string glsl;                    // Glsl: the mangled function name
-  const Node* transform = nullptr;     // Affine: the IR of the transform, and whether inverted
+  std::string glsl;                 // Glsl: the mangled function name
+  const Node* transform = nullptr;  // Affine: the IR of the transform, and whether inverted
   bool inverted = false;
-  bool lens_dependent = false;         // the op changes with the lens sample
+  bool lens_dependent = false;  // the op changes with the lens sample
 };
 
 class Generator {
  public:
-  Generator(const Scene& scene, const std::vector<LightFieldBinding>& lfs, const std::vector<int>& shapes)
+  Generator(const Scene& scene, const std::vector<LightFieldBinding>& lfs,
+            const std::vector<int>& shapes)
       : scene_(scene), lfs_(lfs), shapes_(shapes) {}
 
   GeneratedProgram run(const Node& root) {
@@ -164,17 +165,19 @@ class Generator {
     s << "out vec4 frag;\n";
     s << "uniform vec2 u_size;  // output size in pixels\n";
     for (size_t i = 0; i < params_.size(); ++i)
-      if (params_[i]) s << "uniform float u_param" << i << ";  // " << scene_.params[i].name << "\n";
+      if (params_[i])
+        s << "uniform float u_param" << i << ";  // " << scene_.params[i].name << "\n";
     for (size_t k = 0; k < out_.sums.size(); ++k) {
       s << "layout(std430, binding = " << k << ") readonly buffer Lens" << k << " { vec4 lens" << k
         << "[]; };  // xyz: point, w: weight\n";
       s << "uniform int u_lens" << k << "_begin;\nuniform int u_lens" << k << "_end;\n";
     }
     if (!out_.fast_leaves.empty())
-      s << "struct Taps { ivec4 slot; vec4 w; };  // unused: weight 0; slot.x -2: eye off the UV plane\n";
+      s << "struct Taps { ivec4 slot; vec4 w; };  // unused: weight 0; slot.x -2: eye off the UV "
+           "plane\n";
     for (size_t f = 0; f < out_.fast_leaves.size(); ++f)
-      s << "layout(std430, binding = " << out_.fast_leaves[f].binding << ") readonly buffer Fast" << f
-        << " { Taps fast" << f << "[]; };\n";
+      s << "layout(std430, binding = " << out_.fast_leaves[f].binding << ") readonly buffer Fast"
+        << f << " { Taps fast" << f << "[]; };\n";
     for (size_t i = 0; i < lfs_.size(); ++i)
       if (sampled_.count(int(i)))
         s << "layout(binding = " << lfs_[i].unit << ") uniform sampler2DArray u_lf" << i << ";\n";
@@ -201,7 +204,9 @@ class Generator {
   }
 
   std::string temp(const char* prefix) { return prefix + std::to_string(counter_++); }
-  void line(int depth, const std::string& text) { main_ << std::string(size_t(2 * depth), ' ') << text << "\n"; }
+  void line(int depth, const std::string& text) {
+    main_ << std::string(size_t(2 * depth), ' ') << text << "\n";
+  }
   [[noreturn]] void fail(const SourceLoc& loc, const std::string& message) {
     throw Error(scene_.diagnostic(loc, message));
   }
@@ -209,32 +214,46 @@ class Generator {
   // --- numbers, vectors, transforms: pure expressions ---
   std::string num(const Node& n) {
     switch (n.op) {
-      case Op::Constant: return n.type == ir::Type::Vec3 ? vec3_literal(n.vec) : glsl_float(n.number);
+      case Op::Constant:
+        return n.type == ir::Type::Vec3 ? vec3_literal(n.vec) : glsl_float(n.number);
       case Op::Param:
         if (params_.size() < scene_.params.size()) params_.resize(scene_.params.size(), false);
         params_[size_t(n.param_index())] = true;
         return "u_param" + std::to_string(n.param_index());
-      case Op::LensVar: return "lv" + std::to_string(n.lens_depth());
-      case Op::Neg: return "(-" + num(n.operand()) + ")";
-      case Op::Add: return "(" + num(n.lhs()) + " + " + num(n.rhs()) + ")";
-      case Op::Sub: return "(" + num(n.lhs()) + " - " + num(n.rhs()) + ")";
-      case Op::Mul: return "(" + num(n.lhs()) + " * " + num(n.rhs()) + ")";
-      case Op::Div: return "(" + num(n.lhs()) + " / " + num(n.rhs()) + ")";
+      case Op::LensVar:
+        return "lv" + std::to_string(n.lens_depth());
+      case Op::Neg:
+        return "(-" + num(n.operand()) + ")";
+      case Op::Add:
+        return "(" + num(n.lhs()) + " + " + num(n.rhs()) + ")";
+      case Op::Sub:
+        return "(" + num(n.lhs()) + " - " + num(n.rhs()) + ")";
+      case Op::Mul:
+        return "(" + num(n.lhs()) + " * " + num(n.rhs()) + ")";
+      case Op::Div:
+        return "(" + num(n.lhs()) + " / " + num(n.rhs()) + ")";
       case Op::MakeVec3:
         return "vec3(" + num(n.x()) + ", " + num(n.y()) + ", " + num(n.z()) + ")";
-      default: internal_error(__FILE__, __LINE__, std::string("not a number: ") + ir::op_name(n.op));
+      default:
+        internal_error(__FILE__, __LINE__, std::string("not a number: ") + ir::op_name(n.op));
     }
   }
 
   std::string transform(const Node& n) {
     switch (n.op) {
-      case Op::Translate: helpers_.insert("lf_translate"); return "lf_translate(" + num(n.offset()) + ")";
+      case Op::Translate:
+        helpers_.insert("lf_translate");
+        return "lf_translate(" + num(n.offset()) + ")";
       case Op::Rotate:
         helpers_.insert("lf_rotate");
         return "lf_rotate(" + num(n.axis()) + ", " + num(n.degrees()) + ")";
-      case Op::Scale: helpers_.insert("lf_scale"); return "lf_scale(" + num(n.factor()) + ")";
-      case Op::Compose: return "(" + transform(n.outer()) + " * " + transform(n.inner()) + ")";
-      default: internal_error(__FILE__, __LINE__, std::string("not a transform: ") + ir::op_name(n.op));
+      case Op::Scale:
+        helpers_.insert("lf_scale");
+        return "lf_scale(" + num(n.factor()) + ")";
+      case Op::Compose:
+        return "(" + transform(n.outer()) + " * " + transform(n.inner()) + ")";
+      default:
+        internal_error(__FILE__, __LINE__, std::string("not a transform: ") + ir::op_name(n.op));
     }
   }
 
@@ -280,7 +299,8 @@ class Generator {
   // --- images: statements into main, returning the vec4 variable ---
   std::string image(const Node& n, int depth) {
     switch (n.op) {
-      case Op::ClearField: return "vec4(0.0)";
+      case Op::ClearField:
+        return "vec4(0.0)";
       case Op::Project: {
         out_.operators.insert(ir::operator_name(n));
         std::string eye = temp("e"), ray = temp("r");
@@ -288,7 +308,8 @@ class Generator {
         eye_node_ = &n.eye();
         line(depth, "vec3 " + eye + " = " + num(n.eye()) + ";");
         line(depth, "Ray " + ray + " = Ray(" + eye + ", " + num(screen.center()) + " + ndc.x * " +
-                        num(screen.right()) + " + ndc.y * " + num(screen.up()) + " - " + eye + ");");
+                        num(screen.right()) + " + ndc.y * " + num(screen.up()) + " - " + eye +
+                        ");");
         // The field with its warps pushed to the leaves (the pass the CPU's compile_field uses).
         lowered_.push_back(ir::push_warps_to_leaves(n.field_ptr()));
         std::string result = field(*lowered_.back(), ray, depth);
@@ -304,9 +325,10 @@ class Generator {
         out_.sums.push_back(&n);
         std::string acc = temp("acc"), s = temp("s");
         line(depth, "vec4 " + acc + " = vec4(0.0);");
-        line(depth, "for (int " + s + " = u_lens" + std::to_string(k) + "_begin; " + s + " < u_lens" +
-                        std::to_string(k) + "_end; ++" + s + ") {");
-        line(depth + 1, "vec3 lv" + std::to_string(n.depth()) + " = lens" + std::to_string(k) + "[" + s + "].xyz;");
+        line(depth, "for (int " + s + " = u_lens" + std::to_string(k) + "_begin; " + s +
+                        " < u_lens" + std::to_string(k) + "_end; ++" + s + ") {");
+        line(depth + 1, "vec3 lv" + std::to_string(n.depth()) + " = lens" + std::to_string(k) +
+                            "[" + s + "].xyz;");
         sums_open_.push_back({k, n.depth(), s});
         std::string body = image(n.body(), depth + 1);
         sums_open_.pop_back();
@@ -321,21 +343,27 @@ class Generator {
         std::string a = image(n.a(), depth), b = image(n.b(), depth);
         return combine(n, a, b, depth);
       }
-      default: internal_error(__FILE__, __LINE__, std::string("not an image: ") + ir::op_name(n.op));
+      default:
+        internal_error(__FILE__, __LINE__, std::string("not an image: ") + ir::op_name(n.op));
     }
   }
 
   std::string factor(const Node& f, const std::string& other) {
     switch (f.op) {
-      case Op::BlendZero: return "0.0";
-      case Op::BlendOne: return "1.0";
-      case Op::BlendAlpha: return other + ".a";
-      case Op::BlendOneMinusAlpha: return "(1.0 - " + other + ".a)";
+      case Op::BlendZero:
+        return "0.0";
+      case Op::BlendOne:
+        return "1.0";
+      case Op::BlendAlpha:
+        return other + ".a";
+      case Op::BlendOneMinusAlpha:
+        return "(1.0 - " + other + ".a)";
       case Op::BlendGlsl: {
         glsl_used_.insert(f.glsl_index());
         return glsl::mangled_name(scene_.glsl[size_t(f.glsl_index())]) + "(" + other + ")";
       }
-      default: internal_error(__FILE__, __LINE__, "composite factor");
+      default:
+        internal_error(__FILE__, __LINE__, "composite factor");
     }
   }
 
@@ -345,10 +373,18 @@ class Generator {
       case Op::PorterDuffOp: {
         out_.operators.insert(ir::operator_name(n));
         switch (n.pd) {
-          case ir::PorterDuff::Clear: expr = "vec4(0.0)"; break;
-          case ir::PorterDuff::Copy: expr = a; break;
-          case ir::PorterDuff::Dest: expr = b; break;
-          case ir::PorterDuff::Plus: expr = a + " + " + b; break;
+          case ir::PorterDuff::Clear:
+            expr = "vec4(0.0)";
+            break;
+          case ir::PorterDuff::Copy:
+            expr = a;
+            break;
+          case ir::PorterDuff::Dest:
+            expr = b;
+            break;
+          case ir::PorterDuff::Plus:
+            expr = a + " + " + b;
+            break;
           default: {
             std::string fn = std::string("pd_") + ir::porter_duff_name(n.pd);
             helpers_.insert(fn);
@@ -368,18 +404,30 @@ class Generator {
       case Op::Apply:
         out_.operators.insert(ir::operator_name(n));
         switch (n.apply_fn) {
-          case ir::ApplyFn::Multiply: expr = a + " * " + b; break;
-          case ir::ApplyFn::Screen: expr = a + " + " + b + " - " + a + " * " + b; break;
-          case ir::ApplyFn::Add: expr = a + " + " + b; break;
-          case ir::ApplyFn::Min: expr = "min(" + a + ", " + b + ")"; break;
-          case ir::ApplyFn::Max: expr = "max(" + a + ", " + b + ")"; break;
+          case ir::ApplyFn::Multiply:
+            expr = a + " * " + b;
+            break;
+          case ir::ApplyFn::Screen:
+            expr = a + " + " + b + " - " + a + " * " + b;
+            break;
+          case ir::ApplyFn::Add:
+            expr = a + " + " + b;
+            break;
+          case ir::ApplyFn::Min:
+            expr = "min(" + a + ", " + b + ")";
+            break;
+          case ir::ApplyFn::Max:
+            expr = "max(" + a + ", " + b + ")";
+            break;
           case ir::ApplyFn::Glsl:
             glsl_used_.insert(n.glsl_index());
-            expr = glsl::mangled_name(scene_.glsl[size_t(n.glsl_index())]) + "(" + a + ", " + b + ")";
+            expr =
+                glsl::mangled_name(scene_.glsl[size_t(n.glsl_index())]) + "(" + a + ", " + b + ")";
             break;
         }
         break;
-      default: internal_error(__FILE__, __LINE__, "combine");
+      default:
+        internal_error(__FILE__, __LINE__, "combine");
     }
     std::string t = temp("t");
     line(depth, "vec4 " + t + " = " + expr + ";");
@@ -434,14 +482,15 @@ class Generator {
         apply_op(*op.f1, r1, ok1, to_frame, planes, depth);
         apply_op(*op.f2, r2, ok2, to_frame, planes, depth);
         line(depth, r + " = lf_blend_mix(" + r + ", " + r1 + ", " + ok1 + ", " + r2 + ", " + ok2 +
-                        ", " + op.w1 + ", " + op.w2 + ", " + ok + ", " + to_frame + ", " + planes + ");");
+                        ", " + op.w1 + ", " + op.w2 + ", " + ok + ", " + to_frame + ", " + planes +
+                        ");");
         break;
       }
     }
   }
 
-  std::string leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain, bool rigid,
-                   int depth) {
+  std::string leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain,
+                   bool rigid, int depth) {
     const int i = n.lightfield_index();
     LF_CHECK(i >= 0 && i < int(lfs_.size()) && lfs_[size_t(i)].lf, "leaf without a light field");
     sampled_.insert(i);
@@ -463,8 +512,9 @@ class Generator {
       if (fast_leaf(n, r, chain, depth, result)) return result;
     } else {
       const std::string planes = vec3_literal(info.uv.origin) + ", " + vec3_literal(info.uv.right) +
-                                 ", " + vec3_literal(info.uv.up) + ", " + vec3_literal(info.st.origin) +
-                                 ", " + vec3_literal(info.st.right) + ", " + vec3_literal(info.st.up);
+                                 ", " + vec3_literal(info.uv.up) + ", " +
+                                 vec3_literal(info.st.origin) + ", " + vec3_literal(info.st.right) +
+                                 ", " + vec3_literal(info.st.up);
       for (size_t k = 0; k < chain.size(); ++k) {
         // The affine ops after k map frame k to the leaf; their inverse brings the leaf's planes
         // into frame k.
@@ -480,11 +530,11 @@ class Generator {
   }
 
   // Reads leaf n through the fast path (see FastLeaf) into a new variable t, or returns false
-  // when it does not apply: the leaf must sit in a sum, behind affine ops that do not change with the sample, and
-  // the eye may depend on the innermost sum's variable only. `ray` is already in the leaf's
-  // frame.
-  bool fast_leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain, int depth,
-                 const std::string& t) {
+  // when it does not apply: the leaf must sit in a sum, behind affine ops that do not change with
+  // the sample, and the eye may depend on the innermost sum's variable only. `ray` is already in
+  // the leaf's frame.
+  bool fast_leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain,
+                 int depth, const std::string& t) {
     if (sums_open_.empty() || !eye_node_) return false;
     for (const auto& op : chain)
       if (op.kind != ChainOp::Kind::Affine || op.lens_dependent || !op.transform) return false;
@@ -540,32 +590,36 @@ class Generator {
   }
 
   // GLSL that sets i0, i1, f for the camera axis positions `p` (increasing along `x`).
-  static std::string axis_code(const std::string& x, const std::vector<double>& p, const std::string& i0,
-                               const std::string& i1, const std::string& f) {
+  static std::string axis_code(const std::string& x, const std::vector<double>& p,
+                               const std::string& i0, const std::string& i1, const std::string& f) {
     std::ostringstream s;
     const int n = int(p.size());
     s << "  int " << i0 << " = 0, " << i1 << " = 0;\n  float " << f << " = 0.0;\n";
     if (n == 1) return s.str();
     double step;
     if (regular(p, &step)) {
-      s << "  {\n    float g = (" << x << " - " << glsl_float(p[0]) << ") * " << glsl_float(1.0 / step)
-        << ";\n";
-      s << "    if (g >= " << (n - 1) << ".0) { " << i0 << " = " << i1 << " = " << (n - 1) << "; }\n";
-      s << "    else if (g > 0.0) { " << i0 << " = int(floor(g)); " << i1 << " = " << i0 << " + 1; " << f
-        << " = g - float(" << i0 << "); }\n  }\n";
+      s << "  {\n    float g = (" << x << " - " << glsl_float(p[0]) << ") * "
+        << glsl_float(1.0 / step) << ";\n";
+      s << "    if (g >= " << (n - 1) << ".0) { " << i0 << " = " << i1 << " = " << (n - 1)
+        << "; }\n";
+      s << "    else if (g > 0.0) { " << i0 << " = int(floor(g)); " << i1 << " = " << i0 << " + 1; "
+        << f << " = g - float(" << i0 << "); }\n  }\n";
     } else {
       s << "  {\n    const float p[" << n << "] = float[" << n << "](";
       for (int k = 0; k < n; ++k) s << (k ? ", " : "") << glsl_float(p[size_t(k)]);
       s << ");\n";
-      s << "    if (" << x << " >= p[" << (n - 1) << "]) { " << i0 << " = " << i1 << " = " << (n - 1) << "; }\n";
-      s << "    else if (" << x << " > p[0]) {\n      int k = 1;\n      while (k < " << (n - 1) << " && "
-        << x << " >= p[k]) ++k;\n";
-      s << "      " << i0 << " = k - 1; " << i1 << " = k; " << f << " = (" << x << " - p[k - 1]) / (p[k] - p[k - 1]);\n    }\n  }\n";
+      s << "    if (" << x << " >= p[" << (n - 1) << "]) { " << i0 << " = " << i1 << " = "
+        << (n - 1) << "; }\n";
+      s << "    else if (" << x << " > p[0]) {\n      int k = 1;\n      while (k < " << (n - 1)
+        << " && " << x << " >= p[k]) ++k;\n";
+      s << "      " << i0 << " = k - 1; " << i1 << " = k; " << f << " = (" << x
+        << " - p[k - 1]) / (p[k] - p[k - 1]);\n    }\n  }\n";
     }
     // Snap as the CPU does (weights within float precision of 0 or 1), so a ray through a camera
     // reads that camera alone.
     s << "  if (" << f << " < 1e-4) { " << i1 << " = " << i0 << "; " << f << " = 0.0; }\n";
-    s << "  else if (" << f << " > 1.0 - 1e-4) { " << i0 << " = " << i1 << "; " << f << " = 0.0; }\n";
+    s << "  else if (" << f << " > 1.0 - 1e-4) { " << i0 << " = " << i1 << "; " << f
+      << " = 0.0; }\n";
     return s.str();
   }
 
@@ -584,8 +638,8 @@ class Generator {
     s << "  {\n    const vec3 n = " << vec3_literal(n) << ";\n";
     s << "    float d = dot(n, r.dir);\n";
     s << "    bool hit = abs(d) > " << glsl_float(1e-7 * glm::length(n)) << " * length(r.dir);\n";
-    s << "    vec3 p = r.origin + dot(n, " << vec3_literal(rect.origin) << " - r.origin) / (hit ? d : 1.0) * r.dir - "
-      << vec3_literal(rect.origin) << ";\n";
+    s << "    vec3 p = r.origin + dot(n, " << vec3_literal(rect.origin)
+      << " - r.origin) / (hit ? d : 1.0) * r.dir - " << vec3_literal(rect.origin) << ";\n";
     s << "    " << a << " = dot(p, " << vec3_literal(ga) << ");\n";
     s << "    " << b << " = dot(p, " << vec3_literal(gb) << ");\n";
     s << "    inside = inside && hit && " << a << " >= -1e-6 && " << a << " <= 1.000001 && " << b
@@ -608,17 +662,16 @@ class Generator {
     for (int slot = 0; slot < slots; ++slot) address.push_back(address_of_slot(L, slot));
     bool layer_per_slot = true;
     for (const TextureAddress& a : address) {
-      layer_per_slot &= a.layer == a.slot && a.view.x == address[0].view.x &&
-                        a.view.y == address[0].view.y;
+      layer_per_slot &=
+          a.layer == a.slot && a.view.x == address[0].view.x && a.view.y == address[0].view.y;
     }
     const std::string size =
         "vec2(" + glsl_float(L.layer_width) + ", " + glsl_float(L.layer_height) + ")";
     if (layer_per_slot) {
       const bool at_origin = address.empty() || (address[0].view.x == 0 && address[0].view.y == 0);
-      const std::string corner =
-          at_origin ? std::string()
-                    : "vec2(" + glsl_float(address[0].view.x) + ", " +
-                          glsl_float(address[0].view.y) + ") + ";
+      const std::string corner = at_origin ? std::string()
+                                           : "vec2(" + glsl_float(address[0].view.x) + ", " +
+                                                 glsl_float(address[0].view.y) + ") + ";
       s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
       s << "  return textureLod(u_lf" << i << ", vec3((" << corner << "xy + 0.5) / " << size
         << ", float(slot)), 0.0);\n";
@@ -626,8 +679,8 @@ class Generator {
     } else {
       s << "const vec3 lf_slot_origin" << i << "[" << slots << "] = vec3[" << slots << "](";
       for (const TextureAddress& a : address) {
-        s << (a.slot ? ", " : "") << "vec3(" << glsl_float(a.view.x) << ", "
-          << glsl_float(a.view.y) << ", " << glsl_float(a.layer) << ")";
+        s << (a.slot ? ", " : "") << "vec3(" << glsl_float(a.view.x) << ", " << glsl_float(a.view.y)
+          << ", " << glsl_float(a.layer) << ")";
       }
       s << ");\n";
       s << "vec4 lf_slot_tap" << i << "(int slot, vec2 xy) {\n";
@@ -643,7 +696,8 @@ class Generator {
       s << "  return lf_slot_tap" << i << "(view, xy);  // every view uploaded, in order\n";
     } else {
       // Slot of each view (-1: not uploaded, never reached when pruning is right).
-      s << "  const int slots[" << L.slot_of_view.size() << "] = int[" << L.slot_of_view.size() << "](";
+      s << "  const int slots[" << L.slot_of_view.size() << "] = int[" << L.slot_of_view.size()
+        << "](";
       for (size_t k = 0; k < L.slot_of_view.size(); ++k) s << (k ? ", " : "") << L.slot_of_view[k];
       s << ");\n  int slot = slots[view];\n  return slot < 0 ? vec4(0.0) : lf_slot_tap" << i
         << "(slot, xy);\n";
@@ -657,8 +711,8 @@ class Generator {
   static std::string xy_code(const LightFieldInfo& info) {
     std::ostringstream s;
     s << "  vec2 xy = clamp(vec2(sa * " << glsl_float(info.width) << ", (1.0 - sb) * "
-      << glsl_float(info.height) << ") - 0.5, vec2(0.0), vec2(" << glsl_float(info.width - 1) << ", "
-      << glsl_float(info.height - 1) << "));\n";
+      << glsl_float(info.height) << ") - 0.5, vec2(0.0), vec2(" << glsl_float(info.width - 1)
+      << ", " << glsl_float(info.height - 1) << "));\n";
     s << "  vec2 rnd = round(xy);\n  xy = mix(xy, rnd, lessThan(abs(xy - rnd), vec2(1e-3)));\n";
     return s.str();
   }
@@ -670,8 +724,8 @@ class Generator {
     const Vec3 n = info.uv.normal();
     std::ostringstream s;
     s << "vec4 lf_sample_st" << (one_tap ? "1_" : "") << i << "(Ray r, Taps q) {\n";
-    s << "  bool inside = abs(dot(" << vec3_literal(n) << ", r.dir)) > " << glsl_float(1e-7 * glm::length(n))
-      << " * length(r.dir);\n";
+    s << "  bool inside = abs(dot(" << vec3_literal(n) << ", r.dir)) > "
+      << glsl_float(1e-7 * glm::length(n)) << " * length(r.dir);\n";
     s << "  float sa, sb;\n";
     s << plane_code(info.st, "sa", "sb");
     s << xy_code(info);
@@ -694,9 +748,11 @@ class Generator {
     for (int c = 0; c < info.cols; ++c) col_a.push_back(info.views[size_t(c)].a);
     for (int r = 0; r < info.rows; ++r) row_neg_b.push_back(-info.views[size_t(r) * info.cols].b);
     std::ostringstream s;
-    s << "// " << (scene_.lightfields[size_t(i)].name.empty() ? "light field" : scene_.lightfields[size_t(i)].name)
-      << ": " << info.rows << "x" << info.cols << " views of " << info.width << "x" << info.height << ", "
-      << L.layers << " layers of " << L.tiles_x << "x" << L.tiles_y << " tiles\n";
+    s << "// "
+      << (scene_.lightfields[size_t(i)].name.empty() ? "light field"
+                                                     : scene_.lightfields[size_t(i)].name)
+      << ": " << info.rows << "x" << info.cols << " views of " << info.width << "x" << info.height
+      << ", " << L.layers << " layers of " << L.tiles_x << "x" << L.tiles_y << " tiles\n";
     s << tap_functions(i, L);
     s << "vec4 lf_sample" << i << "(Ray r) {\n";
     s << "  float ua, ub, sa, sb;\n  bool inside = true;\n";
@@ -708,8 +764,10 @@ class Generator {
     // The four bilinear taps over the cameras; a snapped weight of 0 skips its tap, so a ray
     // through a camera reads one texture tap, between cameras four.
     const std::string tap = "lf_tap" + std::to_string(i);
-    s << "  vec4 acc = " << tap << "(r0 * " << info.cols << " + c0, xy) * ((1.0 - fr) * (1.0 - fc));\n";
-    s << "  if (fc > 0.0) acc += " << tap << "(r0 * " << info.cols << " + c1, xy) * ((1.0 - fr) * fc);\n";
+    s << "  vec4 acc = " << tap << "(r0 * " << info.cols
+      << " + c0, xy) * ((1.0 - fr) * (1.0 - fc));\n";
+    s << "  if (fc > 0.0) acc += " << tap << "(r0 * " << info.cols
+      << " + c1, xy) * ((1.0 - fr) * fc);\n";
     s << "  if (fr > 0.0) {\n";
     s << "    acc += " << tap << "(r1 * " << info.cols << " + c0, xy) * (fr * (1.0 - fc));\n";
     s << "    if (fc > 0.0) acc += " << tap << "(r1 * " << info.cols << " + c1, xy) * (fr * fc);\n";
@@ -728,9 +786,9 @@ class Generator {
   std::vector<bool> params_;
   int counter_ = 0;
   struct OpenSum {
-    int k;            // index into out_.sums
-    int depth;        // its lens variable's depth
-    std::string loop; // its loop variable
+    int k;             // index into out_.sums
+    int depth;         // its lens variable's depth
+    std::string loop;  // its loop variable
   };
   std::vector<OpenSum> sums_open_;
   const Node* eye_node_ = nullptr;

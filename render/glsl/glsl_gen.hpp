@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "gpu_texture.hpp"
-#include "lf/lightfield.hpp"
 #include "ir.hpp"
+#include "lf/lightfield.hpp"
 #include "lf/scene.hpp"
 
 namespace lf::gpu {
@@ -31,7 +31,7 @@ namespace lf::gpu {
 struct LightFieldBinding {
   const LightField* lf = nullptr;  // null: the render expression does not sample it
   TextureLayout layout;
-  int unit = -1;                   // texture unit of its sampler u_lf<index>
+  int unit = -1;  // texture unit of its sampler u_lf<index>
 };
 
 // A light field seen from eyes that may sit on its UV plane: every ray of such an eye meets the
@@ -41,9 +41,9 @@ struct LightFieldBinding {
 // camera with a non-zero weight — one tap, not four, for an eye on a camera. Samples whose eye
 // is off the plane are marked and take the general path.
 struct FastLeaf {
-  int sum = -1;                    // index into GeneratedProgram::sums: whose samples index the table
-  int depth = 0;                   // the lens variable the eye may depend on
-  const ir::Node* eye = nullptr;   // the projection's eye
+  int sum = -1;   // index into GeneratedProgram::sums: whose samples index the table
+  int depth = 0;  // the lens variable the eye may depend on
+  const ir::Node* eye = nullptr;  // the projection's eye
   // The affine ray operations between the projection and the light field, in the order they
   // apply: (transform, inverted) — `L at T` applies T^-1, `warp(L, transform(T))` applies T.
   std::vector<std::pair<const ir::Node*, bool>> chain;

@@ -54,7 +54,7 @@ struct GpuRenderer::Impl {
   std::vector<std::vector<detail::LensSample>> lens_samples;
   std::vector<unsigned> fast_buffers;
   std::vector<std::vector<int32_t>> fast_tables;
-  std::vector<int> shapes;                        // of the compiled program's fast leaves
+  std::vector<int> shapes;  // of the compiled program's fast leaves
   std::map<std::vector<int>, unsigned> program_cache;
   std::unique_ptr<gpu::RenderTarget> target;
   long long bytes_uploaded = 0;
@@ -89,10 +89,12 @@ struct GpuRenderer::Impl {
       b.unit = unit++;
       if (need.lf->packed()) {
         // Compressed layers go up as they are, in the pack's tiling.
-        textures.push_back(gpu::ArrayTexture::upload_packed(name, *need.lf, need.views, context->info()));
+        textures.push_back(
+            gpu::ArrayTexture::upload_packed(name, *need.lf, need.views, context->info()));
         b.layout = textures.back().layout();
       } else {
-        b.layout = gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
+        b.layout =
+            gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
         textures.push_back(gpu::ArrayTexture::upload(name, *need.lf, b.layout, context->info()));
       }
       bytes_uploaded += textures.back().bytes_uploaded();
@@ -106,8 +108,8 @@ struct GpuRenderer::Impl {
     if (stats) stats->compile_ms = ms_since(t0);
   }
 
-  std::vector<detail::LensSample> samples_of(const detail::EvalContext& cx, const gpu::GeneratedProgram& prog,
-                                             int k) {
+  std::vector<detail::LensSample> samples_of(const detail::EvalContext& cx,
+                                             const gpu::GeneratedProgram& prog, int k) {
     return detail::eval_lens(cx, prog.sums[size_t(k)]->lens(), detail::Env{});
   }
 
@@ -131,15 +133,17 @@ struct GpuRenderer::Impl {
     if (!messages.empty()) {
       std::ostringstream s;
       s << "the generated GLSL program does not compile:\n";
-      for (const auto& m : messages) s << "  " << m.source << ":" << m.line << ": " << m.text << "\n";
+      for (const auto& m : messages)
+        s << "  " << m.source << ":" << m.line << ": " << m.text << "\n";
       s << numbered(program.source);
       internal_error(__FILE__, __LINE__, s.str());
     }
     std::string log;
     gl_program = gpu::compile_program(gpu::fullscreen_vertex_shader(), program.source, &log);
     if (!gl_program)
-      internal_error(__FILE__, __LINE__, "the GL driver refused the generated program:\n" + log +
-                                             "\n" + numbered(program.source));
+      internal_error(
+          __FILE__, __LINE__,
+          "the GL driver refused the generated program:\n" + log + "\n" + numbered(program.source));
     program_cache[shapes] = gl_program;
     if (lens_buffers.size() < program.sums.size()) {
       size_t old = lens_buffers.size();
@@ -182,8 +186,10 @@ struct GpuRenderer::Impl {
   }
 
   // The cameras and weights each lens sample's eye reads, where the eye sits on the light
-  // field's UV plane (glsl_gen.hpp, FastLeaf); slot.x = -2 where it does not. Fills fast_tables (std430 Taps records) and returns each leaf's shape (glsl_gen.hpp).
-  std::vector<int> compute_fast_tables(const detail::EvalContext& cx, const gpu::GeneratedProgram& prog) {
+  // field's UV plane (glsl_gen.hpp, FastLeaf); slot.x = -2 where it does not. Fills fast_tables
+  // (std430 Taps records) and returns each leaf's shape (glsl_gen.hpp).
+  std::vector<int> compute_fast_tables(const detail::EvalContext& cx,
+                                       const gpu::GeneratedProgram& prog) {
     std::vector<int> found;
     fast_tables.assign(prog.fast_leaves.size(), {});
     for (size_t f = 0; f < prog.fast_leaves.size(); ++f) {
@@ -206,8 +212,8 @@ struct GpuRenderer::Impl {
       for (const auto& sample : samples_of(cx, prog, leaf.sum)) {
         env.lens[size_t(leaf.depth)] = sample.point;
         const Vec3 eye = transform_point(m, detail::eval_vec(cx, *leaf.eye, env));
-        const double extent =
-            std::max({glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin), 1.0});
+        const double extent = std::max(
+            {glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin), 1.0});
         int views[4] = {-1, -1, -1, -1}, slot[4] = {-1, -1, -1, -1};
         float w[4] = {0, 0, 0, 0};
         bool fast = std::abs(glm::dot(eye - uv.origin, normal)) <= 1e-9 * extent;
@@ -255,7 +261,8 @@ struct GpuRenderer::Impl {
       glBindBuffer(GL_SHADER_STORAGE_BUFFER, fast_buffers[f]);
       glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(fast_tables[f].size() * sizeof(int32_t)),
                    fast_tables[f].data(), GL_DYNAMIC_DRAW);
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(program.fast_leaves[f].binding), fast_buffers[f]);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(program.fast_leaves[f].binding),
+                       fast_buffers[f]);
     }
   }
 
@@ -305,9 +312,10 @@ struct GpuRenderer::Impl {
     int tile = w >= h ? w : h;
     while (tile > 64 && (long long)tile * tile * inner > budget) tile /= 2;
     const long long tile_pixels = (long long)std::min(tile, w) * std::min(tile, h);
-    const int chunk = root_k >= 0 ? int(std::clamp<long long>(budget / std::max(1LL, tile_pixels * inner), 1,
-                                                               root_samples))
-                                  : 1;
+    const int chunk = root_k >= 0
+                          ? int(std::clamp<long long>(budget / std::max(1LL, tile_pixels * inner),
+                                                      1, root_samples))
+                          : 1;
     glEnable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
     glBlendFunc(GL_ONE, GL_ONE);
@@ -335,7 +343,8 @@ struct GpuRenderer::Impl {
     double ms = ms_since(t0);
     long long fixed = 0;
     for (auto& p : out.pixels)
-      if (!std::isfinite(p.r) || !std::isfinite(p.g) || !std::isfinite(p.b) || !std::isfinite(p.a)) {
+      if (!std::isfinite(p.r) || !std::isfinite(p.g) || !std::isfinite(p.b) ||
+          !std::isfinite(p.a)) {
         p = Rgba(0.0f);
         ++fixed;
       }
@@ -386,15 +395,17 @@ std::string GpuRenderer::explain() const {
     } else {
       for (int slot : b.layout.slot_of_view) uploaded += slot >= 0;
     }
-    s << "  texture of " << (m.scene->lightfields[i].name.empty() ? m.scene->lightfields[i].path.string()
-                                                                  : m.scene->lightfields[i].name)
-      << ": " << uploaded << " of " << b.lf->info().view_count() << " views uploaded, " << b.layout.layers
-      << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height
+    s << "  texture of "
+      << (m.scene->lightfields[i].name.empty() ? m.scene->lightfields[i].path.string()
+                                               : m.scene->lightfields[i].name)
+      << ": " << uploaded << " of " << b.lf->info().view_count() << " views uploaded, "
+      << b.layout.layers << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height
       << (b.lf->packed()
               ? std::string(" (packed ") + format_name(b.layout.format) + ", uploaded as stored)"
               : std::string());
     if (b.layout.slots_per_layer() > 1)
-      s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter " << b.layout.gutter << ")";
+      s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter "
+        << b.layout.gutter << ")";
     s << ", " << gpu::describe_bytes(b.layout.bytes()) << "\n";  // in the layout's format
   }
   s << "  bytes uploaded: " << gpu::describe_bytes(m.bytes_uploaded) << "\n";

@@ -144,13 +144,15 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   const Ktx2Texture tex = read_ktx2(file);  // checked field by field
   if (tex.width != p.layer_width || tex.height != p.layer_height || tex.layers != p.layers ||
       tex.format != p.format)
-    throw Error(file.string() + ": the texture does not match lightfield.json's \"texture\" object");
+    throw Error(file.string() +
+                ": the texture does not match lightfield.json's \"texture\" object");
   if (p.layers > device.max_array_layers || p.layer_width > device.max_texture_size ||
       p.layer_height > device.max_texture_size)
     throw Error("light field '" + name + "': its packed texture has " + std::to_string(p.layers) +
                 " layers of " + size_text(p.layer_width, p.layer_height) + " but the GPU allows " +
                 std::to_string(device.max_array_layers) + " layers of at most " +
-                size_text(device.max_texture_size, device.max_texture_size) + "; pack it again with --max-layers");
+                size_text(device.max_texture_size, device.max_texture_size) +
+                "; pack it again with --max-layers");
   LF_CHECK(p.view_width == info.width && p.view_height == info.height &&
                p.slot_of_view.size() == size_t(info.view_count()),
            "upload_packed: the manifest's layout is not the light field's");
@@ -158,10 +160,17 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   texture.layout_ = p;  // the pack's tiling, every view in its own slot
   const TextureLayout& L = texture.layout_;
   switch (tex.format) {
-    case TextureFormat::Bc1Srgb: texture.format_ = kSrgbAlphaDxt1; break;
-    case TextureFormat::Bc3Srgb: texture.format_ = kSrgbAlphaDxt5; break;
-    case TextureFormat::Rgba8Srgb: texture.format_ = GL_SRGB8_ALPHA8; break;
-    case TextureFormat::Rgba32F: internal_error(__FILE__, __LINE__, "a packed RGBA32F texture");
+    case TextureFormat::Bc1Srgb:
+      texture.format_ = kSrgbAlphaDxt1;
+      break;
+    case TextureFormat::Bc3Srgb:
+      texture.format_ = kSrgbAlphaDxt5;
+      break;
+    case TextureFormat::Rgba8Srgb:
+      texture.format_ = GL_SRGB8_ALPHA8;
+      break;
+    case TextureFormat::Rgba32F:
+      internal_error(__FILE__, __LINE__, "a packed RGBA32F texture");
   }
   const long long bytes = (long long)tex.layer_bytes() * p.layers;
   if (const long long limit = memory_limit(device); limit > 0 && bytes > limit)
@@ -171,11 +180,11 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &texture.id_);
   glTextureStorage3D(texture.id_, 1, texture.format_, L.layer_width, L.layer_height, L.layers);
   if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY)
-    throw Error("light field '" + name + "': the GPU is out of memory for its texture (" + describe_bytes(bytes) + ")");
+    throw Error("light field '" + name + "': the GPU is out of memory for its texture (" +
+                describe_bytes(bytes) + ")");
   else if (e != GL_NO_ERROR)
     throw Error("light field '" + name + "': the GPU refuses its " + format_name(p.format) +
-                " texture (" + gl_error_name(e) +
-                " from glTextureStorage3D)");
+                " texture (" + gl_error_name(e) + " from glTextureStorage3D)");
   glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTextureParameteri(texture.id_, GL_TEXTURE_BASE_LEVEL, 0);

@@ -61,9 +61,10 @@ class ArrayTexture {
   static ArrayTexture upload(const std::string& name, const LightField& lf,
                              const TextureLayout& layout, const DeviceInfo& device);
   // A packed light field (LightField::packed()): the layers of NAME.lf/texture.ktx2 go up as
-  // they are (BC1 as GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT, BC3 as GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT,
-  // RGBA8 as GL_SRGB8_ALPHA8), in the pack's layout; only layers that hold one of `views` are
-  // sent. layout() then describes the pack's tiling (every view in its own slot).
+  // they are (BC1 as GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT, BC3 as
+  // GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT, RGBA8 as GL_SRGB8_ALPHA8), in the pack's layout; only
+  // layers that hold one of `views` are sent. layout() then describes the pack's tiling (every view
+  // in its own slot).
   static ArrayTexture upload_packed(const std::string& name, const LightField& lf,
                                     const std::vector<int>& views, const DeviceInfo& device);
 

@@ -752,7 +752,7 @@ NodePtr Checker::lower_load(const Call& c) {
 
 NodePtr Checker::lower_plane(const Call& c) {
   return make(Op::MakePlane, Type::Plane, c.expr.loc,
-                    {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Vec3})});
+              {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Vec3})});
 }
 
 NodePtr Checker::lower_translate(const Call& c) {
@@ -788,8 +788,7 @@ NodePtr Checker::lower_cameras(const Call& c) {
   const Node* n = l.get();
   while (n->op == Op::At) n = &n->field();
   if (n->op != Op::Load) {
-    std::string found = n->op == Op::PorterDuffOp
-                            ? std::string("'") + ir::operator_name(*n) + "'"
+    std::string found = n->op == Op::PorterDuffOp ? std::string("'") + ir::operator_name(*n) + "'"
                         : n->op == Op::ClearField ? std::string("clear")
                                                   : std::string(ir::operator_name(*n)) + "()";
     source_.error(c.args[0]->loc,
@@ -827,13 +826,13 @@ NodePtr Checker::lower_twist(const Call& c) {
   NodePtr axis = arg(c, 0, {Type::Vec3});
   nonzero_axis(c, 0, *axis);
   return make(Op::WarpTwist, Type::Warp, c.expr.loc,
-                    {axis, arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Number})});
+              {axis, arg(c, 1, {Type::Vec3}), arg(c, 2, {Type::Number})});
 }
 
 NodePtr Checker::lower_blend(const Call& c) {
   return make(Op::WarpBlend, Type::Warp, c.expr.loc,
-                    {arg(c, 0, {Type::Warp}), arg(c, 1, {Type::Warp}), arg(c, 2, {Type::Vec3}),
-                     arg(c, 3, {Type::Vec3})});
+              {arg(c, 0, {Type::Warp}), arg(c, 1, {Type::Warp}), arg(c, 2, {Type::Vec3}),
+               arg(c, 3, {Type::Vec3})});
 }
 
 NodePtr Checker::lower_lut(const Call& c) {
@@ -842,7 +841,7 @@ NodePtr Checker::lower_lut(const Call& c) {
 
 NodePtr Checker::lower_to_light(const Call& c) {
   return make(Op::WarpToLight, Type::Warp, c.expr.loc,
-                    {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::LightField})});
+              {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::LightField})});
 }
 
 NodePtr Checker::lower_warp(const Call& c) {
@@ -961,8 +960,8 @@ NodePtr Checker::lower_porter_duff(const Call& c) {
     a = field_arg(c, 0);
     b = field_arg(c, 1);
   }
-  return ir::make_porter_duff(
-      pd, combine(c.expr.callee_loc, c.fn.name + "()", a->type, b->type), c.expr.loc, a, b);
+  return ir::make_porter_duff(pd, combine(c.expr.callee_loc, c.fn.name + "()", a->type, b->type),
+                              c.expr.loc, a, b);
 }
 
 const std::map<std::string, Checker::Builtin>& Checker::builtins() {

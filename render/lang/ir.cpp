@@ -1,9 +1,10 @@
 // Names of the IR's enumerations and the IR printer.
+#include "ir.hpp"
+
 #include <cmath>
 #include <sstream>
 
 #include "diagnostics.hpp"
-#include "ir.hpp"
 #include "lf/error.hpp"
 #include "lf/scene.hpp"
 
@@ -130,11 +131,11 @@ struct FactsTable {
     pd(PD::Clear, "clear", false, false);
     pd(PD::Copy, "copy", false, false);
     pd(PD::Dest, "dest", false, false);
-    pd(PD::Over, "over", true, false);          // A + B (1 - aA)
+    pd(PD::Over, "over", true, false);           // A + B (1 - aA)
     pd(PD::DestOver, "dest_over", false, true);  // A (1 - aB) + B
-    pd(PD::In, "in", false, true);              // A aB
+    pd(PD::In, "in", false, true);               // A aB
     pd(PD::DestIn, "dest_in", true, false);      // B aA
-    pd(PD::Out, "out", false, true);            // A (1 - aB)
+    pd(PD::Out, "out", false, true);             // A (1 - aB)
     pd(PD::DestOut, "dest_out", true, false);    // B (1 - aA)
     pd(PD::Atop, "atop", true, true);
     pd(PD::DestAtop, "dest_atop", true, true);

@@ -36,7 +36,19 @@ const char* type_name(Type t);
 
 // The twelve Porter-Duff operators, as in Porter & Duff 1984 (A = source, B = destination).
 enum class PorterDuff {
-  Clear, Copy, Dest, Over, DestOver, In, DestIn, Out, DestOut, Atop, DestAtop, Xor, Plus
+  Clear,
+  Copy,
+  Dest,
+  Over,
+  DestOver,
+  In,
+  DestIn,
+  Out,
+  DestOut,
+  Atop,
+  DestAtop,
+  Xor,
+  Plus
 };
 const char* porter_duff_name(PorterDuff op);
 
@@ -78,16 +90,16 @@ enum class Op {
   BlendOneMinusAlpha,  // 1 - alpha of the other operand
   BlendGlsl,           // index: into Scene::glsl (kind Blend)
   // --- fields (Type LightField, Image or Clear) ---
-  Load,        // index: into Scene::lightfields
-  ClearField,  // the transparent black field
-  At,          // kids: field (LightField), T — (L at T)(r) = L(T^-1 r)
+  Load,          // index: into Scene::lightfields
+  ClearField,    // the transparent black field
+  At,            // kids: field (LightField), T — (L at T)(r) = L(T^-1 r)
   PorterDuffOp,  // pd; kids: A, B (for Copy and Dest the unused operand is still present)
-  Composite,   // kids: FA, FB (BlendFactor), A, B — A*FA(B) + B*FB(A)
-  Multiply,    // kids: A, B — component-wise product, alpha included
-  Apply,       // apply_fn (and index for Glsl); kids: A, B
-  Warp,        // kids: field (LightField), F (Warp) — A(F(r))
-  Project,     // kids: eye (Vec3), screen (Plane), field — the pinhole image
-  Sum,         // kids: lens, body (Image); index: the depth of the variable it binds
+  Composite,     // kids: FA, FB (BlendFactor), A, B — A*FA(B) + B*FB(A)
+  Multiply,      // kids: A, B — component-wise product, alpha included
+  Apply,         // apply_fn (and index for Glsl); kids: A, B
+  Warp,          // kids: field (LightField), F (Warp) — A(F(r))
+  Project,       // kids: eye (Vec3), screen (Plane), field — the pinhole image
+  Sum,           // kids: lens, body (Image); index: the depth of the variable it binds
 };
 const char* op_name(Op op);
 
@@ -102,14 +114,14 @@ using NodePtr = std::shared_ptr<const Node>;
 struct Node {
   Op op = Op::Constant;
   Type type = Type::Number;
-  SourceLoc loc;               // where the form stands in the scene file
+  SourceLoc loc;  // where the form stands in the scene file
   std::vector<NodePtr> kids;
-  double number = 0.0;         // Constant (Number); LensDisk sample count
-  Vec3 vec{0.0};               // Constant (Vec3)
-  int index = -1;              // Param, LensVar, Load, WarpGlsl, BlendGlsl, Apply(Glsl), Sum
+  double number = 0.0;  // Constant (Number); LensDisk sample count
+  Vec3 vec{0.0};        // Constant (Vec3)
+  int index = -1;       // Param, LensVar, Load, WarpGlsl, BlendGlsl, Apply(Glsl), Sum
   PorterDuff pd = PorterDuff::Over;
   ApplyFn apply_fn = ApplyFn::Multiply;
-  std::string text;            // WarpLut path; LensVar/Sum variable name (for messages)
+  std::string text;  // WarpLut path; LensVar/Sum variable name (for messages)
 
   bool is_constant() const { return op == Op::Constant; }
 
@@ -318,11 +330,11 @@ RayChain ray_chain(const Node& n);
 // What the passes know about an operator, in one table (ir.cpp): the pruner, --explain, the
 // checker's messages and both backends read it.
 struct OpFacts {
-  const char* name = "?";      // as print(), --explain and the GPU's operator list spell it
-  bool listed = false;         // --explain lists it among the operators a scene uses
-  bool reads_alpha_a = false;  // a combiner: its result depends on operand A's alpha
-  bool reads_alpha_b = false;  //   ... on operand B's alpha (beyond passing it through)
-  bool reads_other_alpha = false;  // a composite() factor: it reads the other operand's alpha
+  const char* name = "?";             // as print(), --explain and the GPU's operator list spell it
+  bool listed = false;                // --explain lists it among the operators a scene uses
+  bool reads_alpha_a = false;         // a combiner: its result depends on operand A's alpha
+  bool reads_alpha_b = false;         //   ... on operand B's alpha (beyond passing it through)
+  bool reads_other_alpha = false;     // a composite() factor: it reads the other operand's alpha
   const char* cpu_refusal = nullptr;  // the CPU backend refuses it with this message
   const char* gpu_refusal = nullptr;  // the GPU backend refuses it with this message
 };

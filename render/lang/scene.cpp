@@ -1,5 +1,4 @@
 // The front end's entry points (lf/scene.hpp): parse and check a scene, diagnostics, params.
-#include "ir.hpp"
 #include "lf/scene.hpp"
 
 #include <charconv>
@@ -10,6 +9,7 @@
 #include "checker.hpp"
 #include "diagnostics.hpp"
 #include "glsl_check.hpp"
+#include "ir.hpp"
 #include "lf/error.hpp"
 #include "parser.hpp"
 

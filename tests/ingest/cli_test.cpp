@@ -1,8 +1,7 @@
 // The argument parser and parse_size.
-#include "args.hpp"
-
 #include <gtest/gtest.h>
 
+#include "args.hpp"
 #include "ingest_support.hpp"
 #include "lf/error.hpp"
 
@@ -79,21 +78,20 @@ TEST(IngestCli, BadCommandLinesSayWhatIsWrong) {
        "--alpha VALUE, --units VALUE, --st-depth VALUE, --st-half-width VALUE, -q/--quiet, "
        "-h/--help)\n"},
       {"ingest frob x" + out,
-       "lfedit ingest: unknown capture kind 'frob' (lfedit ingest knows: hci, grid, stanford, rig)"},
-      {"ingest", "lfedit ingest: missing capture kind (lfedit ingest knows: hci, grid, stanford, rig)"},
+       "lfedit ingest: unknown capture kind 'frob' (lfedit ingest knows: hci, grid, stanford, "
+       "rig)"},
+      {"ingest",
+       "lfedit ingest: missing capture kind (lfedit ingest knows: hci, grid, stanford, rig)"},
       {"ingest hci " + d, "lfedit ingest: missing option -o OUT.lf"},
       {"ingest grid m.json extra" + out, "lfedit ingest: unexpected argument 'extra'"},
       {"ingest rig rig.json" + out, "lfedit ingest: missing the camera images folder"},
-      {hci + " --alpha m",
-       "lfedit ingest: --alpha: not for lfedit ingest hci"},
+      {hci + " --alpha m", "lfedit ingest: --alpha: not for lfedit ingest hci"},
       {"ingest grid m.json" + out + " --units cm",
        "lfedit ingest: --units: only for lfedit ingest stanford"},
-      {stanford + " --units furlongs",
-       "lfedit ingest: --units: expected a number, got 'furlongs'"},
+      {stanford + " --units furlongs", "lfedit ingest: --units: expected a number, got 'furlongs'"},
       {stanford + " --units -2",
        "lfedit ingest: --units: expected mm, cm, m or a positive number of metres per unit"},
-      {stanford + " --st-depth",
-       "lfedit ingest: option --st-depth needs a value"},
+      {stanford + " --st-depth", "lfedit ingest: option --st-depth needs a value"},
       {"pack x.lf --bogus",
        "lfedit pack: unknown option '--bogus' (options here: --format VALUE, --encoder VALUE, "
        "--max-layers VALUE, -q/--quiet, -h/--help)\n"},

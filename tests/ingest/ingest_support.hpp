@@ -75,7 +75,6 @@ inline std::vector<std::string> hidden_entries(const std::filesystem::path& dir)
   return out;
 }
 
-
 inline std::string read_text(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});

@@ -3,13 +3,12 @@
 // was, the manifest's "texture" object, and bad options.
 #include "lf/pack.hpp"
 
-#include "bench_pack.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
+#include "bench_pack.hpp"
 #include "ingest_support.hpp"
 #include "lf/error.hpp"
 #include "lf/ktx2.hpp"

@@ -3,6 +3,8 @@
 // the capture they came from; a rig of raw camera images with known homographies rectifies back
 // to the ground truth; and bad input fails with an lf::Error naming the file and field, leaving
 // no output behind.
+#include "lf/readers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,7 +14,6 @@
 
 #include "ingest_support.hpp"
 #include "lf/error.hpp"
-#include "lf/readers.hpp"
 #include "lf/synthetic.hpp"
 #include "test_support.hpp"
 
@@ -306,8 +307,8 @@ TEST(ReadersTest, StanfordUnitsAndStHalfWidthScaleTheManifest) {
   ASSERT_TRUE(mm);
   const LightFieldInfo& base = mm->info();
   // The same numbers read as cm, m, or 2 mm a unit: camera offsets 10, 1000 and 2 times larger.
-  for (const auto& [units, factor] : std::vector<std::pair<std::string, double>>{
-           {"cm", 10.0}, {"m", 1000.0}, {"0.002", 2.0}}) {
+  for (const auto& [units, factor] :
+       std::vector<std::pair<std::string, double>>{{"cm", 10.0}, {"m", 1000.0}, {"0.002", 2.0}}) {
     auto lf = ingest_stanford_cli(in, dir / ("u" + units + ".lf"), "--units " + units);
     ASSERT_TRUE(lf) << units;
     ASSERT_EQ(lf->info().view_count(), base.view_count());
@@ -349,11 +350,12 @@ TEST(ReadersTest, GridAlphaFolderFromTheCommandLine) {
     char name[64];
     std::snprintf(name, sizeof name, "img_%02d_%02d.png", cap.info.views[size_t(v)].row,
                   cap.info.views[size_t(v)].col);
-    write_image(dir / "mattes" / name, Image(cap.info.width, cap.info.height, Rgba(code64, code64, code64, 1.0f)));
+    write_image(dir / "mattes" / name,
+                Image(cap.info.width, cap.info.height, Rgba(code64, code64, code64, 1.0f)));
   }
-  const CommandResult r = run_lfedit("ingest grid '" + manifest.string() + "' -o '" +
-                                     (dir / "out.lf").string() + "' --alpha '" +
-                                     (dir / "mattes").string() + "' -q");
+  const CommandResult r =
+      run_lfedit("ingest grid '" + manifest.string() + "' -o '" + (dir / "out.lf").string() +
+                 "' --alpha '" + (dir / "mattes").string() + "' -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("with alpha"), std::string::npos) << r.output;
   auto lf = LightField::open(dir / "out.lf");
@@ -363,9 +365,9 @@ TEST(ReadersTest, GridAlphaFolderFromTheCommandLine) {
     EXPECT_NEAR(lf->texel(v, 7, 5).a, 64.0f / 255.0f, 0.5f / 255.0f) << "view " << v;
   // A missing matte is named.
   fs::remove(dir / "mattes" / "img_01_02.png");
-  const CommandResult missing = run_lfedit("ingest grid '" + manifest.string() + "' -o '" +
-                                           (dir / "out2.lf").string() + "' --alpha '" +
-                                           (dir / "mattes").string() + "' -q");
+  const CommandResult missing =
+      run_lfedit("ingest grid '" + manifest.string() + "' -o '" + (dir / "out2.lf").string() +
+                 "' --alpha '" + (dir / "mattes").string() + "' -q");
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.output.find("img_01_02.png"), std::string::npos) << missing.output;
   EXPECT_FALSE(fs::exists(dir / "out2.lf"));
@@ -609,7 +611,8 @@ TEST(ReadersTest, RigAlphaFolderFromTheCommandLine) {
                 Image(kRaw, kRaw, Rgba(code128, code128, code128, 1.0f)));
   const std::string base =
       "ingest rig '" + rc.rig.string() + "' '" + rc.images.string() + "' -q -o '";
-  CommandResult r = run_lfedit(base + (dir / "matte.lf").string() + "' --alpha '" + (dir / "mattes").string() + "'");
+  CommandResult r = run_lfedit(base + (dir / "matte.lf").string() + "' --alpha '" +
+                               (dir / "mattes").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = run_lfedit(base + (dir / "plain.lf").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -46,8 +46,7 @@ TEST(Cli, SceneWithAnUndefinedNameFailsWithItsPlaceAndWritesNothing) {
 TEST(Cli, SceneWithATypeErrorFailsAndWritesNothing) {
   auto dir = scratch_dir();
   small_lf(dir);
-  auto scene = write(dir / "type.lfs",
-                     "lightfield s = load(\"s.lf\")\nrender project(s) over s\n");
+  auto scene = write(dir / "type.lfs", "lightfield s = load(\"s.lf\")\nrender project(s) over s\n");
   auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() + "'");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("type.lfs:2:"), std::string::npos) << r.output;
@@ -122,15 +121,18 @@ TEST(Cli, GlslBodiesAreReportedAsUnsupportedOnTheCpuAtTheirPlace) {
 TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
   auto dir = scratch_dir();
   small_lf(dir);
-  auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nparam z = 1 in [0.5, 2]\nrender project(s)\n");
+  auto scene = write(dir / "s.lfs",
+                     "lightfield s = load(\"s.lf\")\nparam z = 1 in [0.5, 2]\nrender project(s)\n");
   const struct {
     const char* options;
     const char* message;
   } cases[] = {
       {"--size 512", "lfedit render: --size: expected WxH such as 512x512, got '512'"},
-      {"--set q=1", "s.lfs: error: cannot set 'q': there is no param of that name (the scene's "
-                    "params are z)"},
-      {"--set z=9", "s.lfs:2:7: error: cannot set param 'z' to 9: it is outside its range [0.5, 2]"},
+      {"--set q=1",
+       "s.lfs: error: cannot set 'q': there is no param of that name (the scene's "
+       "params are z)"},
+      {"--set z=9",
+       "s.lfs:2:7: error: cannot set param 'z' to 9: it is outside its range [0.5, 2]"},
       {"--set z", "s.lfs: error: cannot set 'z': expected NAME=VALUE, found no '='"},
       {"--backend vulkan", "lfedit render: --backend: expected cpu or gpu, got 'vulkan'"},
       {"--repeat 0", "lfedit render: --repeat: expected a positive whole number, got '0'"},
@@ -161,12 +163,14 @@ TEST(Cli, HelpListsEveryCommandAndEachCommandsUsage) {
   EXPECT_EQ(top.exit_code, 0) << top.output;
   EXPECT_EQ(top.output.rfind("usage: lfedit COMMAND", 0), 0u) << top.output;
   for (const char* c : kCommands)
-    EXPECT_NE(top.output.find(std::string("\n  ") + c + " "), std::string::npos) << c << ": " << top.output;
+    EXPECT_NE(top.output.find(std::string("\n  ") + c + " "), std::string::npos)
+        << c << ": " << top.output;
   EXPECT_EQ(run_lfedit("help").output, top.output);
   for (const char* c : kCommands) {
     auto help = run_lfedit(std::string("help ") + c);
     EXPECT_EQ(help.exit_code, 0) << c;
-    EXPECT_EQ(help.output.rfind(std::string("usage: lfedit ") + c + " ", 0), 0u) << c << ": " << help.output;
+    EXPECT_EQ(help.output.rfind(std::string("usage: lfedit ") + c + " ", 0), 0u)
+        << c << ": " << help.output;
     // `lfedit COMMAND --help` and -h print the same usage, whatever else is on the line.
     for (const char* h : {" --help", std::string(c) == "render" ? " x --bogus -h" : " -h"}) {
       auto r = run_lfedit(std::string(c) + h);
@@ -175,7 +179,8 @@ TEST(Cli, HelpListsEveryCommandAndEachCommandsUsage) {
     }
   }
   auto render = run_lfedit("help render");
-  EXPECT_NE(render.output.find("--repeat N        draw N more frames"), std::string::npos) << render.output;
+  EXPECT_NE(render.output.find("--repeat N        draw N more frames"), std::string::npos)
+      << render.output;
 }
 
 TEST(Cli, UnknownCommandExitsTwoAndEveryCommandTakesQuiet) {
@@ -191,8 +196,10 @@ TEST(Cli, UnknownCommandExitsTwoAndEveryCommandTakesQuiet) {
     for (const char* q : {std::string(c) == "render" ? "--quiet" : "-q"}) {
       auto e = run_lfedit(std::string(c) + " " + q + " --bogus");
       EXPECT_EQ(e.exit_code, 1) << c << " " << q << ": " << e.output;
-      EXPECT_NE(e.output.find("unknown option '--bogus'"), std::string::npos) << c << ": " << e.output;
-      EXPECT_EQ(e.output.find("unknown option '" + std::string(q) + "'"), std::string::npos) << e.output;
+      EXPECT_NE(e.output.find("unknown option '--bogus'"), std::string::npos)
+          << c << ": " << e.output;
+      EXPECT_EQ(e.output.find("unknown option '" + std::string(q) + "'"), std::string::npos)
+          << e.output;
     }
   // And runs that succeed with it.
   auto dir = scratch_dir();
@@ -204,7 +211,8 @@ TEST(Cli, UnknownCommandExitsTwoAndEveryCommandTakesQuiet) {
                            "' --size 8x8 -q");
   EXPECT_EQ(render.exit_code, 0) << render.output;
   EXPECT_EQ(render.output, "");  // quiet: not even the 'wrote' line
-  auto loud = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "l.png").string() + "' --size 8x8");
+  auto loud = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "l.png").string() +
+                         "' --size 8x8");
   EXPECT_NE(loud.output.find("wrote "), std::string::npos) << loud.output;
 }
 
@@ -237,7 +245,8 @@ TEST(Cli, RepeatPrintsDrawTimesLastAndStartUpBeforeOnTheGpu) {
   auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nrender project(s)\n");
   for (const char* backend : {"gpu", "cpu"}) {
     // No -o: --repeat alone renders and times, writing nothing.
-    auto r = run_lfedit("render '" + scene.string() + "' --repeat 4 --size 16x16 --quiet --backend " + backend);
+    auto r = run_lfedit("render '" + scene.string() +
+                        "' --repeat 4 --size 16x16 --quiet --backend " + backend);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto lines = lines_of(r.output);
     ASSERT_FALSE(lines.empty());
@@ -264,7 +273,8 @@ TEST(Cli, InfoGpuDescribesTheDeviceAloneOrAfterALightField) {
   auto r = run_lfedit("info --gpu");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.rfind("GPU: ", 0), 0u) << r.output;
-  for (const char* part : {"OpenGL:       4.", "GLSL:         4.", "reached via:  ", "array layers", "memory:"})
+  for (const char* part :
+       {"OpenGL:       4.", "GLSL:         4.", "reached via:  ", "array layers", "memory:"})
     EXPECT_NE(r.output.find(part), std::string::npos) << part << ": " << r.output;
   auto dir = scratch_dir();
   auto lf = small_lf(dir);
@@ -278,7 +288,8 @@ TEST(Cli, InfoGpuDescribesTheDeviceAloneOrAfterALightField) {
 TEST(Cli, ExplainOnTheGpuReportsDeviceUploadsOperatorsShaderAndDraws) {
   auto dir = scratch_dir();
   small_lf(dir);
-  auto scene = write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nrender project(s) over project(s)\n");
+  auto scene =
+      write(dir / "s.lfs", "lightfield s = load(\"s.lf\")\nrender project(s) over project(s)\n");
   auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() +
                       "' --size 8x8 --explain --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -315,7 +326,8 @@ TEST(Cli, APackedTiledLightFieldUploadsOnlyTheLayersTheSceneReads) {
   const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
   // The pinhole reads the centre view: its layer goes up, with the three views beside it, and
   // no other layer.
-  EXPECT_NE(line.find("texture of s: 4 of 9 views uploaded, 3 layers of "), std::string::npos) << line;
+  EXPECT_NE(line.find("texture of s: 4 of 9 views uploaded, 3 layers of "), std::string::npos)
+      << line;
   EXPECT_NE(line.find("(2x2 tiles, gutter "), std::string::npos) << line;
   EXPECT_NE(line.find("packed rgba8, uploaded as stored"), std::string::npos) << line;
   const size_t x = line.find(" layers of ") + 11;
@@ -326,14 +338,18 @@ TEST(Cli, APackedTiledLightFieldUploadsOnlyTheLayersTheSceneReads) {
   ASSERT_NE(up, std::string::npos) << r.output;
   const std::string uploaded = r.output.substr(up + 16, r.output.find('\n', up) - up - 16);
   const long layer_bytes = 4 * lw * lh;
-  EXPECT_EQ(uploaded, layer_bytes < 1024 ? std::to_string(layer_bytes) + " B"
-                                         : (std::ostringstream() << std::fixed << std::setprecision(1)
-                                                                 << layer_bytes / 1024.0 << " KiB").str())
+  EXPECT_EQ(uploaded, layer_bytes < 1024
+                          ? std::to_string(layer_bytes) + " B"
+                          : (std::ostringstream() << std::fixed << std::setprecision(1)
+                                                  << layer_bytes / 1024.0 << " KiB")
+                                .str())
       << r.output;
   // The whole refocus reads every layer.
-  auto all = write(dir / "all.lfs", "lightfield s = load(\"s.lf\")\nrender sum(i in cameras(s)) "
+  auto all = write(dir / "all.lfs",
+                   "lightfield s = load(\"s.lf\")\nrender sum(i in cameras(s)) "
                    "project(i, plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), s)\n");
-  r = run_lfedit("render '" + all.string() + "' -o '" + (dir / "all.png").string() + "' --size 8x8 --explain --quiet");
+  r = run_lfedit("render '" + all.string() + "' -o '" + (dir / "all.png").string() +
+                 "' --size 8x8 --explain --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("texture of s: 9 of 9 views uploaded"), std::string::npos) << r.output;
 }
@@ -346,7 +362,8 @@ TEST(Bench, QuickRenderPrintsRowsWithFiniteDecibelsAndTimes) {
   std::ifstream csv(dir / "b.csv");
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header, "lightfield,case,samples,cpu_ms,gpu_ms,cpu_over_gpu,cpu_psnr_db,gpu_psnr_db,against");
+  EXPECT_EQ(header,
+            "lightfield,case,samples,cpu_ms,gpu_ms,cpu_over_gpu,cpu_psnr_db,gpu_psnr_db,against");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) {
     // Fields, a quoted one holding commas ("refocus, disk aperture").
@@ -372,7 +389,8 @@ TEST(Bench, QuickRenderPrintsRowsWithFiniteDecibelsAndTimes) {
       EXPECT_TRUE(std::isfinite(db) && db > 20.0) << line;
     }
     // Both backends agree on the error they make.
-    EXPECT_NEAR(std::strtod(f[6].c_str(), nullptr), std::strtod(f[7].c_str(), nullptr), 3.0) << line;
+    EXPECT_NEAR(std::strtod(f[6].c_str(), nullptr), std::strtod(f[7].c_str(), nullptr), 3.0)
+        << line;
     // The printed table has the row too.
     EXPECT_NE(r.output.find(f[1]), std::string::npos) << line;
   }
@@ -418,13 +436,14 @@ TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
             std::string::npos)
       << info.output;
   info = run_lfedit("info '" + (dir / "backdrop.lf").string() + "'");
-  EXPECT_NE(info.output.find("packed        texture.ktx2: bc1 (stb-hq)"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("packed        texture.ktx2: bc1 (stb-hq)"), std::string::npos)
+      << info.output;
   // The twisted and the aperture pictures (GPU) against the CPU reference rendering the scene
   // files the demo wrote beside them from the same packed light fields.
   for (const char* name : {"twist", "aperture"}) {
     const auto cpu_png = dir / (std::string(name) + "_cpu.png");
-    auto cpu_run = run_lfedit("render '" + (dir / (std::string(name) + ".lfs")).string() + "' -o '" +
-                              cpu_png.string() + "' --size 96x96 --backend cpu --quiet");
+    auto cpu_run = run_lfedit("render '" + (dir / (std::string(name) + ".lfs")).string() +
+                              "' -o '" + cpu_png.string() + "' --size 96x96 --backend cpu --quiet");
     ASSERT_EQ(cpu_run.exit_code, 0) << cpu_run.output;
     const Image gpu = read_image(dir / (std::string(name) + ".png")), cpu = read_image(cpu_png);
     const double db = psnr_rgba(gpu, cpu);

@@ -2,9 +2,9 @@
 // program, then LANGUAGE.md examples 1 and 2 rendered by `lfedit render` against the captured
 // centre view and against a shift-and-sum of the 81 views computed here, independently of the
 // renderer. Skipped where the data is absent.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -88,7 +88,8 @@ Rgba bilinear(const Image& v, double x, double y) {
   if (x < -0.5 || y < -0.5 || x > v.width - 0.5 || y > v.height - 0.5) return Rgba(0.0f);
   x = std::clamp(x, 0.0, double(v.width - 1));
   y = std::clamp(y, 0.0, double(v.height - 1));
-  int x0 = std::min(int(std::floor(x)), v.width - 2), y0 = std::min(int(std::floor(y)), v.height - 2);
+  int x0 = std::min(int(std::floor(x)), v.width - 2),
+      y0 = std::min(int(std::floor(y)), v.height - 2);
   double fx = x - x0, fy = y - y0;
   return float((1 - fx) * (1 - fy)) * v.at(x0, y0) + float(fx * (1 - fy)) * v.at(x0 + 1, y0) +
          float((1 - fx) * fy) * v.at(x0, y0 + 1) + float(fx * fy) * v.at(x0 + 1, y0 + 1);
@@ -124,7 +125,8 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
         Rgba acc(0.0f);
         for (int row = 0; row < 9; ++row)
           for (int col = 0; col < 9; ++col)
-            acc += bilinear(views[size_t(row * 9 + col)], x - d * (col - 4), double(y) - d * (row - 4));
+            acc += bilinear(views[size_t(row * 9 + col)], x - d * (col - 4),
+                            double(y) - d * (row - 4));
         want.at(x, int(y)) = acc / 81.0f;
       }
     });
@@ -145,11 +147,12 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
     float inner = 0.0f;
     for (int y = 2; y < h - 2; ++y)
       for (int x = 2; x < w - 2; ++x)
-        for (int c = 0; c < 4; ++c) inner = std::max(inner, std::abs(got.at(x, y)[c] - want.at(x, y)[c]));
+        for (int c = 0; c < 4; ++c)
+          inner = std::max(inner, std::abs(got.at(x, y)[c] - want.at(x, y)[c]));
     EXPECT_LE(inner, cpu ? 5e-4f : 2e-3f) << "disparity " << d;
-    std::cerr << "example 2 on " << GetParam() << " at disparity " << d << ": colour PSNR " << colour
-              << " dB, alpha PSNR " << alpha << " dB, inside the border max abs diff " << inner
-              << "\n";
+    std::cerr << "example 2 on " << GetParam() << " at disparity " << d << ": colour PSNR "
+              << colour << " dB, alpha PSNR " << alpha << " dB, inside the border max abs diff "
+              << inner << "\n";
   }
 }
 
@@ -159,9 +162,11 @@ TEST(HciCotton, PackedWithBc1RendersExample1OnBothBackends) {
   LF_REQUIRE_DATA("hci/cotton");
   auto cache = cotton_dir();
   auto dir = scratch_dir();
-  std::filesystem::copy(cache / "cotton.lf", dir / "cotton.lf", std::filesystem::copy_options::recursive);
+  std::filesystem::copy(cache / "cotton.lf", dir / "cotton.lf",
+                        std::filesystem::copy_options::recursive);
   std::filesystem::copy_file(cache / "example1.lfs", dir / "example1.lfs");
-  auto p = run_lfedit("pack '" + (dir / "cotton.lf").string() + "' --format bc1 --encoder squish-cluster --quiet");
+  auto p = run_lfedit("pack '" + (dir / "cotton.lf").string() +
+                      "' --format bc1 --encoder squish-cluster --quiet");
   ASSERT_EQ(p.exit_code, 0) << p.output;
   ASSERT_TRUE(std::filesystem::exists(dir / "cotton.lf" / "texture.ktx2"));
   Image want = read_image(shared_data() / "hci" / "cotton" / "input_Cam040.png");
@@ -204,7 +209,8 @@ TEST(HciCotton, BenchPeerComputesTheSameRefocusAsLfedit) {
   }
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::vector<std::string> left;
-  for (const auto& e : std::filesystem::directory_iterator(tmp)) left.push_back(e.path().filename());
+  for (const auto& e : std::filesystem::directory_iterator(tmp))
+    left.push_back(e.path().filename());
   EXPECT_EQ(left, std::vector<std::string>{"lfedit-bench-cotton.lf"});
   std::ifstream kept(tmp / "lfedit-bench-cotton.lf");
   std::string line;

@@ -2,8 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <sstream>
 #include <glm/gtc/matrix_transform.hpp>
+#include <sstream>
 
 #include "eval_support.hpp"
 #include "field_program.hpp"
@@ -55,14 +55,14 @@ TEST_F(Geometry, InstanceEqualsMovingTheEyeTheOtherWay) {
        u = transform_dir(m, {0, 0.5, 0});
   Image moved = render("render project(" + vec(transform_point(m, e)) + ", " + plane(c, r, u) +
                        ", L at " + t + ")");
-  Image plain =
-      render("render project(" + vec(e) + ", " + plane({0, 0, -1}, {0.5, 0, 0}, {0, 0.5, 0}) + ", L)");
+  Image plain = render("render project(" + vec(e) + ", " +
+                       plane({0, 0, -1}, {0.5, 0, 0}, {0, 0.5, 0}) + ", L)");
   expect_images_near(moved, plain, 1e-5f, "instance");
 }
 
 TEST_F(Geometry, WarpByATransformIsTheInverseInstance) {
-  Image w = render(std::string("render ") + kPinhole +
-                   "warp(L, transform(translate(0.05, 0.02, 0))))");
+  Image w =
+      render(std::string("render ") + kPinhole + "warp(L, transform(translate(0.05, 0.02, 0))))");
   Image a = render(std::string("render ") + kPinhole + "L at translate(-0.05, -0.02, 0))");
   expect_images_near(w, a, 1e-6f, "warp(transform) vs at");
 }
@@ -74,10 +74,10 @@ TEST_F(Geometry, TwistOfZeroIsIdentityAndBlendOfOneWarpIsThatWarp) {
                             "degrees_per_metre: 0)))"),
                      plain, 1e-6f, "twist 0");
   const std::string t = "transform(translate(0.02, 0, 0))";
-  expect_images_near(
-      render(std::string("render ") + kPinhole + "warp(L, blend(" + t + ", " + t +
-             ", w1: (0, 0, -1), w2: (0, 1, -1))))"),
-      render(std::string("render ") + kPinhole + "warp(L, " + t + "))"), 1e-6f, "blend(F, F)");
+  expect_images_near(render(std::string("render ") + kPinhole + "warp(L, blend(" + t + ", " + t +
+                            ", w1: (0, 0, -1), w2: (0, 1, -1))))"),
+                     render(std::string("render ") + kPinhole + "warp(L, " + t + "))"), 1e-6f,
+                     "blend(F, F)");
 }
 
 TEST(RayOps, TwistTurnsEachPlanePointByItsHeight) {
@@ -145,11 +145,13 @@ TEST_F(Geometry, SumOverCamerasThroughTheStPlaneIsTheMeanOfTheViews) {
 
 TEST_F(Geometry, PointsLensIsTheMeanOfItsPinholes) {
   const std::string s = plane({0, 0, -0.8}, {0.4, 0, 0}, {0, 0.4, 0});
-  Image both = render("render sum(i in points((0.01, 0, 0), (-0.02, 0.01, 0))) project(i, " + s + ", L)");
+  Image both =
+      render("render sum(i in points((0.01, 0, 0), (-0.02, 0.01, 0))) project(i, " + s + ", L)");
   Image p1 = render("render project((0.01, 0, 0), " + s + ", L)");
   Image p2 = render("render project((-0.02, 0.01, 0), " + s + ", L)");
   Image mean = p1;
-  for (size_t k = 0; k < mean.pixels.size(); ++k) mean.pixels[k] = 0.5f * (p1.pixels[k] + p2.pixels[k]);
+  for (size_t k = 0; k < mean.pixels.size(); ++k)
+    mean.pixels[k] = 0.5f * (p1.pixels[k] + p2.pixels[k]);
   expect_images_near(both, mean, 1e-6f, "points lens");
 }
 
@@ -157,7 +159,8 @@ TEST_F(Geometry, DiskOfZeroRadiusIsAPinhole) {
   const std::string s = plane({0, 0, -0.8}, {0.4, 0, 0}, {0, 0.4, 0});
   expect_images_near(
       render("render sum(i in disk(center: (0.01, 0, 0), right: (0, 0, 0), up: (0, 0, 0), "
-             "samples: 9)) project(i, " + s + ", L)"),
+             "samples: 9)) project(i, " +
+             s + ", L)"),
       render("render project((0.01, 0, 0), " + s + ", L)"), 1e-6f, "disk of radius 0");
 }
 

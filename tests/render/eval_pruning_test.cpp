@@ -14,24 +14,27 @@ SceneNeeds analyze(const std::string& text, const LightFieldMap& lfs) {
 }
 
 LightFieldMap grid5() {
-  return {{"/mem/l.lf", make_lightfield(5, 5, 8, 8, [](int v, int x, int y) {
-             return Rgba(0.1f * (v % 5), 0.02f * x, 0.03f * y, 1.0f);
-           }, AlphaMode::Opaque)}};
+  return {{"/mem/l.lf",
+           make_lightfield(
+               5, 5, 8, 8,
+               [](int v, int x, int y) { return Rgba(0.1f * (v % 5), 0.02f * x, 0.03f * y, 1.0f); },
+               AlphaMode::Opaque)}};
 }
 
 const char* kSt = "plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0))";
 
 TEST(Pruning, PinholeAtACameraReadsOneViewBetweenCamerasFour) {
   auto lfs = grid5();
-  auto at = analyze(std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0.02, 0, 0), ") +
-                        kSt + ", L)\n",
-                    lfs);
+  auto at =
+      analyze(std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0.02, 0, 0), ") +
+                  kSt + ", L)\n",
+              lfs);
   ASSERT_EQ(at.lightfields.size(), 1u);
   EXPECT_EQ(at.lightfields[0].views, std::vector<int>{13});  // row 2, col 3
-  auto between = analyze(
-      std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0.01, 0.01, 0), ") + kSt +
-          ", L)\n",
-      lfs);
+  auto between =
+      analyze(std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0.01, 0.01, 0), ") +
+                  kSt + ", L)\n",
+              lfs);
   EXPECT_EQ(between.lightfields[0].views, (std::vector<int>{7, 8, 12, 13}));
 }
 
@@ -73,9 +76,11 @@ TEST(Pruning, UnreferencedLightFieldsAreNeverOpened) {
 TEST(Pruning, CamerasOnlyReadsTheManifest) {
   auto lfs = grid5();
   lfs["/mem/m.lf"] = lfs.at("/mem/l.lf");
-  auto n = analyze(std::string("lightfield L = load(\"/mem/l.lf\")\nlightfield M = load(\"/mem/m.lf\")\n"
-                               "render sum(i in cameras(M)) project(i, ") + kSt + ", L)\n",
-                   lfs);
+  auto n =
+      analyze(std::string("lightfield L = load(\"/mem/l.lf\")\nlightfield M = load(\"/mem/m.lf\")\n"
+                          "render sum(i in cameras(M)) project(i, ") +
+                  kSt + ", L)\n",
+              lfs);
   EXPECT_FALSE(n.lightfields[1].views_read);
   EXPECT_TRUE(n.lightfields[1].views.empty());
   // 25 eyes on the camera positions of L (the same grid): every view, once each.
@@ -85,9 +90,10 @@ TEST(Pruning, CamerasOnlyReadsTheManifest) {
 TEST(Pruning, EyeAwayFromTheUvPlaneReadsTheViewsUnderItsFootprint) {
   auto lfs = grid5();
   // From z = 1 through a small screen near the axis: the rays meet z = 0 close to the centre.
-  auto n = analyze(std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0, 0, 1), "
-                               "plane(center: (0, 0, 0.9), right: (0.001, 0, 0), up: (0, 0.001, 0)), L)\n"),
-                   lfs);
+  auto n = analyze(
+      std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0, 0, 1), "
+                  "plane(center: (0, 0, 0.9), right: (0.001, 0, 0), up: (0, 0.001, 0)), L)\n"),
+      lfs);
   // Footprint: |x|, |y| <= 0.01 on z = 0: cameras at -0.02..0.02 bracket it: the central 3x3
   // at most.
   EXPECT_LE(n.lightfields[0].views.size(), 9u);
@@ -100,9 +106,10 @@ TEST(Pruning, EyeAwayFromTheUvPlaneReadsTheViewsUnderItsFootprint) {
 
 TEST(Pruning, NonRigidWarpReadsEveryView) {
   auto lfs = grid5();
-  auto n = analyze(std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0.02, 0, 0), ") +
-                       kSt + ", warp(L, twist(axis: (0,1,0), origin: (0,0,-1), degrees_per_metre: 30)))\n",
-                   lfs);
+  auto n = analyze(
+      std::string("lightfield L = load(\"/mem/l.lf\")\nrender project((0.02, 0, 0), ") + kSt +
+          ", warp(L, twist(axis: (0,1,0), origin: (0,0,-1), degrees_per_metre: 30)))\n",
+      lfs);
   EXPECT_EQ(n.lightfields[0].views.size(), 25u);
   EXPECT_TRUE(n.all_views_reason_warp);
 }
@@ -110,9 +117,11 @@ TEST(Pruning, NonRigidWarpReadsEveryView) {
 TEST(Pruning, PrunedRenderEqualsFullRender) {
   // Rendering with only the pruned views loaded must give the image of the full light field.
   auto lfs = grid5();
-  const std::string text = std::string("lightfield L = load(\"/mem/l.lf\")\n"
-                                       "render sum(i in disk(center: (0.005, 0, 0), right: (0.015, 0, 0), "
-                                       "up: (0, 0.015, 0), samples: 16)) project(i, ") + kSt + ", L)\n";
+  const std::string text = std::string(
+                               "lightfield L = load(\"/mem/l.lf\")\n"
+                               "render sum(i in disk(center: (0.005, 0, 0), right: (0.015, 0, 0), "
+                               "up: (0, 0.015, 0), samples: 16)) project(i, ") +
+                           kSt + ", L)\n";
   auto n = analyze(text, lfs);
   EXPECT_LT(n.lightfields[0].views.size(), 25u);
   // A light field with only the listed views present (others zero) renders the same image.

@@ -6,19 +6,19 @@
 #include <string>
 
 #include "lf/image.hpp"
-#include "test_support.hpp"
 #include "lf/lightfield.hpp"
 #include "lf/render.hpp"
 #include "lf/synthetic.hpp"
+#include "test_support.hpp"
 
 namespace lf::test {
 
 // A light field of rows x cols cameras, 2 cm apart on z = 0, ST plane z = -1 with half extent
 // 0.5, views of w x h texels given by texel(view, x, y) (premultiplied linear), stored as float
 // so that tests see no 8-bit rounding.
-inline std::shared_ptr<LightField> make_lightfield(
-    int rows, int cols, int w, int h, const std::function<Rgba(int, int, int)>& texel,
-    AlphaMode alpha = AlphaMode::Premultiplied) {
+inline std::shared_ptr<LightField> make_lightfield(int rows, int cols, int w, int h,
+                                                   const std::function<Rgba(int, int, int)>& texel,
+                                                   AlphaMode alpha = AlphaMode::Premultiplied) {
   CaptureOptions c;
   c.rows = rows;
   c.cols = cols;
@@ -44,7 +44,8 @@ inline std::shared_ptr<LightField> constant_lightfield(const Rgba& c) {
 }
 
 // A capture of a synthetic scene, in memory, stored as float (linear) texels.
-inline std::shared_ptr<LightField> synthetic_lightfield(const SynthScene& scene, int grid, int res) {
+inline std::shared_ptr<LightField> synthetic_lightfield(const SynthScene& scene, int grid,
+                                                        int res) {
   CaptureOptions c;
   c.rows = c.cols = grid;
   c.width = c.height = res;

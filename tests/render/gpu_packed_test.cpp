@@ -32,8 +32,14 @@ void pack_by_hand(const std::filesystem::path& dir, TextureFormat format) {
         uint16_t c = uint16_t(((p[0] >> 3) << 11) | ((p[1] >> 2) << 5) | (p[2] >> 3));
         uint16_t c0 = c < 0xFFFF ? uint16_t(c + 1) : c, c1 = c < 0xFFFF ? c : uint16_t(c - 1);
         // c0 > c1: four-colour mode; index 1 (c1) everywhere.
-        uint8_t block[8] = {uint8_t(c0 & 0xFF), uint8_t(c0 >> 8), uint8_t(c1 & 0xFF), uint8_t(c1 >> 8),
-                            0x55, 0x55, 0x55, 0x55};
+        uint8_t block[8] = {uint8_t(c0 & 0xFF),
+                            uint8_t(c0 >> 8),
+                            uint8_t(c1 & 0xFF),
+                            uint8_t(c1 >> 8),
+                            0x55,
+                            0x55,
+                            0x55,
+                            0x55};
         tex.data.insert(tex.data.end(), block, block + 8);
       }
   }
@@ -61,9 +67,10 @@ TEST(PackedLightField, BothBackendsReadTheSameTexels) {
     Capture cap = render_capture(synth_backdrop(), c);
     write_lightfield(dir / "w.lf", cap.info, cap.views);
     Image unpacked_cpu;
-    const std::string scene = "lightfield W = load(\"w.lf\")\n"
-                              "render sum(i in cameras(W)) project(i, plane(center: (0,0,-0.9), "
-                              "right: (0.45,0,0), up: (0,0.45,0)), W)\n";
+    const std::string scene =
+        "lightfield W = load(\"w.lf\")\n"
+        "render sum(i in cameras(W)) project(i, plane(center: (0,0,-0.9), "
+        "right: (0.45,0,0), up: (0,0.45,0)), W)\n";
     write_file_atomic(dir / "s.lfs", scene);
     RenderOptions o;
     o.width = o.height = 16;

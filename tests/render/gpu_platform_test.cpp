@@ -170,10 +170,10 @@ TEST(GpuContext, ForcedPlatformIsHonouredOrRefusedByName) {
     const char* platform;  // DeviceInfo::platform when reached
     const char* attempt;   // how the error names the attempt
   };
-  const Kind kinds[] = {{"device", "EGL device (EGL_EXT_platform_device)", "EGL device"},
-                        {"surfaceless", "Mesa surfaceless (EGL_MESA_platform_surfaceless)",
-                         "Mesa surfaceless"},
-                        {"default", "EGL default display", "EGL default display"}};
+  const Kind kinds[] = {
+      {"device", "EGL device (EGL_EXT_platform_device)", "EGL device"},
+      {"surfaceless", "Mesa surfaceless (EGL_MESA_platform_surfaceless)", "Mesa surfaceless"},
+      {"default", "EGL default display", "EGL default display"}};
   std::set<std::string> outcomes;
   for (const Kind& k : kinds) {
     ScopedEnv env("LFEDIT_EGL_PLATFORM", k.name);

@@ -68,7 +68,8 @@ class GpuVsCpu : public ::testing::Test {
         "lightfield F = load(\"/mem/f.lf\")\nparam z = 0.9 in [0.1, 10]\n"
         "plane st = plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0))\n"
         "plane focal = plane(center: (0, 0, -z), right: (0.5 * z, 0, 0), up: (0, 0.5 * z, 0))\n"
-        "render " + render_line + "\n";
+        "render " +
+        render_line + "\n";
     Image cpu = render_backend(text, *lfs_, Backend::Cpu);
     Image gpu = render_backend(text, *lfs_, Backend::Gpu);
     EXPECT_GE(psnr_rgba(gpu, cpu), min_psnr) << render_line;
@@ -100,39 +101,62 @@ TEST_F(GpuVsCpu, MultiplyAndApply) {
 }
 
 TEST_F(GpuVsCpu, InstancesAndWarps) {
-  expect_same("project((0, 0, 0), st, (S at translate(0.05, 0, 0) * rotate(axis: (0, 1, 0), degrees: 10)) over W)");
+  expect_same(
+      "project((0, 0, 0), st, (S at translate(0.05, 0, 0) * rotate(axis: (0, 1, 0), degrees: 10)) "
+      "over W)");
   expect_same("project((0, 0, 0), st, warp(S, transform(translate(0.01, 0.02, 0))))");
-  expect_same("project((0, 0, 0), st, warp(S, twist(axis: (0, 1, 0), origin: (0, 0, -1), degrees_per_metre: 120)) over W)");
-  expect_same("project((0, 0, 0), st, warp(S at scale(1.1), blend(transform(translate(0.01, 0, 0)), "
-              "twist(axis: (0, 1, 0), origin: (0, 0, -1), degrees_per_metre: 60), w1: (-0.2, 0, -1), "
-              "w2: (0.2, 0, -1))))");
+  expect_same(
+      "project((0, 0, 0), st, warp(S, twist(axis: (0, 1, 0), origin: (0, 0, -1), "
+      "degrees_per_metre: 120)) over W)");
+  expect_same(
+      "project((0, 0, 0), st, warp(S at scale(1.1), blend(transform(translate(0.01, 0, 0)), "
+      "twist(axis: (0, 1, 0), origin: (0, 0, -1), degrees_per_metre: 60), w1: (-0.2, 0, -1), "
+      "w2: (0.2, 0, -1))))");
 }
 
 TEST_F(GpuVsCpu, LensesAndRefocus) {
   expect_same("sum(i in cameras(S)) project(i, focal, S over W)");
-  expect_same("sum(i in disk(center: (0, 0, 0), right: (0.03, 0, 0), up: (0, 0.03, 0), samples: 24)) project(i, focal, F)");
+  expect_same(
+      "sum(i in disk(center: (0, 0, 0), right: (0.03, 0, 0), up: (0, 0.03, 0), samples: 24)) "
+      "project(i, focal, F)");
   expect_same("sum(i in points((0.01, 0, 0), (-0.02, 0.01, 0), (0, 0, 0.2))) project(i, focal, S)");
-  expect_same("sum(i in cameras(S)) sum(j in points((0, 0, 0), (0.01, 0, 0))) project(i + j, focal, W)");
+  expect_same(
+      "sum(i in cameras(S)) sum(j in points((0, 0, 0), (0.01, 0, 0))) project(i + j, focal, W)");
 }
 
 TEST_F(GpuVsCpu, StabilityScenes) {
   // Rays parallel to the planes, an eye on the ST plane, focal planes at 1 micron and 1000 km.
-  expect_same("project((0, 0, -0.5), plane(center: (1, 0, -0.5), right: (0, 0.5, 0), up: (0, 0, 0.5)), S)");
-  expect_same("project((0, 0, -1), plane(center: (0, 0, -2), right: (0.5, 0, 0), up: (0, 0.5, 0)), W)");
-  expect_same("sum(i in cameras(S)) project(i, plane(center: (0, 0, -1e-6), right: (5e-7, 0, 0), up: (0, 5e-7, 0)), S)");
-  expect_same("sum(i in cameras(S)) project(i, plane(center: (0, 0, -1e6), right: (5e5, 0, 0), up: (0, 5e5, 0)), W)");
+  expect_same(
+      "project((0, 0, -0.5), plane(center: (1, 0, -0.5), right: (0, 0.5, 0), up: (0, 0, 0.5)), S)");
+  expect_same(
+      "project((0, 0, -1), plane(center: (0, 0, -2), right: (0.5, 0, 0), up: (0, 0.5, 0)), W)");
+  expect_same(
+      "sum(i in cameras(S)) project(i, plane(center: (0, 0, -1e-6), right: (5e-7, 0, 0), up: (0, "
+      "5e-7, 0)), S)");
+  expect_same(
+      "sum(i in cameras(S)) project(i, plane(center: (0, 0, -1e6), right: (5e5, 0, 0), up: (0, "
+      "5e5, 0)), W)");
 }
 
 TEST(GpuBackend, OneByOneOneByNAndOnePixelGrids) {
   LightFieldMap lfs = {
-      {"/mem/one.lf", make_lightfield(1, 1, 4, 4, [](int, int x, int y) { return Rgba(0.1f * x, 0.2f * y, 0.3f, 1.0f); })},
-      {"/mem/row.lf", make_lightfield(1, 3, 4, 4, [](int v, int x, int) { return Rgba(0.25f * v, 0.1f * x, 0.0f, 1.0f); })},
-      {"/mem/dot.lf", make_lightfield(2, 2, 1, 1, [](int v, int, int) { return Rgba(0.2f * v, 0.5f, 0.1f, 1.0f); })}};
+      {"/mem/one.lf",
+       make_lightfield(1, 1, 4, 4,
+                       [](int, int x, int y) { return Rgba(0.1f * x, 0.2f * y, 0.3f, 1.0f); })},
+      {"/mem/row.lf",
+       make_lightfield(1, 3, 4, 4,
+                       [](int v, int x, int) { return Rgba(0.25f * v, 0.1f * x, 0.0f, 1.0f); })},
+      {"/mem/dot.lf", make_lightfield(2, 2, 1, 1, [](int v, int, int) {
+         return Rgba(0.2f * v, 0.5f, 0.1f, 1.0f);
+       })}};
   for (const char* name : {"one", "row", "dot"})
-    for (const char* eye : {"(0, 0, 0)", "(0.01, 0, 0)", "(-0.01, 0.01, 0)", "(0.003, 0.002, 0.4)"}) {
-      const std::string text = std::string("lightfield L = load(\"/mem/") + name + ".lf\")\nrender project(" + eye +
-                               ", plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0)), L)\n";
-      EXPECT_GE(psnr_rgba(render_backend(text, lfs, Backend::Gpu, 8), render_backend(text, lfs, Backend::Cpu, 8)),
+    for (const char* eye :
+         {"(0, 0, 0)", "(0.01, 0, 0)", "(-0.01, 0.01, 0)", "(0.003, 0.002, 0.4)"}) {
+      const std::string text =
+          std::string("lightfield L = load(\"/mem/") + name + ".lf\")\nrender project(" + eye +
+          ", plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0)), L)\n";
+      EXPECT_GE(psnr_rgba(render_backend(text, lfs, Backend::Gpu, 8),
+                          render_backend(text, lfs, Backend::Cpu, 8)),
                 45.0)
           << name << " " << eye;
     }
@@ -147,16 +171,25 @@ TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
       "glsl warp shift(Ray r) { r.origin.x += 0.01; return r; }\n"
       "glsl blend half(vec4 c) { return 0.5; }\n";
   auto both = [&](const std::string& gpu_expr, const std::string& cpu_expr) {
-    Image g = render_backend(decls + "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), "
-                                     "up: (0,0.5,0)), " + gpu_expr + ")\n", lfs, Backend::Gpu, 16);
-    Image c = render_backend(decls + "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), "
-                                     "up: (0,0.5,0)), " + cpu_expr + ")\n", lfs, Backend::Cpu, 16);
+    Image g =
+        render_backend(decls +
+                           "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), "
+                           "up: (0,0.5,0)), " +
+                           gpu_expr + ")\n",
+                       lfs, Backend::Gpu, 16);
+    Image c =
+        render_backend(decls +
+                           "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), "
+                           "up: (0,0.5,0)), " +
+                           cpu_expr + ")\n",
+                       lfs, Backend::Cpu, 16);
     EXPECT_GE(psnr_rgba(g, c), 45.0) << gpu_expr;
   };
   both("apply(screen2, S, W)", "apply(screen, S, W)");
   both("warp(S, shift)", "warp(S, transform(translate(0.01, 0, 0)))");
   // composite(half, half, S, W) = S / 2 + W / 2: the mean of the two projections.
-  const std::string pin = "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), ";
+  const std::string pin =
+      "render project((0, 0, 0), plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), ";
   Image g = render_backend(decls + pin + "composite(half, half, S, W))\n", lfs, Backend::Gpu, 16);
   Image s = render_backend(decls + pin + "S)\n", lfs, Backend::Cpu, 16);
   Image w = render_backend(decls + pin + "W)\n", lfs, Backend::Cpu, 16);
@@ -167,8 +200,10 @@ TEST(GpuBackend, GlslBodiesMatchTheBuiltinsTheyRewrite) {
 TEST(GpuBackend, TiledLayersEqualOneViewPerLayer) {
   LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 5, 24)}};
   const std::string base = "lightfield S = load(\"/mem/s.lf\")\n";
-  for (const char* r : {"render project((0.01, 0.01, 0), plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), S)\n",
-                        "render sum(i in cameras(S)) project(i, plane(center: (0,0,-0.8), right: (0.4,0,0), up: (0,0.4,0)), S)\n"}) {
+  for (const char* r : {"render project((0.01, 0.01, 0), plane(center: (0,0,-1), right: (0.5,0,0), "
+                        "up: (0,0.5,0)), S)\n",
+                        "render sum(i in cameras(S)) project(i, plane(center: (0,0,-0.8), right: "
+                        "(0.4,0,0), up: (0,0.4,0)), S)\n"}) {
     Image plain = render_backend(base + r, lfs, Backend::Gpu, 48);
     Image tiled = render_backend(base + r, lfs, Backend::Gpu, 48, 4);
     EXPECT_GE(psnr_rgba(tiled, plain), 50.0) << r;
@@ -177,13 +212,17 @@ TEST(GpuBackend, TiledLayersEqualOneViewPerLayer) {
 
 TEST(GpuBackend, ThousandViewsInFiveHundredTwelveLayersEqualUntiled) {
   // The paper's limit: 32x32 = 1024 views, at most 512 layers: two views share a layer.
-  auto lf = make_lightfield(32, 32, 8, 8, [](int v, int x, int y) {
-    return Rgba(float(v % 32) / 31.0f, float(v / 32) / 31.0f, float(x + y) / 14.0f, 1.0f);
-  }, AlphaMode::Opaque);
+  auto lf = make_lightfield(
+      32, 32, 8, 8,
+      [](int v, int x, int y) {
+        return Rgba(float(v % 32) / 31.0f, float(v / 32) / 31.0f, float(x + y) / 14.0f, 1.0f);
+      },
+      AlphaMode::Opaque);
   LightFieldMap lfs = {{"/mem/k.lf", lf}};
   const std::string text =
       "lightfield K = load(\"/mem/k.lf\")\n"
-      "render sum(i in disk(center: (0.003, 0, 0), right: (0.3, 0, 0), up: (0, 0.3, 0), samples: 64)) "
+      "render sum(i in disk(center: (0.003, 0, 0), right: (0.3, 0, 0), up: (0, 0.3, 0), samples: "
+      "64)) "
       "project(i, plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), K)\n";
   Image plain = render_backend(text, lfs, Backend::Gpu, 32);
   Image tiled = render_backend(text, lfs, Backend::Gpu, 32, 512);
@@ -255,7 +294,8 @@ TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {
   LightFieldMap lfs = {{"/mem/s.lf", srgb_lightfield(synth_spheres(), 3, 8)}};
   Scene scene = parse_scene_text(
       "lightfield S = load(\"/mem/s.lf\")\nparam z = 1\n"
-      "render sum(i in cameras(S)) project(i, plane(center: (0,0,-z), right: (0.5*z,0,0), up: (0,0.5*z,0)), "
+      "render sum(i in cameras(S)) project(i, plane(center: (0,0,-z), right: (0.5*z,0,0), up: "
+      "(0,0.5*z,0)), "
       "S over S at translate(0.1, 0, 0))\n",
       "/mem/golden.lfs");
   RenderOptions o;
@@ -267,7 +307,8 @@ TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {
   bindings[0].unit = 0;
   gpu::GeneratedProgram p = gpu::generate_program(scene, *scene.render, bindings);
   EXPECT_TRUE(glsl::check_fragment_shader(p.source).empty()) << p.source;
-  const std::string main_part = gpu::normalize_temporaries(p.source.substr(p.source.find("void main()")));
+  const std::string main_part =
+      gpu::normalize_temporaries(p.source.substr(p.source.find("void main()")));
   EXPECT_EQ(main_part,
             "void main() {\n"
             "  vec2 ndc = gl_FragCoord.xy / u_size * 2.0 - 1.0;\n"
@@ -275,7 +316,8 @@ TEST(GpuBackend, GeneratedProgramsPassGlslangAndMatchTheGolden) {
             "  for (int s_0 = u_lens0_begin; s_0 < u_lens0_end; ++s_0) {\n"
             "    vec3 lv0 = lens0[s_0].xyz;\n"
             "    vec3 e_0 = lv0;\n"
-            "    Ray r_0 = Ray(e_0, vec3(0.0, 0.0, (-u_param0)) + ndc.x * vec3((0.5 * u_param0), 0.0, 0.0) + "
+            "    Ray r_0 = Ray(e_0, vec3(0.0, 0.0, (-u_param0)) + ndc.x * vec3((0.5 * u_param0), "
+            "0.0, 0.0) + "
             "ndc.y * vec3(0.0, (0.5 * u_param0), 0.0) - e_0);\n"
             "    Taps q_0 = fast0[s_0];\n"
             "    vec4 t_0;\n"

@@ -77,9 +77,10 @@ class ParamsToSeven : public ir::Mutator {
 };
 
 TEST(IrMutator, SharesUnchangedSubtreesAndRebuildsChangedOnes) {
-  Scene s = scene_of(kLoads + "number w = 2 * z\n"
-                              "render project((0,0,0), plane((0,0,-1),(1,0,0),(0,1,0)), "
-                              "(A at translate(w,0,0)) over (B at scale(w)))");
+  Scene s = scene_of(kLoads +
+                     "number w = 2 * z\n"
+                     "render project((0,0,0), plane((0,0,-1),(1,0,0),(0,1,0)), "
+                     "(A at translate(w,0,0)) over (B at scale(w)))");
   ParamsToSeven m;
   NodePtr out = m.mutate(s.render);
   EXPECT_NE(out, s.render);
@@ -149,9 +150,14 @@ TEST(IrPushDown, NestedCombinersAndClear) {
   const std::string warp = "(transform (rotate (vec3 0 1 0) 30))";
   EXPECT_EQ(ir::print(*lowered),
             "(plus (composite (blend_alpha) (blend_one) "
-            "(warp (at (load 0 \"a.lf\") (translate (vec3 1 0 0))) " + warp + ") "
-            "(warp (clear_field) " + warp + ")) "
-            "(warp (load 1 \"b.lf\") " + warp + "))");
+            "(warp (at (load 0 \"a.lf\") (translate (vec3 1 0 0))) " +
+                warp +
+                ") "
+                "(warp (clear_field) " +
+                warp +
+                ")) "
+                "(warp (load 1 \"b.lf\") " +
+                warp + "))");
   // Each operand is now one ray chain, outermost step first.
   const ir::RayChain a = ir::ray_chain(lowered->a().a());
   ASSERT_EQ(a.steps.size(), 2u);
@@ -183,8 +189,9 @@ TEST(IrPushDown, RayChainsNeedALoweredField) {
 // The CPU's compile_field works on the lowered form: one leaf per light field reference, each
 // with the whole chain above it.
 TEST(IrPushDown, CompileFieldGetsOneLeafPerChain) {
-  Scene s = scene_of(kLoads + "render (warp(A over B, twist((0,1,0), (0,0,0), 10)) at "
-                              "translate(0, 0, z)) + clear");
+  Scene s = scene_of(kLoads +
+                     "render (warp(A over B, twist((0,1,0), (0,0,0), 10)) at "
+                     "translate(0, 0, z)) + clear");
   SceneNeeds needs;
   needs.lightfields.resize(2);
   needs.lightfields[0].lf = constant_lightfield(Rgba(1.0f));
@@ -222,8 +229,7 @@ TEST(IrFacts, EveryOpHasAnEntryWithItsOwnName) {
   std::set<std::string> pd_names;
   for (int i = 0; i < ir::kPorterDuffCount; ++i)
     EXPECT_TRUE(pd_names.insert(ir::op_facts(ir::PorterDuff(i)).name).second);
-  for (int i = 0; i < ir::kApplyFnCount; ++i)
-    EXPECT_STRNE(ir::op_facts(ir::ApplyFn(i)).name, "?");
+  for (int i = 0; i < ir::kApplyFnCount; ++i) EXPECT_STRNE(ir::op_facts(ir::ApplyFn(i)).name, "?");
   EXPECT_THROW(ir::op_facts(Op(ir::kOpCount)), InternalError);
 }
 
@@ -290,8 +296,7 @@ TEST(IrFacts, CompositeFormsReadTheAlphaOfTheirOperator) {
 TEST(IrFacts, BackendRefusals) {
   EXPECT_STREQ(ir::op_facts(Op::WarpLut).cpu_refusal, "lut() warps are not supported yet");
   EXPECT_STREQ(ir::op_facts(Op::WarpLut).gpu_refusal, "lut() warps are not supported yet");
-  EXPECT_STREQ(ir::op_facts(Op::WarpToLight).gpu_refusal,
-               "to_light() warps are not supported yet");
+  EXPECT_STREQ(ir::op_facts(Op::WarpToLight).gpu_refusal, "to_light() warps are not supported yet");
   EXPECT_EQ(ir::op_facts(Op::WarpGlsl).gpu_refusal, nullptr);
   EXPECT_NE(ir::op_facts(Op::WarpGlsl).cpu_refusal, nullptr);
   EXPECT_EQ(ir::op_facts(Op::WarpTwist).cpu_refusal, nullptr);
@@ -299,8 +304,9 @@ TEST(IrFacts, BackendRefusals) {
 }
 
 TEST(IrFacts, ApplyFunctionsCarryTheirRefusalsOnTheNode) {
-  Scene glsl = scene_of(kLoads + "glsl apply mix2(vec4 a, vec4 b) { return a; }\n"
-                                 "render apply(mix2, project(A), project(B))");
+  Scene glsl = scene_of(kLoads +
+                        "glsl apply mix2(vec4 a, vec4 b) { return a; }\n"
+                        "render apply(mix2, project(A), project(B))");
   Scene builtin = scene_of(kLoads + "render apply(screen, project(A), project(B))");
   ASSERT_EQ(glsl.render->op, Op::Apply);
   EXPECT_STREQ(ir::operator_name(*glsl.render), "apply");

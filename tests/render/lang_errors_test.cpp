@@ -576,7 +576,6 @@ TEST(LangError, ParamDefaultNotConstant) {
 
 // ---- --set ------------------------------------------------------------------------------------
 
-
 const char* const kParams = "param depth = 2.0 in [0.5, 10.0]\nparam z = 1\nrender clear\n";
 
 TEST(LangError, SetUnknownParam) {

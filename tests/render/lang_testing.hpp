@@ -5,12 +5,12 @@
 
 #include <string>
 
-#include "lf/error.hpp"
 #include "ir.hpp"
+#include "lf/error.hpp"
 #include "lf/scene.hpp"
-#include "test_support.hpp"
 #include "parser.hpp"
 #include "syntax.hpp"
+#include "test_support.hpp"
 
 namespace lf::test {
 

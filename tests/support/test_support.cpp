@@ -1,10 +1,11 @@
 #include "test_support.hpp"
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <sys/wait.h>
 
 namespace lf::test {
 

@@ -49,9 +49,9 @@ std::string error_of(F&& f) {
 }  // namespace lf::test
 
 // Skips the current test when ../shared/data/<sub> is absent (a user's fresh clone).
-#define LF_REQUIRE_DATA(sub)                                                          \
-  do {                                                                                \
-    if (::lf::test::shared_data().empty() ||                                          \
-        !std::filesystem::exists(::lf::test::shared_data() / (sub)))                  \
+#define LF_REQUIRE_DATA(sub)                                                         \
+  do {                                                                               \
+    if (::lf::test::shared_data().empty() ||                                         \
+        !std::filesystem::exists(::lf::test::shared_data() / (sub)))                 \
       GTEST_SKIP() << "real data ../shared/data/" << (sub) << " is absent; skipped"; \
   } while (0)
