@@ -17,6 +17,17 @@ namespace lf::gpu {
 
 namespace {
 
+// Bilinear within a layer, no mipmaps, edges clamped: how every light field texture is sampled.
+void set_view_sampling(GLuint id) {
+  glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(id, GL_TEXTURE_BASE_LEVEL, 0);
+  glTextureParameteri(id, GL_TEXTURE_MAX_LEVEL, 0);
+  glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+}
+
 std::string size_text(long long w, long long h) {
   return std::to_string(w) + "x" + std::to_string(h);
 }
@@ -185,13 +196,7 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   else if (e != GL_NO_ERROR)
     throw Error("light field '" + name + "': the GPU refuses its " + format_name(p.format) +
                 " texture (" + gl_error_name(e) + " from glTextureStorage3D)");
-  glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTextureParameteri(texture.id_, GL_TEXTURE_BASE_LEVEL, 0);
-  glTextureParameteri(texture.id_, GL_TEXTURE_MAX_LEVEL, 0);
-  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+  set_view_sampling(texture.id_);
   reset_unpack_state();
   std::vector<bool> wanted(size_t(p.layers), false);
   for (int v : views) wanted[size_t(address_of_view(L, v).layer)] = true;
@@ -265,13 +270,7 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
   } else if (e != GL_NO_ERROR) {
     internal_error(__FILE__, __LINE__, gl_error_name(e) + " after glTextureStorage3D");
   }
-  glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTextureParameteri(texture.id_, GL_TEXTURE_BASE_LEVEL, 0);
-  glTextureParameteri(texture.id_, GL_TEXTURE_MAX_LEVEL, 0);
-  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(texture.id_, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+  set_view_sampling(texture.id_);
 
   reset_unpack_state();
   std::vector<uint8_t> tile8;
