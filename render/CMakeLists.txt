@@ -1,11 +1,12 @@
 # The render side of lfedit: one library per folder, sources listed by name. Folder-private
 # headers reach other libraries and tests through INTERFACE targets lf_<name>_private.
 #
-#   lang      lf_lang      lexer, parser, syntax tree, diagnostics, checker, the typed IR, glslang
-#                          checks of GLSL (user bodies when a scene loads, whole programs), the
-#                          language reference (LANGUAGE.md)
-#   analysis  lf_analysis  lowering (numbers, lenses, field programs with warps at the leaves),
-#                          what a scene needs (pruning), --explain
+#   lang      lf_lang      lexer, parser, syntax tree, diagnostics, checker, the typed IR (its
+#                          accessors, visitor, mutator, operator facts, folding and the one warp
+#                          push-down), glslang checks of GLSL (user bodies when a scene loads,
+#                          whole programs), the language reference (LANGUAGE.md)
+#   analysis  lf_analysis  evaluation of numbers, planes, transforms and lenses, field programs
+#                          from the lowered tree, what a scene needs (pruning), --explain
 #   cpu       lf_cpu       the reference evaluator
 #   glsl      lf_glsl      fragment program generation
 #   gpu       lf_gpu       EGL/GL platform layer, array textures, the GPU renderer

@@ -1,4 +1,4 @@
-// Errors in lfedit come in two kinds (see STYLE.md, item 5):
+// Errors in lfedit come in two kinds:
 //  - lf::Error: the user's input is wrong (a file, a scene, an option). The message names
 //    the place (file, field, line and column where there is one) and what was expected.
 //    Commands catch it, print it and exit non-zero.

@@ -1,6 +1,6 @@
 // Rays, rectangles and transforms in double precision.
 //
-// Conventions (DESIGN.md): right-handed, metres, y up. A ray is an origin and a direction and
+// Conventions: right-handed, metres, y up. A ray is an origin and a direction and
 // stands for the whole oriented line: plane intersections are taken at any parameter t, so an
 // eye between the two planes of a light field still reads it. A rectangle is
 // `origin + a*right + b*up`, a, b in [0, 1].

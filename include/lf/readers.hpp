@@ -23,7 +23,7 @@ struct HciParameters {
 // Parses an HCI benchmark parameters.cfg; errors name the file, line and key.
 HciParameters read_hci_parameters(const std::filesystem::path& cfg);
 
-// The geometry of an HCI scene (DESIGN.md, data/README.md): camera (row, col) at
+// The geometry of an HCI scene (the benchmark's parameters.cfg): camera (row, col) at
 // x = (col - (nx-1)/2) * b, y = ((ny-1)/2 - row) * b, z = 0; the ST plane at z = -focus
 // distance, half extents focus * sensor/2 / focal (sensor_size is the larger side), the same for
 // every view. The UV rectangle is the cameras' bounding box grown by half a baseline.

@@ -1,10 +1,11 @@
 // Rendering a checked scene: what it needs (pruning, --explain) and the CPU reference evaluator.
 //
 // The CPU evaluator is the oracle every other backend is tested against, so it follows the
-// definitions of LANGUAGE.md literally: each output pixel of a `project` is one ray through the
-// pixel's centre on the screen; a light field is sampled quadrilinearly (lf/lightfield.hpp);
-// `sum` is the weighted mean of its body over the lens samples; every operator works on linear
-// premultiplied RGBA in float, geometry in double. It renders tiles on all cores.
+// definitions of the language reference (render/lang/LANGUAGE.md) literally: each output pixel of a
+// `project` is one ray through the pixel's centre on the screen; a light field is sampled
+// quadrilinearly (lf/lightfield.hpp); `sum` is the weighted mean of its body over the lens samples;
+// every operator works on linear premultiplied RGBA in float, geometry in double. It renders tiles
+// on all cores.
 #pragma once
 
 #include <filesystem>

@@ -283,7 +283,7 @@ std::string bench_opencv_peer(const BenchOptions& options) {
       peer_image.at(x, y) = Rgba(p[0], p[1], p[2], 1.0f);
     }
 
-  // lfedit: the cotton light field ingested to a scratch folder, example 2 of LANGUAGE.md.
+  // lfedit: the cotton light field ingested to a scratch folder, the README's example 2.
   const TempDir scratch("bench-cotton");
   const std::filesystem::path tmp = scratch.path() / "cotton.lf";
   IngestOptions io;
@@ -359,7 +359,7 @@ std::string bench_render(const BenchOptions& options) {
 
 namespace {
 
-// What compression adds to a rendered image: LANGUAGE.md example 2 (the 81-camera refocus of
+// What compression adds to a rendered image: the README's example 2 (the 81-camera refocus of
 // cotton at disparity 0.5) from each encoder's packed light field, against the unpacked one.
 std::string bench_pack_render(const std::filesystem::path& hci) {
   namespace fs = std::filesystem;

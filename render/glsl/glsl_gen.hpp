@@ -1,7 +1,7 @@
 // GLSL generation: one fragment program for a scene's render expression (the paper's
 // compilation of a composition into a single fragment program).
 //
-// The program is assembled from sections, each emitted by one method (STYLE.md item 7): the
+// The program is assembled from sections, each emitted by one method: the
 // prolog, the prelude (the Ray type), uniforms (params, the output size, lens ranges), samplers
 // and lens buffers, helper functions (only those the scene uses), one sampling function per
 // light field, the user's GLSL functions, and main(). Params are uniforms, so `--set` changes a

@@ -1,7 +1,7 @@
 // The GPU platform layer: one headless OpenGL 4.5 core context reached through EGL, what the
 // device offers, GL error checking, shader compilation and the full-screen draw.
 //
-// The GPU is reached through EGL (DESIGN.md, "Conventions"): a device display where a GPU driver
+// The GPU is reached through EGL: a device display where a GPU driver
 // offers one (EGL_EXT_platform_device; NVIDIA, Mesa on DRM render nodes), else Mesa's
 // surfaceless platform (llvmpipe on a CPU-only machine, as in CI), else the default display.
 // The same code runs on all of them; no window system is involved.

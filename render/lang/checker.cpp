@@ -966,7 +966,7 @@ NodePtr Checker::lower_porter_duff(const Call& c) {
 
 const std::map<std::string, Checker::Builtin>& Checker::builtins() {
   static const std::map<std::string, Builtin> table = [] {
-    // Parameter names are LANGUAGE.md's, lower-cased.
+    // Parameter names are those of the language reference, lower-cased.
     std::vector<Builtin> list = {
         {"load", {{"path"}}, &Checker::lower_load},
         {"plane", {{"center", "right", "up"}}, &Checker::lower_plane},

@@ -1,9 +1,9 @@
-// Checking GLSL with glslang, without a GPU (STYLE.md item 8).
+// Checking GLSL with glslang, without a GPU.
 //
 // Two users:
 //  - the scene loader checks each `glsl apply|warp|blend` function of a scene on its own, so that
 //    a mistake in a body is reported like every other scene error — file, line, column, the
-//    line, a caret (STYLE.md item 5) — before any GPU is touched;
+//    line, a caret — before any GPU is touched;
 //  - the tests of the GLSL generator compile every generated fragment program.
 //
 // Source-string numbers tell scene code from generated code: the text of a user function is

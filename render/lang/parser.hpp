@@ -1,4 +1,4 @@
-// The scene language's parser: tokens to a syntax tree (LANGUAGE.md, "Declarations").
+// The scene language's parser: tokens to a syntax tree (render/lang/LANGUAGE.md, "Statements").
 //
 // A scene is a sequence of statements, each starting with a keyword: a type keyword
 // (`lightfield image point vector plane lens transform warp number`), `param`, `glsl` or

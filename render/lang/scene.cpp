@@ -33,7 +33,7 @@ Scene parse_scene_text(const std::string& text, const std::filesystem::path& fil
   lang::SourceText source(scene.file, scene.source);
   lang::Program program = lang::parse_program(source);
   lang::check_program(program, source, scene);
-  // GLSL bodies are checked with glslang as the scene loads (LANGUAGE.md), each on its own, so a
+  // GLSL bodies are checked with glslang as the scene loads, each on its own, so a
   // mistake in one is reported at its scene line and column whatever backend will render.
   glsl::check_user_functions(scene);
   return scene;

@@ -1,7 +1,7 @@
 // The scene language's syntax tree: what the parser read, before names and types mean anything.
 //
 // Nodes are immutable once built and carry their SourceLoc, so every later diagnostic can point
-// at the form it is about. As in Halide's IR (STYLE.md, item 6), each node has a kind tag and
+// at the form it is about. As in Halide's IR, each node has a kind tag and
 // accept(); SyntaxVisitor recurses into every child by default, so a pass (the printer, the
 // checker) overrides only the nodes it cares about.
 #pragma once

@@ -1,5 +1,5 @@
 // End to end on the real HCI light field (../shared/data/hci/cotton): ingest with the lfedit
-// program, then LANGUAGE.md examples 1 and 2 rendered by `lfedit render` against the captured
+// program, then the README's examples 1 and 2 rendered by `lfedit render` against the captured
 // centre view and against a shift-and-sum of the 81 views computed here, independently of the
 // renderer. Skipped where the data is absent.
 #include <fcntl.h>
@@ -106,7 +106,8 @@ TEST_P(HciCottonBackend, Example2EqualsAnIndependentShiftAndSum) {
   });
   const int w = views[0].width, h = views[0].height;
   for (double d : {-1.0, 0.0, 0.5, 1.0}) {
-    // The focal plane with disparity d (data/README.md): z = 4.25 / (1 + d / 8.605).
+    // The focal plane with disparity d (from the benchmark's baseline and focal length): z = 4.25 /
+    // (1 + d / 8.605).
     double z = 4.25 / (1.0 + d / 8.605);
     std::ostringstream set;
     set.precision(17);

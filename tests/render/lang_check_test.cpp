@@ -1,5 +1,5 @@
-// The checker: every form of LANGUAGE.md checks and lowers to the IR it means, constants fold,
-// params stay symbolic until bound, and loads of one file share an entry.
+// The checker: every form of the language reference checks and lowers to the IR it means, constants
+// fold, params stay symbolic until bound, and loads of one file share an entry.
 #include <fstream>
 
 #include "lang_testing.hpp"
@@ -13,7 +13,7 @@ using ir::Type;
 // The canonical pinhole's eye and screen, as ir::print writes them.
 const std::string kCanonical = "(vec3 0 0 0) (plane (vec3 0 0 -1) (vec3 1 0 0) (vec3 0 1 0))";
 
-// The declaration block of LANGUAGE.md, verbatim.
+// A declaration block using every declaration form.
 const std::string kDeclarationBlock = R"(
 lightfield flower = load("flower.lf")          # packed or unpacked, same syntax
 lightfield flower2 = flower at translate(0.3, 0, 0) * rotate(axis: (0,1,0), degrees: 30)
