@@ -28,6 +28,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_subdirectory(ingest)
+add_subdirectory(calib)
 add_subdirectory(render)
 
 if(LF_BUILD_TESTS)

@@ -1,6 +1,6 @@
-# lf_base: image I/O (OpenImageIO), geometry, the parallel loop and terminal progress, the
-# argument parser and the command table type, atomic-write helpers.
-add_library(lf_base image.cpp geometry.cpp parallel.cpp args.cpp files.cpp)
+# lf_base: image I/O (OpenImageIO), geometry and the camera model, the parallel loop and
+# terminal progress, the argument parser and the command table type, atomic-write helpers.
+add_library(lf_base image.cpp geometry.cpp camera.cpp parallel.cpp args.cpp files.cpp)
 target_include_directories(lf_base PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(lf_base
   PUBLIC glm::glm Threads::Threads

@@ -1,0 +1,8 @@
+# The calibration side of lfedit: checkerboard shots of a camera array -> RIG.json. One library
+# per folder, sources listed by name:
+#
+#   solve     lf_calib_solve     the Ceres bundle adjustment of the whole rig (lf/calib.hpp)
+#
+# Nothing in render/ depends on these; only the lfedit executable links the calib commands.
+find_package(Ceres CONFIG REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)

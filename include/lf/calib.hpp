@@ -1,0 +1,92 @@
+// Calibration of camera arrays from checkerboard shots (calib/): the problem the bundle
+// adjustment solves and what it returns. Shared by board detection and initialisation, the Ceres
+// solver, the rig-frame fit, RIG.json and `lfedit calib`.
+//
+// Frames: a board's own frame has its inner corner (i, j) (i along the board's columns, j along
+// its rows, as OpenCV orders detected corners: row-major, `cols` per row) at
+// (i * square, j * square, 0). The solver's frame is arbitrary (the gauge is fixed by holding one
+// camera's pose); calib's rig-frame fit moves the solution into the rig frame of RIG.json.
+// Image points are in OpenCV's pixel convention (pixel centres at integers), lf/camera.hpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "lf/camera.hpp"
+
+namespace lf {
+
+struct BoardSpec {
+  int cols = 0, rows = 0;  // inner corners per row and per column (OpenCV's patternSize)
+  double square = 0.0;     // side of one square, metres
+  int corners() const { return cols * rows; }
+  // Corner k (row-major) in the board's frame.
+  Vec3 corner(int k) const { return Vec3((k % cols) * square, (k / cols) * square, 0.0); }
+};
+
+// A rigid transform: p' = rotation * p + translation.
+struct Pose {
+  Mat3 rotation{1.0};
+  Vec3 translation{0.0};
+  Vec3 apply(const Vec3& p) const { return rotation * p + translation; }
+};
+
+// One camera's view of the whole board in one shot.
+struct BoardDetection {
+  int camera = -1;           // index into CalibProblem::cameras
+  int shot = -1;             // index into CalibProblem::shots
+  std::vector<Vec2> points;  // board.corners() image points, row-major board order
+};
+
+struct CalibCamera {
+  std::string name;           // for messages (the folder name)
+  int width = 0, height = 0;  // image size in pixels
+  CameraModel initial;        // initial intrinsics, distortion and pose (solver frame)
+};
+
+struct CalibProblem {
+  BoardSpec board;
+  std::vector<CalibCamera> cameras;
+  std::vector<std::string> shots;    // shot names (file names), for messages
+  std::vector<Pose> initial_boards;  // per shot: board frame -> solver frame
+  std::vector<BoardDetection> detections;
+};
+
+enum class CalibSolver { Auto, DenseSchur, SparseSchur, IterativeSchur };
+
+struct CalibSolveOptions {
+  CalibSolver solver = CalibSolver::Auto;  // Auto: dense Schur up to ~40 cameras, else sparse
+  int max_iterations = 100;
+  double robust_scale_px = 1.0;  // Huber loss scale on reprojection residuals, pixels; 0 = none
+  int gauge_camera = 0;          // the camera whose pose is held fixed (the gauge)
+  int threads = 0;               // 0 = worker_count()
+  bool quiet = true;
+};
+
+struct CalibCameraResult {
+  CameraModel model;                      // solver frame
+  double rms_px = 0.0;                    // reprojection RMS over this camera's corners
+  int detections = 0;                     // shots it saw the whole board in
+  double sigma_fx = 0.0, sigma_fy = 0.0;  // one-sigma uncertainties from the covariance, pixels
+  double sigma_cx = 0.0, sigma_cy = 0.0;
+  double sigma_center_m = 0.0;  // one-sigma of the camera centre (largest axis), metres
+};
+
+struct CalibSolution {
+  std::vector<CalibCameraResult> cameras;
+  std::vector<Pose> boards;  // per shot: board frame -> solver frame
+  double rms_px = 0.0;       // over every corner
+  int iterations = 0;
+  double seconds = 0.0;
+  CalibSolver solver_used = CalibSolver::DenseSchur;
+  std::vector<std::string> warnings;  // named diagnostics ("calib: ...")
+};
+
+// One Ceres bundle adjustment of the whole rig (calib/solve/). Throws lf::Error naming the
+// camera or shot when the problem is degenerate (a camera with no detection, a camera not
+// connected to the gauge camera through shared shots, too few corners).
+CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options = {});
+
+const char* calib_solver_name(CalibSolver s);
+
+}  // namespace lf
