@@ -2,7 +2,11 @@
 # per folder, sources listed by name:
 #
 #   solve     lf_calib_solve     the Ceres bundle adjustment of the whole rig (lf/calib.hpp)
+#   parallax  lf_calib_parallax  plane + parallax calibration to a reference plane
+#                                (lf/plane_parallax.hpp)
 #
 # Nothing in render/ depends on these; only the lfedit executable links the calib commands.
 find_package(Ceres CONFIG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+
+add_subdirectory(parallax)
