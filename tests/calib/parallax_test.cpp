@@ -330,6 +330,142 @@ TEST(PlaneParallax, DegenerateArraysAreErrorsNamingWhat) {
             std::string::npos);
 }
 
+TEST(PlaneParallax, CamerasOffTheirPlaneBreakTheRankOneModel) {
+  // The model holds for camera centres on one plane; moving some cameras 5 cm along the optical
+  // axis adds parallax that no rank-1 matrix explains, and the figures must show it.
+  Array a = make_array(8, 0.3, 0.0, 21);
+  const PlaneParallaxResult good = solve_plane_parallax(observe(a, 0.05, 6));
+  for (size_t i = 0; i < a.cameras.size(); i += 5)
+    if (int(i) != a.reference) a.cameras[i].center.z = 0.05;
+  const PlaneParallaxResult bad = solve_plane_parallax(observe(a, 0.05, 6));
+  std::printf("off-plane cameras: rank-1 residual %.3f px (coplanar %.3f px), ratio %.4f (%.4f)\n",
+              bad.rank1_residual_px, good.rank1_residual_px, bad.singular_ratio,
+              good.singular_ratio);
+  EXPECT_LT(good.rank1_residual_px, 0.1);
+  EXPECT_GT(bad.rank1_residual_px, 5.0 * good.rank1_residual_px);
+  EXPECT_GT(bad.singular_ratio, 5.0 * good.singular_ratio);
+}
+
+TEST(PlaneParallax, ScaleFixAndReport) {
+  const Array a = make_array(4, 0.2, 0.0, 13);
+  PlaneParallaxInput in = observe(a, 0.0, 1);
+  in.camera_names.assign(a.cameras.size(), "");
+  for (size_t i = 0; i < a.cameras.size(); ++i) in.camera_names[i] = "cam" + std::to_string(i);
+  in.scale = PlaneParallaxScale{0, 3, 3.0 * a.pitch};  // cameras 0 and 3 are three pitches apart
+  const PlaneParallaxResult r = solve_plane_parallax(in);
+  const std::vector<Vec2> truth = true_positions(a);
+  for (size_t i = 0; i < truth.size(); ++i)
+    EXPECT_LT(glm::length(r.positions[i] - truth[i]), 1e-9) << "camera " << i;
+  EXPECT_LT(glm::length(r.positions[size_t(a.reference)]), 1e-12);
+  const std::string report = plane_parallax_report(r, in.camera_names);
+  EXPECT_NE(report.find("cam15"), std::string::npos) << report;
+  EXPECT_NE(report.find("rank-1 residual"), std::string::npos) << report;
+  EXPECT_NE(report.find("reference camera 10 (cam10)"), std::string::npos) << report;
+
+  in.scale = PlaneParallaxScale{2, 2, 0.1};
+  EXPECT_NE(test::error_of([&] { solve_plane_parallax(in); }).find("same recovered position"),
+            std::string::npos);
+  in.scale = PlaneParallaxScale{0, 40, 0.1};
+  EXPECT_NE(test::error_of([&] { solve_plane_parallax(in); }).find("scale cameras 0 and 40"),
+            std::string::npos);
+}
+
+// Renders a camera's view of a checkerboard: `cols` x `rows` inner corners of `square` metres,
+// with a white margin of one square, on a plane through `origin` spanned by unit vectors e1, e2
+// (corner (i, j) at origin + (i + 1) square e1 + (j + 1) square e2), grey elsewhere, 3 x 3
+// samples per pixel.
+Image render_board(const CameraModel& cam, int w, int h, const Vec3& origin, const Vec3& e1,
+                   const Vec3& e2, int cols, int rows, double square) {
+  Image img(w, h);
+  const Vec3 n = glm::cross(e1, e2);
+  const Mat3 to_rig = glm::transpose(cam.rotation);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float sum = 0.0f;
+      for (int sy = 0; sy < 3; ++sy)
+        for (int sx = 0; sx < 3; ++sx) {
+          const Vec2 px(x - 1.0 / 3.0 + sx / 3.0, y - 1.0 / 3.0 + sy / 3.0);
+          const Vec2 nc = to_normalized(cam.intrinsics, px);
+          const Vec3 d = to_rig * Vec3(nc, 1.0);
+          const double t = glm::dot(n, origin - cam.center) / glm::dot(n, d);
+          const Vec3 p = cam.center + t * d - origin;
+          const double u = glm::dot(p, e1) / square, v = glm::dot(p, e2) / square;
+          float value = 0.3f;
+          if (u >= -1.0 && u < cols + 2.0 && v >= -1.0 && v < rows + 2.0) {
+            value = 0.9f;
+            if (u >= 0.0 && u < cols + 1.0 && v >= 0.0 && v < rows + 1.0 &&
+                (int(std::floor(u)) + int(std::floor(v))) % 2 == 0)
+              value = 0.02f;
+          }
+          sum += value;
+        }
+      img.at(x, y) = Rgba(sum / 9.0f, sum / 9.0f, sum / 9.0f, 1.0f);
+    }
+  return img;
+}
+
+TEST(PlaneParallax, FromRenderedCheckerboardShots) {
+  // A 3 x 3 array (pitch 10 cm) photographs a board at 1 m (the plane) and the same board at
+  // 1.6 m (the off-plane points); detection, ordering and the solve recover the positions.
+  const std::filesystem::path dir = test::scratch_dir();
+  const int cols = 8, rows = 6, w = 480, h = 360;
+  const double pitch = 0.1;
+  std::vector<CameraModel> cams;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      CameraModel cam;
+      cam.intrinsics = Intrinsics{450.0, 450.0, 239.5, 179.5};
+      cam.center = Vec3((c - 1) * pitch, (r - 1) * pitch, 0.0);
+      if (r * 3 + c != 4) cam.rotation = rotation_from(Vec3(u(rng), u(rng), u(rng)) * 0.005);
+      cams.push_back(cam);
+    }
+  const double tilt = 0.05;
+  const Vec3 e1(std::cos(tilt), std::sin(tilt), 0.0), e2(-std::sin(tilt), std::cos(tilt), 0.0);
+  PlaneParallaxImages images;
+  images.cols = cols;
+  images.rows = rows;
+  images.reference = 4;
+  for (size_t i = 0; i < cams.size(); ++i) {
+    const std::string name = "cam" + std::to_string(i);
+    images.plane_shots.push_back(dir / (name + "_plane.png"));
+    images.offplane_shots.push_back(dir / (name + "_off.png"));
+    images.camera_names.push_back(name);
+    write_image(images.plane_shots.back(),
+                render_board(cams[i], w, h, Vec3(-0.18, -0.14, 1.0), e1, e2, cols, rows, 0.04));
+    write_image(images.offplane_shots.back(),
+                render_board(cams[i], w, h, Vec3(-0.25, -0.2, 1.6), e2, -e1, cols, rows, 0.06));
+  }
+  PlaneParallaxInput in = plane_parallax_input_from_images(images);
+  in.scale = PlaneParallaxScale{4, 5, pitch};
+  const PlaneParallaxResult r = solve_plane_parallax(in);
+  std::vector<Vec2> truth;
+  for (const CameraModel& c : cams) truth.emplace_back(c.center.x, c.center.y);
+  double scale = 0.0, angle = 0.0;
+  const double worst = align_similarity(r.positions, truth, &scale, &angle);
+  double worst_h = 0.0;
+  for (double v : r.homography_rms_px) worst_h = std::max(worst_h, v);
+  std::printf(
+      "rendered boards: worst position error %.4f pitch, scale %.4f, fit rms %.3f px, "
+      "rank-1 residual %.3f px, ratio %.4f\n",
+      worst / pitch, scale, worst_h, r.rank1_residual_px, r.singular_ratio);
+  EXPECT_LT(worst, 0.02 * pitch);
+  EXPECT_NEAR(scale, 1.0, 0.02);
+  EXPECT_NEAR(angle, 0.0, 0.02);
+  // Sub-pixel corners (of anti-aliased 8-bit renderings) on both boards.
+  EXPECT_LT(worst_h, 0.25);
+  EXPECT_LT(r.rank1_residual_px, 0.2);
+  EXPECT_LT(r.singular_ratio, 0.01);
+
+  // A shot without the board is an error naming the file.
+  const std::filesystem::path blank = dir / "blank.png";
+  write_image(blank, Image(w, h, Rgba(0.5f, 0.5f, 0.5f, 1.0f)));
+  images.offplane_shots[2] = blank;
+  const std::string msg = test::error_of([&] { plane_parallax_input_from_images(images); });
+  EXPECT_NE(msg.find("blank.png"), std::string::npos) << msg;
+}
+
 TEST(PlaneParallax, BoardOrderFollowsTheReference) {
   std::vector<Vec2> ref;
   const int cols = 4, rows = 3;
