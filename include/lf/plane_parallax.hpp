@@ -119,9 +119,11 @@ ParallaxFactorization factor_parallax(const std::vector<std::vector<Vec2>>& para
 // The whole method: homographies, the parallax of the off-plane points, its factorization and
 // the scale fix. Throws lf::Error naming what is degenerate: fewer than 4 plane points or 2
 // off-plane points, a camera with a missing (or non-finite) point, a singular homography fit,
-// or off-plane points with no parallax (every one on the reference plane: its largest singular
-// value does not stand out of the noise level the plane fit shows, 3 sigma (sqrt(2N) + sqrt(P)),
-// or is zero), or a bad reference/scale camera index.
+// or off-plane points with no parallax (every one on the reference plane: the parallax matrix's
+// largest singular value is not above 3 sigma (sqrt(2 (N - 1)) + sqrt(P)), three times what a
+// matrix of pure noise would reach, sigma the per-coordinate noise of the plane fit's residuals
+// over their degrees of freedom; or the parallax is zero to 1e-9 of the coordinates), or a bad
+// reference or scale camera index.
 PlaneParallaxResult solve_plane_parallax(const PlaneParallaxInput& input);
 
 // A text report, one line per camera (name, homography, its RMS residual, position) and the
