@@ -1,6 +1,8 @@
 // The rig reader: raw camera images plus the homographies that rectify each onto the ST plane
 // (schema in lf/readers.hpp). Each image is warped, premultiplied, with a windowed-sinc filter,
-// and all views are cropped to the part of the ST rectangle every camera sees.
+// and all views are cropped to the part of the ST rectangle every camera sees. A camera with a
+// lens distortion is undistorted and rectified in one resampling: every ST texel is traced back
+// through the homography and the distortion to its point in the raw image, sampled once there.
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -10,12 +12,15 @@
 #include <cstdio>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "capture.hpp"
+#include "lf/camera.hpp"
 #include "lf/error.hpp"
 #include "lf/readers.hpp"
+#include "parallel.hpp"
 
 namespace lf {
 
@@ -43,7 +48,144 @@ struct RigCamera {
   int width = 0;  // image size
   int height = 0;
   bool has_alpha = false;
+  // The lens (optional fields): with a non-zero distortion the homography acts on undistorted
+  // camera points and `undistort` is set.
+  bool has_intrinsics = false;
+  bool undistort = false;
+  Intrinsics intrinsics;
+  Distortion distortion;
+  std::optional<double> rms_px;
 };
+
+// Errors of a camera's own fields: "RIG.json: cameras[3].FIELD: camera NAME: what".
+[[noreturn]] void fail_camera(const JsonFields& f, const RigCamera& cam, const std::string& field,
+                              const std::string& what) {
+  f.fail(cam.field + "." + field, "camera " + cam.name + ": " + what);
+}
+
+double camera_number(const JsonFields& f, const RigCamera& cam, const json& j,
+                     const std::string& field) {
+  if (!j.is_number() || !std::isfinite(j.get<double>()))
+    fail_camera(f, cam, field, "expected a finite number, got " + JsonFields::found(j));
+  return j.get<double>();
+}
+
+double camera_nonnegative(const JsonFields& f, const RigCamera& cam, const json& j,
+                          const std::string& field) {
+  const double v = camera_number(f, cam, j, field);
+  if (!(v >= 0.0)) fail_camera(f, cam, field, "must not be negative, got " + JsonFields::found(j));
+  return v;
+}
+
+std::vector<double> camera_numbers(const JsonFields& f, const RigCamera& cam, const json& j,
+                                   const std::string& field, size_t n) {
+  const std::string expected = "expected an array of " + std::to_string(n) + " numbers";
+  if (!j.is_array()) fail_camera(f, cam, field, expected + ", got " + JsonFields::found(j));
+  if (j.size() != n) {
+    fail_camera(f, cam, field,
+                expected + ", got " + std::to_string(j.size()) + " element" +
+                    (j.size() == 1 ? "" : "s"));
+  }
+  std::vector<double> out;
+  for (size_t i = 0; i < n; ++i)
+    out.push_back(camera_number(f, cam, j[i], field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+const json& camera_object(const JsonFields& f, const RigCamera& cam, const json& c,
+                          const char* key) {
+  const json& j = c[key];
+  if (!j.is_object()) fail_camera(f, cam, key, "expected an object, got " + JsonFields::found(j));
+  return j;
+}
+
+// The optional lens and calibration fields of camera `c` (schema in lf/readers.hpp).
+void read_lens(const JsonFields& f, const json& c, RigCamera& cam) {
+  if (f.has(c, "intrinsics")) {
+    const json& k = camera_object(f, cam, c, "intrinsics");
+    auto get = [&](const char* key) {
+      const std::string field = std::string("intrinsics.") + key;
+      if (!k.contains(key)) fail_camera(f, cam, field, "missing field");
+      return camera_number(f, cam, k[key], field);
+    };
+    cam.intrinsics.fx = get("fx");
+    cam.intrinsics.fy = get("fy");
+    cam.intrinsics.cx = get("cx");
+    cam.intrinsics.cy = get("cy");
+    for (const char* key : {"fx", "fy"}) {
+      const double v = key[1] == 'x' ? cam.intrinsics.fx : cam.intrinsics.fy;
+      if (!(v > 0.0)) {
+        fail_camera(f, cam, std::string("intrinsics.") + key,
+                    "the focal length must be positive, got " + JsonFields::found(k[key]));
+      }
+    }
+    cam.has_intrinsics = true;
+  }
+  if (f.has(c, "distortion")) {
+    if (!cam.has_intrinsics) {
+      fail_camera(f, cam, "distortion",
+                  "needs \"intrinsics\" (the distortion acts on normalized coordinates)");
+    }
+    const auto d = camera_numbers(f, cam, c["distortion"], "distortion", 5);
+    std::copy(d.begin(), d.end(), cam.distortion.k.begin());
+    cam.undistort = !cam.distortion.is_zero();
+  }
+  if (f.has(c, "center")) camera_numbers(f, cam, c["center"], "center", 3);
+  if (f.has(c, "rotation")) {
+    const json& j = c["rotation"];
+    std::vector<double> r;
+    if (j.is_array() && !j.empty() && j[0].is_array()) {
+      if (j.size() != 3) {
+        fail_camera(f, cam, "rotation",
+                    "expected 3 rows of 3 numbers, got " + std::to_string(j.size()) + " rows");
+      }
+      for (size_t i = 0; i < 3; ++i) {
+        const auto row = camera_numbers(f, cam, j[i], "rotation[" + std::to_string(i) + "]", 3);
+        r.insert(r.end(), row.begin(), row.end());
+      }
+    } else {
+      r = camera_numbers(f, cam, j, "rotation", 9);  // also 9 numbers, row-major
+    }
+    // A rotation: orthonormal rows, determinant +1 (to what a printed calibration keeps).
+    double worst = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        double dot = 0.0;
+        for (int i = 0; i < 3; ++i) dot += r[size_t(a * 3 + i)] * r[size_t(b * 3 + i)];
+        worst = std::max(worst, std::abs(dot - (a == b ? 1.0 : 0.0)));
+      }
+    }
+    const double det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
+                       r[2] * (r[3] * r[7] - r[4] * r[6]);
+    if (!(worst <= 1e-4) || !(det > 0.0)) {
+      std::ostringstream m;
+      m << "not a rotation (largest entry of R R^T - I is " << worst << ", determinant " << det
+        << ")";
+      fail_camera(f, cam, "rotation", m.str());
+    }
+  }
+  if (f.has(c, "rms_px")) cam.rms_px = camera_nonnegative(f, cam, c["rms_px"], "rms_px");
+  if (f.has(c, "sigma")) {
+    const json& sigma = camera_object(f, cam, c, "sigma");
+    for (const char* key : {"fx", "fy", "cx", "cy", "center_m"}) {
+      if (sigma.contains(key))
+        camera_nonnegative(f, cam, sigma[key], std::string("sigma.") + key);
+    }
+  }
+}
+
+// Where ST texel point (s, t) (corner convention) lies in camera `cam`'s raw image (corner
+// convention): through the inverse homography to the (undistorted) camera point, then, for a
+// camera with a distortion, through the lens model. `camera_point` receives the point before
+// the distortion.
+Vec2 raw_point(const RigCamera& cam, double s, double t, Vec2* camera_point = nullptr) {
+  const cv::Vec3d p = cam.h_inv * cv::Vec3d(s, t, 1.0);
+  const Vec2 q(p[0] / p[2], p[1] / p[2]);
+  if (camera_point) *camera_point = q;
+  if (!cam.undistort) return q;
+  const Vec2 n = to_normalized(cam.intrinsics, opencv_point(q));
+  return corner_point(to_pixel(cam.intrinsics, distort(cam.distortion, n)));
+}
 
 cv::Matx33d read_homography(const JsonFields& f, const json& cam, const std::string& at) {
   const std::string path = at + ".homography";
@@ -114,19 +256,75 @@ struct Coverage {
   }
 };
 
-Coverage coverage_of(const RigCamera& cam, int width, int height, std::vector<uint8_t>* common) {
+// What a camera makes of each texel of the whole ST rectangle.
+enum TexelState : uint8_t {
+  kOutside = 0,  // its raw-image point is outside the pixel-centre hull (or not finite)
+  kCovered = 1,  // inside, and the lens model is invertible there (for a distortion)
+  kFolded = 2,   // inside, but the distortion folds over: that raw point is another texel's
+};
+
+// A raw point within this many pixels of where undistort() takes it back counts as invertible.
+constexpr double kRoundTripPx = 1e-3;
+constexpr int kNeighbours[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+
+TexelState texel_state(const RigCamera& cam, int x, int y) {
+  constexpr double eps = 1e-9;
+  Vec2 q;
+  const Vec2 raw = raw_point(cam, x + 0.5, y + 0.5, &q);
+  const bool in = raw.x >= 0.5 - eps && raw.x <= cam.width - 0.5 + eps && raw.y >= 0.5 - eps &&
+                  raw.y <= cam.height - 0.5 + eps;
+  if (!in) return kOutside;
+  if (!cam.undistort) return kCovered;
+  // The texel is this raw point's only preimage when the Newton inverse, started from the raw
+  // point, comes back to it; past a fold it finds the preimage inside the fold (or none).
+  const Vec2 n = to_normalized(cam.intrinsics, opencv_point(q));
+  const std::optional<Vec2> back =
+      undistort(cam.distortion, to_normalized(cam.intrinsics, opencv_point(raw)));
+  if (!back) return kFolded;
+  const double px = std::max(std::abs(back->x - n.x) * cam.intrinsics.fx,
+                             std::abs(back->y - n.y) * cam.intrinsics.fy);
+  return px <= kRoundTripPx ? kCovered : kFolded;
+}
+
+// The camera's coverage of the whole ST rectangle; clears the texels it does not cover in
+// `common`. A covered texel next to a folded one means the distortion folds over inside the
+// image, where this view samples it: an error naming the camera.
+Coverage coverage_of(const JsonFields& f, const RigCamera& cam, int width, int height,
+                     std::vector<uint8_t>* common) {
+  std::vector<uint8_t> state(size_t(width) * height);
+  const auto fill_row = [&](size_t y) {
+    for (int x = 0; x < width; ++x) state[y * width + size_t(x)] = texel_state(cam, x, int(y));
+  };
+  if (cam.undistort) {
+    parallel_for(0, size_t(height), fill_row, 8);  // Newton's method per texel
+  } else {
+    for (size_t y = 0; y < size_t(height); ++y) fill_row(y);
+  }
   Coverage c;
   c.width = width;
   c.height = height;
   c.sum.assign(size_t(width + 1) * (height + 1), 0);
-  const double eps = 1e-9;
   for (int y = 0; y < height; ++y) {
     int row_sum = 0;
     for (int x = 0; x < width; ++x) {
-      const cv::Vec3d p = cam.h_inv * cv::Vec3d(x + 0.5, y + 0.5, 1.0);
-      const double px = p[0] / p[2], py = p[1] / p[2];
-      const bool in = px >= 0.5 - eps && px <= cam.width - 0.5 + eps && py >= 0.5 - eps &&
-                      py <= cam.height - 0.5 + eps;
+      const uint8_t st = state[size_t(y) * width + x];
+      const bool in = st == kCovered;
+      if (in && cam.undistort) {
+        for (const auto& d : kNeighbours) {
+          const int nx = x + d[0], ny = y + d[1];
+          if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+          if (state[size_t(ny) * width + nx] != kFolded) continue;
+          const Vec2 raw = raw_point(cam, nx + 0.5, ny + 0.5);
+          std::ostringstream m;
+          m.precision(4);
+          m << std::fixed << "the distortion folds over inside the image, where this view "
+            << "samples it: ST texel (" << nx << ", " << ny << "), next to texel (" << x << ", "
+            << y << ") that the camera covers, maps to raw point (" << raw.x << ", " << raw.y
+            << ") which the lens model does not take back there (not invertible: the "
+            << "distortion turns back before the image's edge)";
+          fail_camera(f, cam, "distortion", m.str());
+        }
+      }
       row_sum += in;
       c.count += in;
       if (!in) (*common)[size_t(y) * width + x] = 0;
@@ -178,8 +376,11 @@ std::string RigReport::summary() const {
     << full_width << "x" << full_height << " (" << (x1 - x0) << "x" << (y1 - y0) << " views)\n";
   for (const RigCameraReport& c : cameras) {
     s << "  " << c.name << ": covers " << 100.0 * c.coverage << "% of the ST rectangle, "
-      << c.margin << " texels past the common rectangle, homography condition " << c.condition
-      << "\n";
+      << c.margin << " texels past the common rectangle, homography condition " << c.condition;
+    if (c.undistorted) s << ", undistorted (the lens moves its points up to " << c.distortion_px
+                         << " px)";
+    if (c.rms_px) s << ", calibration RMS " << *c.rms_px << " px";
+    s << "\n";
   }
   return s.str();
 }
@@ -248,6 +449,7 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
     const auto p = f.numbers(f.field(c, cam.field, "position"), cam.field + ".position", 2);
     cam.position = {p[0], p[1]};
     check_homography(f, cam, read_homography(f, c, cam.field), full_w, full_h);
+    read_lens(f, c, cam);
 
     auto input = OIIO::ImageInput::open(cam.image.string());
     if (!input) {
@@ -268,7 +470,8 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
   // The common rectangle: texels every camera covers, then the largest rectangle of them.
   std::vector<uint8_t> common(size_t(full_w) * full_h, 1);
   std::vector<Coverage> covers;
-  for (const RigCamera& cam : cameras) covers.push_back(coverage_of(cam, full_w, full_h, &common));
+  for (const RigCamera& cam : cameras)
+    covers.push_back(coverage_of(f, cam, full_w, full_h, &common));
   RigReport rep;
   rep.full_width = full_w;
   rep.full_height = full_h;
@@ -280,6 +483,18 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
     c.name = cameras[i].name;
     c.condition = cameras[i].condition;
     c.coverage = double(covers[i].count) / (double(full_w) * full_h);
+    c.rms_px = cameras[i].rms_px;
+    c.undistorted = cameras[i].undistort;
+    if (c.undistorted) {
+      // How far the lens moves the points this view samples (its largest correction).
+      for (int y = rep.y0; y < rep.y1; ++y) {
+        for (int x = rep.x0; x < rep.x1; ++x) {
+          Vec2 q;
+          const Vec2 raw = raw_point(cameras[i], x + 0.5, y + 0.5, &q);
+          c.distortion_px = std::max(c.distortion_px, glm::length(raw - q));
+        }
+      }
+    }
     // Grow the common rectangle until it leaves this camera's region (or the ST rectangle).
     for (int r = 1;; ++r) {
       const int x0 = std::max(0, rep.x0 - r), y0 = std::max(0, rep.y0 - r);
@@ -343,7 +558,22 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
         // Premultiplied, so that colour and coverage are filtered alike and a soft edge blends
         // towards clear, not towards black; replicated borders keep the filter's taps that fall
         // just outside the image from darkening the crop's edge.
-        cv::warpPerspective(src, dst, cv::Mat(to_crop), dst.size(), filter, cv::BORDER_REPLICATE);
+        if (!cam.undistort) {
+          cv::warpPerspective(src, dst, cv::Mat(to_crop), dst.size(), filter,
+                              cv::BORDER_REPLICATE);
+        } else {
+          // One resampling through homography and lens: each texel's point in the raw image
+          // (OpenCV's convention for remap), sampled there with the same filter.
+          cv::Mat map(height, width, CV_32FC2);
+          for (int y = 0; y < height; ++y) {
+            auto* row = map.ptr<cv::Vec2f>(y);
+            for (int x = 0; x < width; ++x) {
+              const Vec2 p = opencv_point(raw_point(cam, rep.x0 + x + 0.5, rep.y0 + y + 0.5));
+              row[x] = cv::Vec2f(float(p.x), float(p.y));
+            }
+          }
+          cv::remap(src, dst, map, cv::noArray(), filter, cv::BORDER_REPLICATE);
+        }
         // Windowed-sinc filters ring: keep coverage in [0, 1] and colour non-negative (and, for
         // 8-bit storage, within its coverage).
         for (Rgba& p : view.pixels) {
