@@ -141,9 +141,9 @@ struct RigCameraReport {
   // nearest side: 0 for the cameras that bound it. A camera far from all others is misplaced
   // or mis-calibrated.
   int margin = 0;
-  bool undistorted = false;     // the camera has a (non-zero) lens distortion, removed
-  double distortion_px = 0.0;   // the largest shift the lens gives a point of the view (pixels)
-  std::optional<double> rms_px; // the camera's calibration RMS, when RIG.json gives it
+  bool undistorted = false;      // the camera has a (non-zero) lens distortion, removed
+  double distortion_px = 0.0;    // the largest shift the lens gives a point of the view (pixels)
+  std::optional<double> rms_px;  // the camera's calibration RMS, when RIG.json gives it
 };
 struct RigReport {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;   // common rectangle in texels of the whole ST rectangle

@@ -12,8 +12,8 @@
 #include <cstdio>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <optional>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 
 #include "capture.hpp"
@@ -82,9 +82,9 @@ std::vector<double> camera_numbers(const JsonFields& f, const RigCamera& cam, co
   const std::string expected = "expected an array of " + std::to_string(n) + " numbers";
   if (!j.is_array()) fail_camera(f, cam, field, expected + ", got " + JsonFields::found(j));
   if (j.size() != n) {
-    fail_camera(f, cam, field,
-                expected + ", got " + std::to_string(j.size()) + " element" +
-                    (j.size() == 1 ? "" : "s"));
+    fail_camera(
+        f, cam, field,
+        expected + ", got " + std::to_string(j.size()) + " element" + (j.size() == 1 ? "" : "s"));
   }
   std::vector<double> out;
   for (size_t i = 0; i < n; ++i)
@@ -168,8 +168,7 @@ void read_lens(const JsonFields& f, const json& c, RigCamera& cam) {
   if (f.has(c, "sigma")) {
     const json& sigma = camera_object(f, cam, c, "sigma");
     for (const char* key : {"fx", "fy", "cx", "cy", "center_m"}) {
-      if (sigma.contains(key))
-        camera_nonnegative(f, cam, sigma[key], std::string("sigma.") + key);
+      if (sigma.contains(key)) camera_nonnegative(f, cam, sigma[key], std::string("sigma.") + key);
     }
   }
 }
@@ -377,8 +376,8 @@ std::string RigReport::summary() const {
   for (const RigCameraReport& c : cameras) {
     s << "  " << c.name << ": covers " << 100.0 * c.coverage << "% of the ST rectangle, "
       << c.margin << " texels past the common rectangle, homography condition " << c.condition;
-    if (c.undistorted) s << ", undistorted (the lens moves its points up to " << c.distortion_px
-                         << " px)";
+    if (c.undistorted)
+      s << ", undistorted (the lens moves its points up to " << c.distortion_px << " px)";
     if (c.rms_px) s << ", calibration RMS " << *c.rms_px << " px";
     s << "\n";
   }
@@ -559,8 +558,7 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
         // towards clear, not towards black; replicated borders keep the filter's taps that fall
         // just outside the image from darkening the crop's edge.
         if (!cam.undistort) {
-          cv::warpPerspective(src, dst, cv::Mat(to_crop), dst.size(), filter,
-                              cv::BORDER_REPLICATE);
+          cv::warpPerspective(src, dst, cv::Mat(to_crop), dst.size(), filter, cv::BORDER_REPLICATE);
         } else {
           // One resampling through homography and lens: each texel's point in the raw image
           // (OpenCV's convention for remap), sampled there with the same filter.
