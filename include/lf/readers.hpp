@@ -115,7 +115,15 @@ LightFieldInfo ingest_stanford(const std::filesystem::path& dir, const std::file
 //        "image": "cam00.png",                // relative to IMAGES_DIR
 //        "row": 0, "col": 0,                  // grid place (row 0 the top row)
 //        "position": [x, y],                  // camera on the UV plane z = 0, metres
-//        "homography": [[h00, h01, h02], [h10, h11, h12], [h20, h21, h22]]}, ...
+//        "homography": [[h00, h01, h02], [h10, h11, h12], [h20, h21, h22]],
+//        // optional, the lens and the calibration (what `lfedit calib` writes):
+//        "intrinsics": {"fx": 812.4, "fy": 811.9, "cx": 639.2, "cy": 481.7},
+//        "distortion": [k1, k2, p1, p2, k3],  // needs "intrinsics"
+//        "center": [x, y, z],                 // informational: camera centre, rig frame, m
+//        "rotation": [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]],  // informational
+//        "rms_px": 0.31,                      // informational: its reprojection RMS, pixels
+//        "sigma": {"fx": 0.4, "fy": 0.4, "cx": 0.3, "cy": 0.3, "center_m": 0.0008}
+//       }, ...                                //   informational: one-sigma uncertainties
 //     ]
 //   }
 // The homography maps a camera image point (x, y) to the ST texel point (s, t) (homogeneous,
@@ -124,15 +132,37 @@ LightFieldInfo ingest_stanford(const std::filesystem::path& dir, const std::file
 // (width, height) of view_size its bottom-right, so ST coordinates a = s / width,
 // b = 1 - t / height. Cameras sit on z = 0 as in ingest_grid (positions snapped to the grid).
 //
+// The lens fields are the model of lf/camera.hpp (OpenCV's pinhole and radial-tangential
+// distortion). "intrinsics": focal lengths fx, fy > 0 and principal point cx, cy in pixels, in
+// OpenCV's convention (pixel centres at integers, unlike the homography's). "distortion": OpenCV's
+// five coefficients k1, k2, p1, p2, k3. A camera with a distortion (not all zero) has its
+// homography act on UNDISTORTED camera points: the image the same intrinsics would have made
+// through an ideal pinhole, in the corner convention above. "center" (3 numbers), "rotation" (3
+// rows of 3 numbers, or 9 numbers, row-major: rig axes to camera axes, a rotation to 1e-4),
+// "rms_px" (>= 0) and "sigma" (any of fx, fy, cx, cy in pixels, center_m in metres, each >= 0)
+// are checked and reported but do not change the views. Every number must be finite.
+//
 // Each image is read to premultiplied linear RGBA (alpha from its own channel, or from the
 // matte of the same file name in --alpha DIR) and warped by its homography with a Lanczos (or
-// bicubic) filter, premultiplied so that soft alpha edges take no dark fringe. The views are
+// bicubic) filter, premultiplied so that soft alpha edges take no dark fringe. A camera with a
+// distortion is undistorted in the same single resampling: each ST texel is traced through the
+// inverse homography to its undistorted camera point, through the distortion to its point in
+// the raw image, and the raw image is filtered once there (no intermediate undistorted image).
+// Without a distortion the warp is exactly the plain homography warp. The views are
 // then cropped to the common ST rectangle, the largest texel-aligned rectangle every camera
-// covers (each texel centre maps inside every image's pixel-centre hull), which becomes the
-// light field's ST rectangle and view size. A homography that is not finite, singular or
-// ill-conditioned (condition number above 1e12 after scaling to unit norm), or that sends part
-// of the ST rectangle to infinity (the homography's horizon crosses it) is an lf::Error naming
-// RIG.json, the camera and the field; as are missing images and cameras that share no region.
+// covers, which becomes the light field's ST rectangle and view size. A camera covers a texel
+// when the texel centre's point in the raw image lies inside the image's pixel-centre hull and,
+// with a distortion, the lens model is invertible there (Newton's inverse from that raw point
+// comes back to the texel's direction within 1e-3 px): past a fold of the distortion polynomial
+// directions land back inside the image on pixels that belong to other directions, and those
+// are not covered. A distortion that folds over inside the image where the view samples it (a
+// texel the camera covers next to one whose raw point is inside the image but not invertible)
+// is an lf::Error naming RIG.json, the camera and the field. A homography that is not finite,
+// singular or ill-conditioned (condition number above 1e12 after scaling to unit norm), or
+// that sends part of the ST rectangle to infinity (the homography's horizon crosses it) is an
+// lf::Error naming RIG.json, the camera and the field; as are bad lens fields (a distortion
+// without intrinsics, other than 5 numbers, fx or fy <= 0, a value that is not a finite
+// number), missing images and cameras that share no region.
 struct RigCameraReport {
   std::string name;
   double condition = 0.0;  // condition number of the (unit-norm) homography

@@ -189,7 +189,7 @@ std::string JsonFields::join(const std::string& parent, const std::string& key) 
 std::string JsonFields::found(const json& j) {
   if (j.is_string()) return "the string " + j.dump();
   if (j.is_number() || j.is_boolean() || j.is_null()) return j.dump();
-  return std::string(j.is_array() ? "an " : "a ") + j.type_name();
+  return std::string(j.is_array() || j.is_object() ? "an " : "a ") + j.type_name();
 }
 
 const JsonFields::json& JsonFields::field(const json& obj, const std::string& parent,

@@ -317,10 +317,10 @@ Coverage coverage_of(const JsonFields& f, const RigCamera& cam, int width, int h
           std::ostringstream m;
           m.precision(4);
           m << std::fixed << "the distortion folds over inside the image, where this view "
-            << "samples it: ST texel (" << nx << ", " << ny << "), next to texel (" << x << ", "
-            << y << ") that the camera covers, maps to raw point (" << raw.x << ", " << raw.y
-            << ") which the lens model does not take back there (not invertible: the "
-            << "distortion turns back before the image's edge)";
+            << "samples it: ST texel (" << nx << ", " << ny << "), beside texel (" << x << ", " << y
+            << ") that the camera covers, lands on raw point (" << raw.x << ", " << raw.y
+            << "), which the lens model gives to another direction (past the fold the "
+            << "distortion polynomial turns back before the image's edge)";
           fail_camera(f, cam, "distortion", m.str());
         }
       }
