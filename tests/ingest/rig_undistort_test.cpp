@@ -380,6 +380,7 @@ TEST(RigUndistortTest, CoverageLeavesOutWhatLiesPastTheFold) {
   RigReport rep;
   ingest_rig(file, rig.images, dir / "out.lf", IngestOptions{true, {}}, &rep);
   const double r_fold = std::sqrt(-1.0 / (3.0 * k1));
+  std::vector<uint8_t> all(size_t(kViewW) * kViewH, 1);  // texels every camera covers
   for (int v = 0; v < 4; ++v) {
     const RigCam& c = rig.cams[size_t(v)];
     const Mat3r h_inv = inverse(c.h);
@@ -394,7 +395,9 @@ TEST(RigUndistortTest, CoverageLeavesOutWhatLiesPastTheFold) {
           return p.x >= 0.5 && p.x <= c.width - 0.5 && p.y >= 0.5 && p.y <= c.height - 0.5;
         };
         naive += inside(raw);
-        expected += inside(raw) && std::sqrt(r2) < r_fold;
+        const bool covered = inside(raw) && std::sqrt(r2) < r_fold;
+        expected += covered;
+        if (!covered) all[size_t(y) * kViewW + x] = 0;
         undistorted_hull += inside(q);
         // The common rectangle lies inside the fold for every camera.
         if (x >= rep.x0 && x < rep.x1 && y >= rep.y0 && y < rep.y1) {
@@ -415,6 +418,21 @@ TEST(RigUndistortTest, CoverageLeavesOutWhatLiesPastTheFold) {
           (long long)undistorted_hull);
     }
   }
+  // The common rectangle cannot grow by a texel on any side within what every camera covers.
+  auto all_in = [&](int x0, int y0, int x1, int y1) {
+    if (x0 < 0 || y0 < 0 || x1 > kViewW || y1 > kViewH) return false;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x)
+        if (!all[size_t(y) * kViewW + x]) return false;
+    return true;
+  };
+  EXPECT_TRUE(all_in(rep.x0, rep.y0, rep.x1, rep.y1));
+  EXPECT_FALSE(all_in(rep.x0 - 1, rep.y0, rep.x1, rep.y1));
+  EXPECT_FALSE(all_in(rep.x0, rep.y0 - 1, rep.x1, rep.y1));
+  EXPECT_FALSE(all_in(rep.x0, rep.y0, rep.x1 + 1, rep.y1));
+  EXPECT_FALSE(all_in(rep.x0, rep.y0, rep.x1, rep.y1 + 1));
+  EXPECT_GT(rep.x1 - rep.x0, 30);
+  EXPECT_GT(rep.y1 - rep.y0, 20);
 }
 
 // A lens model that folds over inside the image where the view samples it (k1 = -0.7 turns
