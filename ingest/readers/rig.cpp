@@ -112,8 +112,8 @@ void read_lens(const JsonFields& f, const json& c, RigCamera& cam) {
     cam.intrinsics.fy = get("fy");
     cam.intrinsics.cx = get("cx");
     cam.intrinsics.cy = get("cy");
-    for (const char* key : {"fx", "fy"}) {
-      const double v = key[1] == 'x' ? cam.intrinsics.fx : cam.intrinsics.fy;
+    for (const auto& [key, v] :
+         {std::pair{"fx", cam.intrinsics.fx}, std::pair{"fy", cam.intrinsics.fy}}) {
       if (!(v > 0.0)) {
         fail_camera(f, cam, std::string("intrinsics.") + key,
                     "the focal length must be positive, got " + JsonFields::found(k[key]));
