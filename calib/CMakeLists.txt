@@ -6,3 +6,5 @@
 # Nothing in render/ depends on these; only the lfedit executable links the calib commands.
 find_package(Ceres CONFIG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+
+add_subdirectory(solve)

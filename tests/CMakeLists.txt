@@ -35,6 +35,16 @@ target_link_libraries(test_render PRIVATE
   lf_lang_private lf_analysis_private lf_cpu_private lf_glsl lf_glsl_private lf_gpu_private
   lf_base_private lf_test_support GTest::gtest_main lf_warnings)
 
+# The calibration solver: links Ceres for the cost functors' Jacobian test, OpenCV to compare
+# with calibrateCamera.
+find_package(Ceres CONFIG REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+add_executable(test_calib_solve calib/solve_test.cpp)
+target_link_libraries(test_calib_solve PRIVATE
+  lf_calib_solve lf_calib_solve_private Ceres::ceres opencv_core opencv_calib3d
+  GTest::gtest_main lf_warnings)
+gtest_discover_tests(test_calib_solve DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+
 foreach(suite test_ingest test_render)
   add_dependencies(${suite} lfedit)
   gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")

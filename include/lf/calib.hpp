@@ -61,6 +61,8 @@ struct CalibSolveOptions {
   int gauge_camera = 0;          // the camera whose pose is held fixed (the gauge)
   int threads = 0;               // 0 = worker_count()
   bool quiet = true;
+  double expected_noise_px = 0.5;  // detection noise; a warning when an RMS exceeds 3x this
+  bool covariance = true;          // one-sigma uncertainties from ceres::Covariance
 };
 
 struct CalibCameraResult {
@@ -88,5 +90,10 @@ struct CalibSolution {
 CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options = {});
 
 const char* calib_solver_name(CalibSolver s);
+
+// The solver solve_rig uses for `requested` on a rig of `cameras` cameras: an explicit choice is
+// kept (SparseSchur becomes IterativeSchur where the Ceres build has no sparse library); Auto is
+// DenseSchur up to 40 cameras, SparseSchur (or IterativeSchur without one) beyond.
+CalibSolver calib_solver_for(CalibSolver requested, int cameras);
 
 }  // namespace lf

@@ -1,0 +1,422 @@
+// solve_rig (lf/calib.hpp): one Ceres bundle adjustment of the whole rig. See rig_cost.hpp for
+// the parameter blocks and the residual.
+#include <ceres/ceres.h>
+#include <ceres/covariance.h>
+#include <ceres/manifold.h>
+#include <ceres/product_manifold.h>
+#include <ceres/rotation.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include "lf/calib.hpp"
+#include "lf/error.hpp"
+#include "parallel.hpp"
+#include "rig_cost.hpp"
+
+namespace lf {
+
+const char* calib_solver_name(CalibSolver s) {
+  switch (s) {
+    case CalibSolver::Auto:
+      return "auto";
+    case CalibSolver::DenseSchur:
+      return "dense-schur";
+    case CalibSolver::SparseSchur:
+      return "sparse-schur";
+    case CalibSolver::IterativeSchur:
+      return "iterative-schur";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool sparse_available() {
+  return ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+         ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE) ||
+         ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::CX_SPARSE);
+}
+
+}  // namespace
+
+CalibSolver calib_solver_for(CalibSolver requested, int cameras) {
+  if (requested == CalibSolver::Auto)
+    requested = cameras <= 40 ? CalibSolver::DenseSchur : CalibSolver::SparseSchur;
+  if (requested == CalibSolver::SparseSchur && !sparse_available())
+    requested = CalibSolver::IterativeSchur;
+  return requested;
+}
+
+namespace {
+
+using calib::kBoardBlock;
+using calib::kCameraBlock;
+using calib::kIntrinsicsBlock;
+
+constexpr double kPi = 3.14159265358979323846;
+
+void quaternion_of(const Mat3& m, double q[4]) {
+  ceres::RotationMatrixToQuaternion(&m[0][0], q);  // glm is column-major, as Ceres reads it
+}
+Mat3 rotation_of(const double q[4]) {
+  Mat3 m(1.0);
+  ceres::QuaternionToRotation(q, ceres::ColumnMajorAdapter3x3(&m[0][0]));
+  return m;
+}
+
+void pack_intrinsics(const CameraModel& m, double* k) {
+  k[0] = m.intrinsics.fx;
+  k[1] = m.intrinsics.fy;
+  k[2] = m.intrinsics.cx;
+  k[3] = m.intrinsics.cy;
+  for (int i = 0; i < 5; ++i) k[4 + i] = m.distortion.k[i];
+}
+void unpack_intrinsics(const double* k, CameraModel& m) {
+  m.intrinsics = {k[0], k[1], k[2], k[3]};
+  for (int i = 0; i < 5; ++i) m.distortion.k[i] = k[4 + i];
+}
+
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+bool finite(const Mat3& m) { return finite(m[0]) && finite(m[1]) && finite(m[2]); }
+
+// 'a', 'b', ... and 3 more (names already quoted where quoted is false).
+std::string names_list(const std::vector<std::string>& names, bool quoted = true) {
+  std::ostringstream s;
+  const size_t shown = std::min<size_t>(names.size(), 8);
+  for (size_t i = 0; i < shown; ++i) {
+    s << (i ? ", " : "");
+    if (quoted)
+      s << "'" << names[i] << "'";
+    else
+      s << names[i];
+  }
+  if (names.size() > shown) s << " and " << names.size() - shown << " more";
+  return s.str();
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+// Input checks: every failure is an lf::Error naming the camera, shot or detection.
+void validate(const CalibProblem& p, const CalibSolveOptions& o) {
+  const int nc = static_cast<int>(p.cameras.size());
+  const int ns = static_cast<int>(p.shots.size());
+  if (p.board.cols < 2 || p.board.rows < 2 || !(p.board.square > 0.0) ||
+      !std::isfinite(p.board.square))
+    throw Error("calib: the board needs at least 2x2 inner corners and a positive square size");
+  if (nc == 0) throw Error("calib: no cameras");
+  if (static_cast<int>(p.initial_boards.size()) != ns)
+    throw Error("calib: " + std::to_string(p.initial_boards.size()) + " initial board poses for " +
+                std::to_string(ns) + " shots");
+  if (o.gauge_camera < 0 || o.gauge_camera >= nc)
+    throw Error("calib: gauge camera " + std::to_string(o.gauge_camera) + " is not one of the " +
+                std::to_string(nc) + " cameras");
+  if (o.max_iterations < 1) throw Error("calib: max_iterations must be at least 1");
+  if (!(o.robust_scale_px >= 0.0) || !std::isfinite(o.robust_scale_px))
+    throw Error("calib: robust_scale_px must be >= 0");
+  for (int c = 0; c < nc; ++c) {
+    const CalibCamera& cam = p.cameras[c];
+    const CameraModel& m = cam.initial;
+    const std::string where = "calib: camera '" + cam.name + "': ";
+    if (cam.width <= 0 || cam.height <= 0) throw Error(where + "image size must be positive");
+    if (!(m.intrinsics.fx > 0.0) || !(m.intrinsics.fy > 0.0) || !std::isfinite(m.intrinsics.fx) ||
+        !std::isfinite(m.intrinsics.fy) || !std::isfinite(m.intrinsics.cx) ||
+        !std::isfinite(m.intrinsics.cy))
+      throw Error(where + "initial focal lengths must be positive and finite");
+    for (double k : m.distortion.k)
+      if (!std::isfinite(k)) throw Error(where + "initial distortion is not finite");
+    if (!finite(m.rotation) || !finite(m.center)) throw Error(where + "initial pose is not finite");
+  }
+  for (int s = 0; s < ns; ++s)
+    if (!finite(p.initial_boards[s].rotation) || !finite(p.initial_boards[s].translation))
+      throw Error("calib: shot '" + p.shots[s] + "': initial board pose is not finite");
+
+  std::vector<int> seen(static_cast<size_t>(nc) * ns, 0);
+  for (size_t i = 0; i < p.detections.size(); ++i) {
+    const BoardDetection& d = p.detections[i];
+    if (d.camera < 0 || d.camera >= nc || d.shot < 0 || d.shot >= ns)
+      throw Error("calib: detection " + std::to_string(i) + " names camera " +
+                  std::to_string(d.camera) + ", shot " + std::to_string(d.shot) + ": out of range");
+    const std::string where =
+        "calib: camera '" + p.cameras[d.camera].name + "', shot '" + p.shots[d.shot] + "': ";
+    if (static_cast<int>(d.points.size()) != p.board.corners())
+      throw Error(where + std::to_string(d.points.size()) + " corners detected, the board has " +
+                  std::to_string(p.board.corners()));
+    for (const Vec2& pt : d.points)
+      if (!std::isfinite(pt.x) || !std::isfinite(pt.y))
+        throw Error(where + "a detected corner is not finite");
+    if (seen[static_cast<size_t>(d.camera) * ns + d.shot]++) throw Error(where + "detected twice");
+  }
+
+  // Every camera: at least 3 shots (its 9 intrinsics are estimated), and connected to the gauge
+  // camera through shots seen together (else its pose floats free of the others).
+  std::vector<int> count(nc, 0);
+  for (const BoardDetection& d : p.detections) ++count[d.camera];
+  for (int c = 0; c < nc; ++c) {
+    if (count[c] == 0)
+      throw Error("calib: camera '" + p.cameras[c].name + "' has no board detection");
+    if (count[c] < 3)
+      throw Error("calib: camera '" + p.cameras[c].name + "' sees the board in only " +
+                  std::to_string(count[c]) +
+                  " shots; at least 3 are needed to estimate its intrinsics");
+  }
+  std::vector<int> parent(nc + ns);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const BoardDetection& d : p.detections) parent[find(d.camera)] = find(nc + d.shot);
+  for (int c = 0; c < nc; ++c)
+    if (find(c) != find(o.gauge_camera))
+      throw Error("calib: camera '" + p.cameras[c].name +
+                  "' is never seen together with the others (no chain of shared shots links it "
+                  "to the gauge camera '" +
+                  p.cameras[o.gauge_camera].name + "')");
+}
+
+ceres::LinearSolverType ceres_solver(CalibSolver s) {
+  switch (s) {
+    case CalibSolver::SparseSchur:
+      return ceres::SPARSE_SCHUR;
+    case CalibSolver::IterativeSchur:
+      return ceres::ITERATIVE_SCHUR;
+    default:
+      return ceres::DENSE_SCHUR;
+  }
+}
+
+// Tilt of the board against the camera's image plane, degrees: the angle between the board's
+// normal and the camera's optical axis.
+double tilt_degrees(const CameraModel& cam, const Pose& board) {
+  const Vec3 normal_cam = cam.rotation * (board.rotation * Vec3(0.0, 0.0, 1.0));
+  return std::acos(std::min(1.0, std::abs(normal_cam.z) / glm::length(normal_cam))) * 180.0 / kPi;
+}
+
+// Whether the radial-tangential model stays one-to-one out to the image corners: the radial
+// mapping r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) increasing up to the corners' undistorted radius,
+// and lf::undistort finding every corner.
+bool distortion_folds(const CalibCamera& cam, const CameraModel& m) {
+  double rmax = 0.0;
+  const double w = cam.width - 0.5, h = cam.height - 0.5;
+  for (const Vec2& px : {Vec2(-0.5, -0.5), Vec2(w, -0.5), Vec2(-0.5, h), Vec2(w, h),
+                         Vec2(w / 2, -0.5), Vec2(w / 2, h), Vec2(-0.5, h / 2), Vec2(w, h / 2)}) {
+    const std::optional<Vec2> n = undistort(m.distortion, to_normalized(m.intrinsics, px));
+    if (!n) return true;
+    rmax = std::max(rmax, glm::length(*n));
+  }
+  const double k1 = m.distortion.k[0], k2 = m.distortion.k[1], k3 = m.distortion.k[4];
+  for (int i = 1; i <= 400; ++i) {
+    const double r2 = std::pow(rmax * i / 400.0, 2);
+    if (1.0 + 3.0 * k1 * r2 + 5.0 * k2 * r2 * r2 + 7.0 * k3 * r2 * r2 * r2 <= 0.0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(problem, options);
+  const int nc = static_cast<int>(problem.cameras.size());
+  const int ns = static_cast<int>(problem.shots.size());
+  const int gauge = options.gauge_camera;
+
+  // Parameter storage: cameras (the gauge one's first 7 entries are held, see rig_cost.hpp).
+  std::vector<std::array<double, kCameraBlock>> cams(nc);
+  std::vector<std::array<double, kBoardBlock>> boards(ns);
+  for (int c = 0; c < nc; ++c) {
+    const CameraModel& m = problem.cameras[c].initial;
+    quaternion_of(m.rotation, cams[c].data());
+    cams[c][4] = m.center.x;
+    cams[c][5] = m.center.y;
+    cams[c][6] = m.center.z;
+    pack_intrinsics(m, cams[c].data() + 7);
+  }
+  for (int s = 0; s < ns; ++s) {
+    quaternion_of(problem.initial_boards[s].rotation, boards[s].data());
+    for (int i = 0; i < 3; ++i) boards[s][4 + i] = problem.initial_boards[s].translation[i];
+  }
+
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem cp(po);
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (options.robust_scale_px > 0.0)
+    loss = std::make_unique<ceres::HuberLoss>(options.robust_scale_px);
+  ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<12>> camera_manifold{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<12>()};
+  ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>> board_manifold{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<3>()};
+
+  double* gauge_intrinsics = cams[gauge].data() + 7;
+  for (const BoardDetection& d : problem.detections) {
+    double* board = boards[d.shot].data();
+    for (int k = 0; k < problem.board.corners(); ++k) {
+      const Vec3 corner = problem.board.corner(k);
+      ceres::CostFunction* cost = nullptr;
+      double* cam_block = nullptr;
+      if (d.camera == gauge) {
+        auto* f = new calib::GaugeCornerCost{
+            {d.points[k].x, d.points[k].y}, {corner.x, corner.y, corner.z}, {}};
+        std::copy(cams[gauge].begin(), cams[gauge].begin() + 7, f->pose);
+        cost = new ceres::AutoDiffCostFunction<calib::GaugeCornerCost, 2, kIntrinsicsBlock,
+                                               kBoardBlock>(f);
+        cam_block = gauge_intrinsics;
+      } else {
+        cost =
+            new ceres::AutoDiffCostFunction<calib::CameraCornerCost, 2, kCameraBlock, kBoardBlock>(
+                new calib::CameraCornerCost{{d.points[k].x, d.points[k].y},
+                                            {corner.x, corner.y, corner.z}});
+        cam_block = cams[d.camera].data();
+      }
+      cp.AddResidualBlock(cost, loss.get(), cam_block, board);
+    }
+  }
+  for (int c = 0; c < nc; ++c)
+    if (c != gauge) cp.SetManifold(cams[c].data(), &camera_manifold);
+  std::vector<bool> board_used(ns, false);
+  for (const BoardDetection& d : problem.detections) board_used[d.shot] = true;
+  for (int s = 0; s < ns; ++s)
+    if (board_used[s]) cp.SetManifold(boards[s].data(), &board_manifold);
+
+  // Schur elimination order: the cameras first (many blocks, none sharing a residual), leaving
+  // the small system of board poses.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (int c = 0; c < nc; ++c)
+    ordering->AddElementToGroup(c == gauge ? gauge_intrinsics : cams[c].data(), 0);
+  for (int s = 0; s < ns; ++s)
+    if (board_used[s]) ordering->AddElementToGroup(boards[s].data(), 1);
+
+  CalibSolution out;
+  out.solver_used = calib_solver_for(options.solver, nc);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres_solver(out.solver_used);
+  if (out.solver_used == CalibSolver::IterativeSchur) so.preconditioner_type = ceres::SCHUR_JACOBI;
+  if (out.solver_used == CalibSolver::SparseSchur) {
+    for (auto lib : {ceres::SUITE_SPARSE, ceres::EIGEN_SPARSE, ceres::CX_SPARSE})
+      if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(lib)) {
+        so.sparse_linear_algebra_library_type = lib;
+        break;
+      }
+  }
+  so.linear_solver_ordering = ordering;
+  so.max_num_iterations = options.max_iterations;
+  so.num_threads = options.threads > 0 ? options.threads : worker_count();
+  so.minimizer_progress_to_stdout = !options.quiet;
+  so.logging_type = options.quiet ? ceres::SILENT : ceres::PER_MINIMIZER_ITERATION;
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &cp, &summary);
+  if (!summary.IsSolutionUsable())
+    throw Error("calib: the bundle adjustment failed: " + summary.message);
+  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
+
+  // The solution as camera models and board poses.
+  out.cameras.resize(nc);
+  for (int c = 0; c < nc; ++c) {
+    CameraModel m = problem.cameras[c].initial;
+    if (c != gauge) {
+      m.rotation = rotation_of(cams[c].data());
+      m.center = Vec3(cams[c][4], cams[c][5], cams[c][6]);
+    }
+    unpack_intrinsics(cams[c].data() + 7, m);
+    out.cameras[c].model = m;
+  }
+  out.boards.resize(ns);
+  for (int s = 0; s < ns; ++s) {
+    if (!board_used[s]) {
+      out.boards[s] = problem.initial_boards[s];
+      continue;
+    }
+    out.boards[s].rotation = rotation_of(boards[s].data());
+    out.boards[s].translation = Vec3(boards[s][4], boards[s][5], boards[s][6]);
+  }
+
+  // Reprojection RMS (no robust loss) with lf::project, the model users will apply.
+  std::vector<double> sq(nc, 0.0);
+  std::vector<long> n(nc, 0);
+  std::vector<std::vector<double>> tilts(nc);
+  for (const BoardDetection& d : problem.detections) {
+    const CameraModel& m = out.cameras[d.camera].model;
+    tilts[d.camera].push_back(tilt_degrees(m, out.boards[d.shot]));
+    for (int k = 0; k < problem.board.corners(); ++k) {
+      const std::optional<Vec2> p = project(m, out.boards[d.shot].apply(problem.board.corner(k)));
+      if (!p)
+        throw Error("calib: camera '" + problem.cameras[d.camera].name + "', shot '" +
+                    problem.shots[d.shot] + "': the solved board lies behind the camera");
+      const Vec2 e = *p - d.points[k];
+      sq[d.camera] += glm::dot(e, e);
+      ++n[d.camera];
+    }
+    ++out.cameras[d.camera].detections;
+  }
+  double total_sq = 0.0;
+  long total_n = 0;
+  for (int c = 0; c < nc; ++c) {
+    out.cameras[c].rms_px = std::sqrt(sq[c] / n[c]);
+    total_sq += sq[c];
+    total_n += n[c];
+  }
+  out.rms_px = std::sqrt(total_sq / total_n);
+  for (int c = 0; c < nc; ++c)
+    if (!std::isfinite(out.cameras[c].rms_px) || !finite(out.cameras[c].model.center))
+      throw Error("calib: camera '" + problem.cameras[c].name +
+                  "': the bundle adjustment diverged (non-finite result)");
+
+  // Diagnostics.
+  std::vector<std::string> fronto, few, noisy, folds;
+  double fronto_lo = 90.0, fronto_hi = 0.0;
+  for (int c = 0; c < nc; ++c) {
+    const std::string& name = problem.cameras[c].name;
+    const auto [lo, hi] = std::minmax_element(tilts[c].begin(), tilts[c].end());
+    if (*hi < 10.0) {
+      fronto.push_back(name);
+      fronto_lo = std::min(fronto_lo, *lo);
+      fronto_hi = std::max(fronto_hi, *hi);
+    }
+    if (out.cameras[c].detections < 5) few.push_back(name);
+    if (out.cameras[c].rms_px > 3.0 * options.expected_noise_px)
+      noisy.push_back("'" + name + "' " + fixed(out.cameras[c].rms_px, 3) + " px");
+    if (distortion_folds(problem.cameras[c], out.cameras[c].model)) folds.push_back(name);
+  }
+  if (!fronto.empty())
+    out.warnings.push_back("calib: boards nearly fronto-parallel to camera(s) " +
+                           names_list(fronto) + " (tilts " + fixed(fronto_lo, 1) + "-" +
+                           fixed(fronto_hi, 1) +
+                           " degrees; tilt the board 15-45 degrees): the focal length is poorly "
+                           "observable");
+  if (!few.empty())
+    out.warnings.push_back("calib: fewer than 5 shots for camera(s) " + names_list(few) +
+                           ": its intrinsics rest on few views");
+  if (out.rms_px > 3.0 * options.expected_noise_px || !noisy.empty())
+    out.warnings.push_back(
+        "calib: reprojection RMS " + fixed(out.rms_px, 3) + " px is far above the expected " +
+        fixed(options.expected_noise_px, 2) + " px detection noise" +
+        (noisy.empty() ? std::string() : " (cameras " + names_list(noisy, false) + ")") +
+        ": check the detections and the board's square size");
+  if (!folds.empty())
+    out.warnings.push_back("calib: the distortion folds over inside the image of camera(s) " +
+                           names_list(folds) + ": the model is not invertible there");
+
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace lf
