@@ -10,6 +10,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -206,12 +207,14 @@ double tilt_degrees(const CameraModel& cam, const Pose& board) {
   return std::acos(std::min(1.0, std::abs(normal_cam.z) / glm::length(normal_cam))) * 180.0 / kPi;
 }
 
+}  // namespace
+
 // Whether the radial-tangential model stays one-to-one out to the image corners: the radial
 // mapping r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) increasing up to the corners' undistorted radius,
 // and lf::undistort finding every corner.
-bool distortion_folds(const CalibCamera& cam, const CameraModel& m) {
+bool distortion_folds(const CameraModel& m, int width, int height) {
   double rmax = 0.0;
-  const double w = cam.width - 0.5, h = cam.height - 0.5;
+  const double w = width - 0.5, h = height - 0.5;
   for (const Vec2& px : {Vec2(-0.5, -0.5), Vec2(w, -0.5), Vec2(-0.5, h), Vec2(w, h),
                          Vec2(w / 2, -0.5), Vec2(w / 2, h), Vec2(-0.5, h / 2), Vec2(w, h / 2)}) {
     const std::optional<Vec2> n = undistort(m.distortion, to_normalized(m.intrinsics, px));
@@ -225,8 +228,6 @@ bool distortion_folds(const CalibCamera& cam, const CameraModel& m) {
   }
   return false;
 }
-
-}  // namespace
 
 CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -324,6 +325,7 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
   so.gradient_tolerance = 1e-12;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &cp, &summary);
+  if (!options.quiet) std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
   if (!summary.IsSolutionUsable())
     throw Error("calib: the bundle adjustment failed: " + summary.message);
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -380,6 +382,63 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
       throw Error("calib: camera '" + problem.cameras[c].name +
                   "': the bundle adjustment diverged (non-finite result)");
 
+  // One-sigma uncertainties: the covariance of the tangent-space parameters at the solution,
+  // scaled by the residuals' variance (sum of squares over the degrees of freedom).
+  if (options.covariance) {
+    const int tangent = summary.num_effective_parameters;
+    const long dof = 2 * total_n - tangent;
+    std::vector<std::pair<const double*, const double*>> blocks;
+    for (int c = 0; c < nc; ++c) {
+      const double* blk = c == gauge ? gauge_intrinsics : cams[c].data();
+      blocks.emplace_back(blk, blk);
+    }
+    // Sparse QR is fast but fails on a rank-deficient Jacobian; dense SVD (small problems only)
+    // then tells a rank-deficient problem from an ill-conditioned one.
+    std::unique_ptr<ceres::Covariance> cov;
+    bool ok = false;
+    std::vector<ceres::CovarianceAlgorithmType> tries;
+    if (sparse_available()) tries.push_back(ceres::SPARSE_QR);
+    if (tangent <= 1200) tries.push_back(ceres::DENSE_SVD);
+    for (ceres::CovarianceAlgorithmType algorithm : tries) {
+      if (dof <= 0 || ok) break;
+      ceres::Covariance::Options co;
+      co.algorithm_type = algorithm;
+      co.sparse_linear_algebra_library_type =
+          ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+              ? ceres::SUITE_SPARSE
+              : ceres::EIGEN_SPARSE;
+      co.num_threads = so.num_threads;
+      cov = std::make_unique<ceres::Covariance>(co);
+      ok = cov->Compute(blocks, &cp);
+    }
+    const double variance = dof > 0 ? total_sq / static_cast<double>(dof) : 0.0;
+    std::vector<double> m(static_cast<size_t>(kCameraBlock - 1) * (kCameraBlock - 1));
+    for (int c = 0; c < nc && ok; ++c) {
+      CalibCameraResult& r = out.cameras[c];
+      // Tangent order: rotation (3), centre (3), fx, fy, cx, cy, distortion; the gauge camera's
+      // block is its 9 intrinsics alone.
+      const int size = c == gauge ? kIntrinsicsBlock : kCameraBlock - 1;
+      const int k0 = c == gauge ? 0 : 6;
+      ok = cov->GetCovarianceBlockInTangentSpace(blocks[c].first, blocks[c].first, m.data());
+      if (!ok) break;
+      auto sigma = [&](int i) { return std::sqrt(std::max(0.0, m[i * size + i]) * variance); };
+      r.sigma_fx = sigma(k0);
+      r.sigma_fy = sigma(k0 + 1);
+      r.sigma_cx = sigma(k0 + 2);
+      r.sigma_cy = sigma(k0 + 3);
+      r.sigma_center_m = c == gauge ? 0.0 : std::max({sigma(3), sigma(4), sigma(5)});
+      const double all[] = {r.sigma_fx, r.sigma_fy, r.sigma_cx, r.sigma_cy, r.sigma_center_m};
+      for (double v : all) ok = ok && std::isfinite(v);
+    }
+    if (!ok) {
+      for (CalibCameraResult& r : out.cameras)
+        r.sigma_fx = r.sigma_fy = r.sigma_cx = r.sigma_cy = r.sigma_center_m = 0.0;
+      out.warnings.push_back(
+          "calib: the covariance could not be computed (the problem is rank-deficient or too "
+          "ill-conditioned): the uncertainties are reported as 0");
+    }
+  }
+
   // Diagnostics.
   std::vector<std::string> fronto, few, noisy, folds;
   double fronto_lo = 90.0, fronto_hi = 0.0;
@@ -394,7 +453,8 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
     if (out.cameras[c].detections < 5) few.push_back(name);
     if (out.cameras[c].rms_px > 3.0 * options.expected_noise_px)
       noisy.push_back("'" + name + "' " + fixed(out.cameras[c].rms_px, 3) + " px");
-    if (distortion_folds(problem.cameras[c], out.cameras[c].model)) folds.push_back(name);
+    if (distortion_folds(out.cameras[c].model, problem.cameras[c].width, problem.cameras[c].height))
+      folds.push_back(name);
   }
   if (!fronto.empty())
     out.warnings.push_back("calib: boards nearly fronto-parallel to camera(s) " +

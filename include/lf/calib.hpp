@@ -91,6 +91,12 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
 
 const char* calib_solver_name(CalibSolver s);
 
+// Whether the camera's distortion folds over inside its width x height image: the radial
+// mapping r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops increasing before the normalized radius of
+// the image's corners and edge midpoints, or lf::undistort finds no inverse for one of them.
+// solve_rig warns about it; a folding model cannot undistort the image.
+bool distortion_folds(const CameraModel& camera, int width, int height);
+
 // The solver solve_rig uses for `requested` on a rig of `cameras` cameras: an explicit choice is
 // kept (SparseSchur becomes IterativeSchur where the Ceres build has no sparse library); Auto is
 // DenseSchur up to 40 cameras, SparseSchur (or IterativeSchur without one) beyond.

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/calib3d.hpp>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -43,26 +45,372 @@ Errors errors_of(const SyntheticRig& rig, const CalibSolution& sol) {
   return e;
 }
 
-[[maybe_unused]] bool has_warning(const CalibSolution& sol, const std::string& what) {
+bool has_warning(const CalibSolution& sol, const std::string& what) {
   for (const std::string& w : sol.warnings)
     if (w.find(what) != std::string::npos) return true;
   return false;
+}
+
+// OpenCV's calibrateCamera on each camera's detections alone: focal errors and the RMS over
+// every corner.
+struct OpenCvResult {
+  double median_focal_frac = 0.0;
+  double rms_px = 0.0;
+};
+
+OpenCvResult opencv_per_camera(const SyntheticRig& rig) {
+  const CalibProblem& p = rig.problem;
+  std::vector<cv::Point3f> board;
+  for (int k = 0; k < p.board.corners(); ++k) {
+    const Vec3 c = p.board.corner(k);
+    board.emplace_back(static_cast<float>(c.x), static_cast<float>(c.y), 0.0f);
+  }
+  std::vector<double> focal;
+  double sq = 0.0;
+  long n = 0;
+  for (size_t c = 0; c < p.cameras.size(); ++c) {
+    std::vector<std::vector<cv::Point3f>> object;
+    std::vector<std::vector<cv::Point2f>> image;
+    for (const BoardDetection& d : p.detections) {
+      if (d.camera != static_cast<int>(c)) continue;
+      object.push_back(board);
+      image.emplace_back();
+      for (const Vec2& pt : d.points)
+        image.back().emplace_back(static_cast<float>(pt.x), static_cast<float>(pt.y));
+    }
+    cv::Mat K, dist;
+    std::vector<cv::Mat> rvecs, tvecs;
+    const double rms = cv::calibrateCamera(
+        object, image, cv::Size(p.cameras[c].width, p.cameras[c].height), K, dist, rvecs, tvecs);
+    const long points = static_cast<long>(object.size() * board.size());
+    sq += rms * rms * points;
+    n += points;
+    focal.push_back(std::max(std::abs(K.at<double>(0, 0) / rig.truth[c].intrinsics.fx - 1.0),
+                             std::abs(K.at<double>(1, 1) / rig.truth[c].intrinsics.fy - 1.0)));
+  }
+  std::sort(focal.begin(), focal.end());
+  return {focal[focal.size() / 2], std::sqrt(sq / n)};
 }
 
 TEST(CalibSolve, RigOf3x3MatchesTruthAndOpenCv) {
   SyntheticRigOptions o;
   o.noise_px = 0.01;
   const SyntheticRig rig = make_synthetic_rig(o);
+  // Partial visibility: some cameras miss some shots.
+  ASSERT_LT(rig.problem.detections.size(), rig.problem.cameras.size() * rig.problem.shots.size());
   const CalibSolution sol = solve_rig(rig.problem);
   const Errors e = errors_of(rig, sol);
-  std::printf("3x3: %zu detections, centre %.3g mm, focal %.3g%%, rms %.4f px, %d iterations\n",
-              rig.problem.detections.size(), e.max_center_m * 1e3, e.max_focal_frac * 100,
-              sol.rms_px, sol.iterations);
+  const OpenCvResult cv = opencv_per_camera(rig);
+  std::printf(
+      "3x3: %zu detections, centre %.3g mm, focal max %.3g%% median %.3g%%, rms %.4f px, "
+      "%d iterations, %.3f s; OpenCV per camera: median focal %.3g%%, rms %.4f px\n",
+      rig.problem.detections.size(), e.max_center_m * 1e3, e.max_focal_frac * 100,
+      e.median_focal_frac * 100, sol.rms_px, sol.iterations, sol.seconds,
+      cv.median_focal_frac * 100, cv.rms_px);
   EXPECT_LT(e.max_center_m, 1e-3);
   EXPECT_LT(e.max_focal_frac, 0.005);
-  EXPECT_LT(sol.rms_px, 2.0 * o.noise_px);
+  EXPECT_LT(sol.rms_px, 2.0 * o.noise_px * std::sqrt(2.0));  // 2D noise: RMS sigma * sqrt 2
+  EXPECT_LE(e.median_focal_frac, cv.median_focal_frac);
+  EXPECT_LT(std::abs(sol.rms_px / cv.rms_px - 1.0), 0.25);
   EXPECT_EQ(sol.solver_used, CalibSolver::DenseSchur);
+  EXPECT_GT(sol.iterations, 0);
   for (const std::string& w : sol.warnings) ADD_FAILURE() << w;
+
+  // The uncertainties: the gauge camera's centre is held (0), the others' are positive, and the
+  // errors against the truth are of the size of the sigmas (normalized RMS near 1).
+  EXPECT_EQ(sol.cameras[0].sigma_center_m, 0.0);
+  double z2 = 0.0;
+  int nz = 0;
+  for (size_t c = 0; c < sol.cameras.size(); ++c) {
+    const CalibCameraResult& r = sol.cameras[c];
+    const Intrinsics& t = rig.truth[c].intrinsics;
+    const Intrinsics& m = r.model.intrinsics;
+    ASSERT_GT(r.sigma_fx, 0.0);
+    ASSERT_GT(r.sigma_cy, 0.0);
+    if (c > 0) {
+      ASSERT_GT(r.sigma_center_m, 0.0);
+    }
+    EXPECT_LT(r.sigma_center_m, 1e-3);
+    for (const auto& [err, sigma] :
+         {std::pair{m.fx - t.fx, r.sigma_fx}, std::pair{m.fy - t.fy, r.sigma_fy},
+          std::pair{m.cx - t.cx, r.sigma_cx}, std::pair{m.cy - t.cy, r.sigma_cy}}) {
+      z2 += (err / sigma) * (err / sigma);
+      ++nz;
+    }
+    EXPECT_EQ(r.detections,
+              static_cast<int>(std::count_if(
+                  rig.problem.detections.begin(), rig.problem.detections.end(),
+                  [&](const BoardDetection& d) { return d.camera == static_cast<int>(c); })));
+  }
+  const double z = std::sqrt(z2 / nz);
+  std::printf("3x3: intrinsics' errors / sigma: RMS %.2f over %d\n", z, nz);
+  EXPECT_GT(z, 0.3);
+  EXPECT_LT(z, 3.0);
+}
+
+// Moves a fraction of the corners by ~30 px (a detector's mismatch).
+void add_outliers(SyntheticRig& rig, double fraction, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int moved = 0;
+  for (BoardDetection& d : rig.problem.detections)
+    for (Vec2& p : d.points)
+      if (u(rng) < fraction) {
+        const double a = u(rng) * 6.283185307179586;
+        p += 30.0 * Vec2(std::cos(a), std::sin(a));
+        ++moved;
+      }
+  ASSERT_GT(moved, 5);
+}
+
+TEST(CalibSolve, RobustLossRejectsOutliers) {
+  SyntheticRigOptions o;
+  o.noise_px = 0.05;
+  SyntheticRig rig = make_synthetic_rig(o);
+  add_outliers(rig, 0.005, 7);
+  CalibSolveOptions robust;
+  robust.robust_scale_px = 1.0;
+  CalibSolveOptions plain;
+  plain.robust_scale_px = 0.0;
+  const Errors er = errors_of(rig, solve_rig(rig.problem, robust));
+  const Errors ep = errors_of(rig, solve_rig(rig.problem, plain));
+  std::printf("outliers: centre error %.3g mm with Huber, %.3g mm without; focal %.3g%% / %.3g%%\n",
+              er.max_center_m * 1e3, ep.max_center_m * 1e3, er.max_focal_frac * 100,
+              ep.max_focal_frac * 100);
+  EXPECT_LE(er.max_center_m, 2e-3);
+  EXPECT_GT(ep.max_center_m, 2.0 * er.max_center_m);
+}
+
+// Central differences of a functor against Ceres's automatic derivatives, at a point where
+// every term of the model (rotation, distortion's five coefficients) is active.
+template <typename Functor, int A, int B>
+void expect_jacobian_matches(const Functor& f, std::array<double, A> a, std::array<double, B> b) {
+  ceres::AutoDiffCostFunction<Functor, 2, A, B> cost(new Functor(f));
+  const double* params[2] = {a.data(), b.data()};
+  double residual[2];
+  std::array<double, 2 * A> ja;
+  std::array<double, 2 * B> jb;
+  double* jac[2] = {ja.data(), jb.data()};
+  ASSERT_TRUE(cost.Evaluate(params, residual, jac));
+  auto numeric = [&](double* x, int i, int n, const double* analytic) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
+    const double saved = x[i];
+    double plus[2], minus[2];
+    x[i] = saved + h;
+    ASSERT_TRUE(f(a.data(), b.data(), plus));
+    x[i] = saved - h;
+    ASSERT_TRUE(f(a.data(), b.data(), minus));
+    x[i] = saved;
+    for (int r = 0; r < 2; ++r) {
+      const double d = (plus[r] - minus[r]) / (2 * h);
+      EXPECT_NEAR(analytic[r * n + i], d, 1e-5 * std::max(1.0, std::abs(d)))
+          << "param " << i << " residual " << r;
+    }
+  };
+  for (int i = 0; i < A; ++i) numeric(a.data(), i, A, ja.data());
+  for (int i = 0; i < B; ++i) numeric(b.data(), i, B, jb.data());
+}
+
+TEST(CalibSolve, CostJacobiansMatchCentralDifferences) {
+  // A camera rotated 8 degrees about (1, 2, 0.5), quaternion (w, x, y, z).
+  const Vec3 axis = glm::normalize(Vec3(1.0, 2.0, 0.5));
+  const double h = 8.0 * 3.14159265358979 / 360.0;
+  const std::array<double, 4> q{std::cos(h), std::sin(h) * axis.x, std::sin(h) * axis.y,
+                                std::sin(h) * axis.z};
+  const Vec3 bh = glm::normalize(Vec3(-0.3, 1.0, 0.2));
+  const double g = 25.0 * 3.14159265358979 / 360.0;
+  const std::array<double, 7> board{
+      std::cos(g), std::sin(g) * bh.x, std::sin(g) * bh.y, std::sin(g) * bh.z, -0.12, -0.08, 0.9};
+  const std::array<double, 9> k{1105.0, 1098.0, 641.5,   478.25, -0.11,
+                                0.02,   0.0012, -0.0009, -0.004};
+  std::array<double, 16> camera{};
+  std::copy(q.begin(), q.end(), camera.begin());
+  camera[4] = 0.03;
+  camera[5] = -0.02;
+  camera[6] = 0.005;
+  std::copy(k.begin(), k.end(), camera.begin() + 7);
+  const calib::CameraCornerCost f{{600.0, 400.0}, {0.14, 0.105, 0.0}};
+  expect_jacobian_matches<calib::CameraCornerCost, 16, 7>(f, camera, board);
+
+  calib::GaugeCornerCost gf{{600.0, 400.0}, {0.14, 0.105, 0.0}, {}};
+  std::copy(camera.begin(), camera.begin() + 7, gf.pose);
+  expect_jacobian_matches<calib::GaugeCornerCost, 9, 7>(gf, k, board);
+
+  // The residual is lf::project's model: the same pixel from the camera model.
+  CameraModel m;
+  m.intrinsics = {k[0], k[1], k[2], k[3]};
+  m.distortion.k = {k[4], k[5], k[6], k[7], k[8]};
+  ceres::QuaternionToRotation(q.data(), ceres::ColumnMajorAdapter3x3(&m.rotation[0][0]));
+  m.center = Vec3(camera[4], camera[5], camera[6]);
+  Mat3 br(1.0);
+  ceres::QuaternionToRotation(board.data(), ceres::ColumnMajorAdapter3x3(&br[0][0]));
+  const std::optional<Vec2> px =
+      project(m, br * Vec3(0.14, 0.105, 0.0) + Vec3(board[4], board[5], board[6]));
+  ASSERT_TRUE(px.has_value());
+  double r[2];
+  ASSERT_TRUE(f(camera.data(), board.data(), r));
+  EXPECT_NEAR(r[0], px->x - 600.0, 1e-9);
+  EXPECT_NEAR(r[1], px->y - 400.0, 1e-9);
+}
+
+TEST(CalibSolve, FrontoParallelBoardsWarn) {
+  SyntheticRigOptions o;
+  o.tilt_min_deg = 0.0;
+  o.tilt_max_deg = 3.0;
+  const SyntheticRig rig = make_synthetic_rig(o);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  std::printf("fronto-parallel: focal error max %.3g%%, centre %.3g mm, rms %.4f px\n",
+              e.max_focal_frac * 100, e.max_center_m * 1e3, sol.rms_px);
+  for (const std::string& w : sol.warnings) std::printf("  %s\n", w.c_str());
+  EXPECT_TRUE(has_warning(sol, "calib: boards nearly fronto-parallel"));
+  EXPECT_LT(e.max_focal_frac, 0.2);
+  for (const CalibCameraResult& r : sol.cameras) {
+    EXPECT_TRUE(std::isfinite(r.model.intrinsics.fx) && std::isfinite(r.sigma_fx));
+  }
+}
+
+// A rig shape that must solve: centres within `center_m`, focal within `focal_frac`, finite.
+void expect_solves(const SyntheticRigOptions& o, double center_m, double focal_frac,
+                   const char* what) {
+  const SyntheticRig rig = make_synthetic_rig(o);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  std::printf("%s: %zu cameras, %zu detections, centre %.3g mm, focal %.3g%%, rms %.4f px, %d it\n",
+              what, rig.problem.cameras.size(), rig.problem.detections.size(), e.max_center_m * 1e3,
+              e.max_focal_frac * 100, sol.rms_px, sol.iterations);
+  for (const std::string& w : sol.warnings) std::printf("  %s\n", w.c_str());
+  EXPECT_LT(e.max_center_m, center_m) << what;
+  EXPECT_LT(e.max_focal_frac, focal_frac) << what;
+  EXPECT_TRUE(std::isfinite(sol.rms_px)) << what;
+  for (const CalibCameraResult& r : sol.cameras)
+    for (double v : {r.model.center.x, r.model.center.y, r.model.center.z, r.model.intrinsics.fx,
+                     r.model.intrinsics.cy, r.sigma_fx, r.sigma_center_m, r.model.distortion.k[0]})
+      EXPECT_TRUE(std::isfinite(v)) << what;
+}
+
+TEST(CalibSolve, GantryTwoCamerasAndTinyBaselineSolve) {
+  SyntheticRigOptions gantry;
+  gantry.cols = 16;
+  gantry.rows = 1;
+  gantry.shots = 20;
+  expect_solves(gantry, 1e-3, 0.005, "1x16 gantry");
+
+  SyntheticRigOptions two;
+  two.cols = 2;
+  two.rows = 1;
+  expect_solves(two, 1e-3, 0.005, "2 cameras");
+
+  SyntheticRigOptions tiny;
+  tiny.pitch = 0.001;
+  tiny.position_m = 0.0002;
+  tiny.pose_m = 0.0005;
+  expect_solves(tiny, 1e-3, 0.005, "1 mm baseline");
+}
+
+template <typename F>
+void expect_error(F&& f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "no lf::Error";
+  } catch (const Error& e) {
+    for (const std::string& part : parts)
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos)
+          << e.what() << " lacks " << part;
+  }
+}
+
+TEST(CalibSolve, DegenerateInputIsAnErrorNamingIt) {
+  const SyntheticRig rig = make_synthetic_rig(SyntheticRigOptions{});
+  {  // cam04 sees nothing
+    CalibProblem p = rig.problem;
+    std::erase_if(p.detections, [](const BoardDetection& d) { return d.camera == 4; });
+    expect_error([&] { solve_rig(p); }, {"'cam04'", "no board detection"});
+  }
+  {  // cam07 sees only shots of its own
+    CalibProblem p = rig.problem;
+    for (BoardDetection& d : p.detections)
+      if (d.camera == 7) {
+        d.shot = static_cast<int>(p.shots.size());
+        p.shots.push_back("alone" + std::to_string(d.shot) + ".png");
+        p.initial_boards.push_back(p.initial_boards[0]);
+      }
+    expect_error([&] { solve_rig(p); }, {"'cam07'", "never seen together with the others"});
+  }
+  {  // cam02 in two shots only
+    CalibProblem p = rig.problem;
+    int kept = 0;
+    std::erase_if(p.detections,
+                  [&](const BoardDetection& d) { return d.camera == 2 && ++kept > 2; });
+    expect_error([&] { solve_rig(p); }, {"'cam02'", "only 2 shots"});
+  }
+  {  // a detection with a corner too few, one with a NaN
+    CalibProblem p = rig.problem;
+    p.detections[5].points.pop_back();
+    const std::string cam = p.cameras[p.detections[5].camera].name;
+    const std::string shot = p.shots[p.detections[5].shot];
+    expect_error([&] { solve_rig(p); }, {"'" + cam + "'", "'" + shot + "'", "53 corners"});
+    p = rig.problem;
+    p.detections[3].points[10].y = std::nan("");
+    expect_error([&] { solve_rig(p); },
+                 {"'" + p.cameras[p.detections[3].camera].name + "'", "not finite"});
+  }
+}
+
+TEST(CalibSolve, FewShotsAndNoiseWarn) {
+  SyntheticRigOptions o;
+  o.noise_px = 0.5;
+  SyntheticRig rig = make_synthetic_rig(o);
+  int kept = 0;
+  std::erase_if(rig.problem.detections,
+                [&](const BoardDetection& d) { return d.camera == 5 && ++kept > 4; });
+  CalibSolveOptions opt;
+  opt.expected_noise_px = 0.1;
+  const CalibSolution sol = solve_rig(rig.problem, opt);
+  for (const std::string& w : sol.warnings) std::printf("  %s\n", w.c_str());
+  EXPECT_TRUE(has_warning(sol, "calib: fewer than 5 shots for camera(s) 'cam05'"));
+  EXPECT_TRUE(has_warning(sol, "calib: reprojection RMS"));
+  EXPECT_FALSE(has_warning(sol, "fronto-parallel"));
+  opt.expected_noise_px = 0.5;
+  EXPECT_FALSE(has_warning(solve_rig(rig.problem, opt), "calib: reprojection RMS"));
+}
+
+TEST(CalibSolve, DistortionFoldOverIsDetected) {
+  CameraModel m;
+  m.intrinsics = {700.0, 700.0, 639.5, 479.5};
+  m.distortion.k = {-0.1, 0.015, 0.0004, -0.0003, 0.0};
+  EXPECT_FALSE(distortion_folds(m, 1280, 960));
+  m.distortion.k = {0.0, 0.0, 0.0, 0.0, -0.3};  // r (1 - 0.3 r^6) turns at r = 0.88 < 1.14
+  EXPECT_TRUE(distortion_folds(m, 1280, 960));
+  m.intrinsics = {700.0, 700.0, 319.5, 239.5};  // a smaller image stays inside the fold
+  EXPECT_FALSE(distortion_folds(m, 640, 480));
+}
+
+TEST(CalibSolve, SolverChoice) {
+  EXPECT_EQ(calib_solver_for(CalibSolver::Auto, 9), CalibSolver::DenseSchur);
+  EXPECT_EQ(calib_solver_for(CalibSolver::Auto, 40), CalibSolver::DenseSchur);
+  const CalibSolver large = calib_solver_for(CalibSolver::Auto, 256);
+  EXPECT_TRUE(large == CalibSolver::SparseSchur || large == CalibSolver::IterativeSchur);
+  EXPECT_EQ(calib_solver_for(CalibSolver::DenseSchur, 256), CalibSolver::DenseSchur);
+  EXPECT_EQ(calib_solver_for(CalibSolver::IterativeSchur, 4), CalibSolver::IterativeSchur);
+  EXPECT_STREQ(calib_solver_name(CalibSolver::SparseSchur), "sparse-schur");
+
+  const SyntheticRig rig = make_synthetic_rig(SyntheticRigOptions{});
+  CalibSolveOptions o;
+  o.solver = CalibSolver::DenseSchur;
+  const CalibSolution dense = solve_rig(rig.problem, o);
+  for (CalibSolver s : {CalibSolver::SparseSchur, CalibSolver::IterativeSchur}) {
+    o.solver = s;
+    const CalibSolution other = solve_rig(rig.problem, o);
+    EXPECT_EQ(other.solver_used, calib_solver_for(s, 9));
+    for (size_t c = 0; c < dense.cameras.size(); ++c) {
+      EXPECT_LT(glm::length(other.cameras[c].model.center - dense.cameras[c].model.center), 1e-6)
+          << calib_solver_name(s);
+      EXPECT_NEAR(other.cameras[c].model.intrinsics.fx, dense.cameras[c].model.intrinsics.fx, 1e-3)
+          << calib_solver_name(s);
+    }
+    EXPECT_NEAR(other.rms_px, dense.rms_px, 1e-6);
+  }
 }
 
 }  // namespace
