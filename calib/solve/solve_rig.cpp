@@ -269,22 +269,11 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
     double* board = boards[d.shot].data();
     for (int k = 0; k < problem.board.corners(); ++k) {
       const Vec3 corner = problem.board.corner(k);
-      ceres::CostFunction* cost = nullptr;
-      double* cam_block = nullptr;
-      if (d.camera == gauge) {
-        auto* f = new calib::GaugeCornerCost{
-            {d.points[k].x, d.points[k].y}, {corner.x, corner.y, corner.z}, {}};
-        std::copy(cams[gauge].begin(), cams[gauge].begin() + 7, f->pose);
-        cost = new ceres::AutoDiffCostFunction<calib::GaugeCornerCost, 2, kIntrinsicsBlock,
-                                               kBoardBlock>(f);
-        cam_block = gauge_intrinsics;
-      } else {
-        cost =
-            new ceres::AutoDiffCostFunction<calib::CameraCornerCost, 2, kCameraBlock, kBoardBlock>(
-                new calib::CameraCornerCost{{d.points[k].x, d.points[k].y},
-                                            {corner.x, corner.y, corner.z}});
-        cam_block = cams[d.camera].data();
-      }
+      const double observed[2] = {d.points[k].x, d.points[k].y};
+      const double xyz[3] = {corner.x, corner.y, corner.z};
+      const bool is_gauge = d.camera == gauge;
+      auto* cost = new calib::CornerCost(observed, xyz, is_gauge ? cams[gauge].data() : nullptr);
+      double* cam_block = is_gauge ? gauge_intrinsics : cams[d.camera].data();
       cp.AddResidualBlock(cost, loss.get(), cam_block, board);
     }
   }

@@ -2,6 +2,7 @@
 // against OpenCV's per-camera calibrateCamera, the robust loss, the cost functor's Jacobian,
 // degenerate rigs, the solver choice.
 #include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -251,6 +252,100 @@ TEST(CalibSolve, CostJacobiansMatchCentralDifferences) {
   ASSERT_TRUE(f(camera.data(), board.data(), r));
   EXPECT_NEAR(r[0], px->x - 600.0, 1e-9);
   EXPECT_NEAR(r[1], px->y - 400.0, 1e-9);
+}
+
+// The analytic CornerCost against central differences taken along each block's manifold (the
+// solver's tangent space): J_ambient * PlusJacobian == d residual(Plus(x, h e_i)) / dh.
+void expect_tangent_jacobian_matches(const ceres::CostFunction& cost,
+                                     std::vector<std::vector<double>> blocks,
+                                     const std::vector<const ceres::Manifold*>& manifolds) {
+  const int nb = static_cast<int>(blocks.size());
+  std::vector<const double*> params;
+  for (const auto& b : blocks) params.push_back(b.data());
+  std::vector<std::vector<double>> jac(nb);
+  std::vector<double*> jp;
+  for (int i = 0; i < nb; ++i) {
+    jac[i].resize(2 * blocks[i].size());
+    jp.push_back(jac[i].data());
+  }
+  double residual[2];
+  ASSERT_TRUE(cost.Evaluate(params.data(), residual, jp.data()));
+  for (int bi = 0; bi < nb; ++bi) {
+    const int n = static_cast<int>(blocks[bi].size());
+    const int m = manifolds[bi]->TangentSize();
+    std::vector<double> plus_jac(static_cast<size_t>(n) * m);
+    ASSERT_TRUE(manifolds[bi]->PlusJacobian(blocks[bi].data(), plus_jac.data()));
+    const std::vector<double> x0 = blocks[bi];
+    for (int t = 0; t < m; ++t) {
+      double rp[2], rm[2];
+      const double h = 1e-6 * (t >= m - 9 && n >= 9 ? std::max(1.0, std::abs(x0[n - m + t])) : 1.0);
+      std::vector<double> delta(m, 0.0);
+      delta[t] = h;
+      ASSERT_TRUE(manifolds[bi]->Plus(x0.data(), delta.data(), blocks[bi].data()));
+      ASSERT_TRUE(cost.Evaluate(params.data(), rp, nullptr));
+      delta[t] = -h;
+      ASSERT_TRUE(manifolds[bi]->Plus(x0.data(), delta.data(), blocks[bi].data()));
+      ASSERT_TRUE(cost.Evaluate(params.data(), rm, nullptr));
+      blocks[bi] = x0;
+      for (int r = 0; r < 2; ++r) {
+        double analytic = 0.0;
+        for (int a = 0; a < n; ++a) analytic += jac[bi][r * n + a] * plus_jac[a * m + t];
+        const double numeric = (rp[r] - rm[r]) / (2 * h);
+        EXPECT_NEAR(analytic, numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
+            << "block " << bi << " tangent " << t << " residual " << r;
+      }
+    }
+  }
+}
+
+TEST(CalibSolve, AnalyticCostMatchesCentralDifferencesAndAutodiff) {
+  const Vec3 axis = glm::normalize(Vec3(1.0, 2.0, 0.5));
+  const double h = 8.0 * 3.14159265358979 / 360.0;
+  const Vec3 bh = glm::normalize(Vec3(-0.3, 1.0, 0.2));
+  const double g = 25.0 * 3.14159265358979 / 360.0;
+  const std::vector<double> board{
+      std::cos(g), std::sin(g) * bh.x, std::sin(g) * bh.y, std::sin(g) * bh.z, -0.12, -0.08, 0.9};
+  std::vector<double> camera{std::cos(h),
+                             std::sin(h) * axis.x,
+                             std::sin(h) * axis.y,
+                             std::sin(h) * axis.z,
+                             0.03,
+                             -0.02,
+                             0.005,
+                             1105.0,
+                             1098.0,
+                             641.5,
+                             478.25,
+                             -0.11,
+                             0.02,
+                             0.0012,
+                             -0.0009,
+                             -0.004};
+  const std::vector<double> intrinsics(camera.begin() + 7, camera.end());
+  const double observed[2] = {600.0, 400.0}, corner[3] = {0.14, 0.105, 0.0};
+  ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<12>> cam_m{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<12>()};
+  ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>> board_m{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<3>()};
+  ceres::EuclideanManifold<9> intr_m;
+
+  const calib::CornerCost analytic(observed, corner, nullptr);
+  expect_tangent_jacobian_matches(analytic, {camera, board}, {&cam_m, &board_m});
+  const calib::CornerCost gauge(observed, corner, camera.data());
+  expect_tangent_jacobian_matches(gauge, {intrinsics, board}, {&intr_m, &board_m});
+  // The autodiff functors, measured the same way.
+  ceres::AutoDiffCostFunction<calib::CameraCornerCost, 2, 16, 7> autodiff(
+      new calib::CameraCornerCost{{600.0, 400.0}, {0.14, 0.105, 0.0}});
+  expect_tangent_jacobian_matches(autodiff, {camera, board}, {&cam_m, &board_m});
+
+  // Same residual as the autodiff functor at another point.
+  camera[11] = -0.2;
+  const double* p[2] = {camera.data(), board.data()};
+  double ra[2], rb[2];
+  ASSERT_TRUE(analytic.Evaluate(p, ra, nullptr));
+  ASSERT_TRUE(autodiff.Evaluate(p, rb, nullptr));
+  EXPECT_NEAR(ra[0], rb[0], 1e-9);
+  EXPECT_NEAR(ra[1], rb[1], 1e-9);
 }
 
 TEST(CalibSolve, FrontoParallelBoardsWarn) {
