@@ -6,6 +6,7 @@
 #include <ceres/product_manifold.h>
 #include <ceres/rotation.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -19,6 +20,7 @@
 #include "lf/error.hpp"
 #include "parallel.hpp"
 #include "rig_cost.hpp"
+#include "solve_rig_impl.hpp"
 
 namespace lf {
 
@@ -207,6 +209,108 @@ double tilt_degrees(const CameraModel& cam, const Pose& board) {
   return std::acos(std::min(1.0, std::abs(normal_cam.z) / glm::length(normal_cam))) * 180.0 / kPi;
 }
 
+// The inverse of a symmetric positive definite matrix by its eigen-decomposition, or false
+// when it is singular or too ill-conditioned to invert (eigenvalues below 1e-12 of the largest).
+bool spd_inverse(const Eigen::MatrixXd& m, Eigen::MatrixXd& inverse) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
+  if (eig.info() != Eigen::Success) return false;
+  const Eigen::VectorXd& l = eig.eigenvalues();
+  if (!(l.maxCoeff() > 0.0) || !(l.minCoeff() > 1e-12 * l.maxCoeff())) return false;
+  inverse = eig.eigenvectors() * l.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  return true;
+}
+
+// The camera blocks of the inverse of the Gauss-Newton matrix J^T J (tangent space), through the
+// Schur complement on the board poses: with H = [E F; F^T B] (E block-diagonal over cameras),
+// S = B - F^T E^-1 F, the camera block of H^-1 is E_c^-1 + E_c^-1 F_c S^-1 F_c^T E_c^-1. Exact,
+// and far cheaper than a QR of the whole Jacobian. Residuals in Huber's linear region are
+// weighted by the loss's slope, as the solver's Jacobian is. False when singular.
+bool schur_covariance(const CalibProblem& p, int gauge,
+                      const std::vector<std::array<double, kCameraBlock>>& cams,
+                      const std::vector<std::array<double, kBoardBlock>>& boards,
+                      const std::vector<bool>& board_used, double huber,
+                      std::vector<Eigen::MatrixXd>& cov) {
+  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const int nc = static_cast<int>(cams.size());
+  std::vector<int> board_index(boards.size(), -1);
+  int nb = 0;
+  for (size_t s = 0; s < boards.size(); ++s)
+    if (board_used[s]) board_index[s] = nb++;
+  auto size_of = [&](int c) { return c == gauge ? kIntrinsicsBlock : kCameraBlock - 1; };
+
+  // Plus Jacobians (ambient x tangent) of every camera and board block.
+  const ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<12>> cam_m{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<12>()};
+  const ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>> board_m{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<3>()};
+  std::vector<RowMat> cam_plus(nc), board_plus(boards.size());
+  for (int c = 0; c < nc; ++c) {
+    if (c == gauge) continue;
+    cam_plus[c].resize(kCameraBlock, kCameraBlock - 1);
+    cam_m.PlusJacobian(cams[c].data(), cam_plus[c].data());
+  }
+  for (size_t s = 0; s < boards.size(); ++s) {
+    if (!board_used[s]) continue;
+    board_plus[s].resize(kBoardBlock, 6);
+    board_m.PlusJacobian(boards[s].data(), board_plus[s].data());
+  }
+
+  std::vector<Eigen::MatrixXd> e(nc);
+  for (int c = 0; c < nc; ++c) e[c] = Eigen::MatrixXd::Zero(size_of(c), size_of(c));
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(6 * nb, 6 * nb);
+  std::vector<Eigen::MatrixXd> f(p.detections.size());  // per detection: camera x 6
+  std::vector<std::vector<int>> of_camera(nc);
+  RowMat jc(2, kCameraBlock), jb(2, kBoardBlock);
+  for (size_t i = 0; i < p.detections.size(); ++i) {
+    const BoardDetection& d = p.detections[i];
+    const int c = d.camera, m = size_of(c), bi = board_index[d.shot];
+    of_camera[c].push_back(static_cast<int>(i));
+    f[i] = Eigen::MatrixXd::Zero(m, 6);
+    const double* params[2] = {c == gauge ? cams[c].data() + 7 : cams[c].data(),
+                               boards[d.shot].data()};
+    jc.resize(2, c == gauge ? kIntrinsicsBlock : kCameraBlock);
+    double* jac[2] = {jc.data(), jb.data()};
+    for (int k = 0; k < p.board.corners(); ++k) {
+      const Vec3 corner = p.board.corner(k);
+      const double observed[2] = {d.points[k].x, d.points[k].y};
+      const double xyz[3] = {corner.x, corner.y, corner.z};
+      const calib::CornerCost cost(observed, xyz, c == gauge ? cams[c].data() : nullptr);
+      double r[2];
+      if (!cost.Evaluate(params, r, jac)) return false;
+      const double norm = std::sqrt(r[0] * r[0] + r[1] * r[1]);
+      const double w = huber > 0.0 && norm > huber ? huber / norm : 1.0;
+      const Eigen::MatrixXd tc =
+          c == gauge ? Eigen::MatrixXd(jc) : Eigen::MatrixXd(jc * cam_plus[c]);
+      const Eigen::MatrixXd tb = jb * board_plus[d.shot];
+      e[c].noalias() += w * tc.transpose() * tc;
+      f[i].noalias() += w * tc.transpose() * tb;
+      b.block(6 * bi, 6 * bi, 6, 6).noalias() += w * tb.transpose() * tb;
+    }
+  }
+  std::vector<Eigen::MatrixXd> einv(nc);
+  Eigen::MatrixXd schur = b;
+  for (int c = 0; c < nc; ++c) {
+    if (!spd_inverse(e[c], einv[c])) return false;
+    for (int i : of_camera[c]) {
+      const Eigen::MatrixXd fe = f[i].transpose() * einv[c];  // 6 x m
+      const int si = board_index[p.detections[i].shot];
+      for (int j : of_camera[c])
+        schur.block(6 * si, 6 * board_index[p.detections[j].shot], 6, 6).noalias() -= fe * f[j];
+    }
+  }
+  Eigen::MatrixXd sinv;
+  if (nb > 0 && !spd_inverse(schur, sinv)) return false;
+  cov.assign(nc, Eigen::MatrixXd());
+  for (int c = 0; c < nc; ++c) {
+    // G = E_c^-1 F_c (m x 6nb), cov = E_c^-1 + G S^-1 G^T.
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(size_of(c), 6 * nb);
+    for (int i : of_camera[c])
+      g.middleCols(6 * board_index[p.detections[i].shot], 6) = einv[c] * f[i];
+    cov[c] = einv[c] + g * sinv * g.transpose();
+  }
+  return true;
+}
+
 }  // namespace
 
 // Whether the radial-tangential model stays one-to-one out to the image corners: the radial
@@ -229,7 +333,10 @@ bool distortion_folds(const CameraModel& m, int width, int height) {
   return false;
 }
 
-CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options) {
+namespace calib {
+
+CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOptions& options,
+                             bool ceres_covariance) {
   const auto start = std::chrono::steady_clock::now();
   validate(problem, options);
   const int nc = static_cast<int>(problem.cameras.size());
@@ -376,41 +483,35 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
   if (options.covariance) {
     const int tangent = summary.num_effective_parameters;
     const long dof = 2 * total_n - tangent;
-    std::vector<std::pair<const double*, const double*>> blocks;
-    for (int c = 0; c < nc; ++c) {
-      const double* blk = c == gauge ? gauge_intrinsics : cams[c].data();
-      blocks.emplace_back(blk, blk);
-    }
-    // Sparse QR is fast but fails on a rank-deficient Jacobian; dense SVD (small problems only)
-    // then tells a rank-deficient problem from an ill-conditioned one.
-    std::unique_ptr<ceres::Covariance> cov;
-    bool ok = false;
-    std::vector<ceres::CovarianceAlgorithmType> tries;
-    if (sparse_available()) tries.push_back(ceres::SPARSE_QR);
-    if (tangent <= 1200) tries.push_back(ceres::DENSE_SVD);
-    for (ceres::CovarianceAlgorithmType algorithm : tries) {
-      if (dof <= 0 || ok) break;
+    std::vector<Eigen::MatrixXd> cov;  // per camera, its tangent block (15, or 9 for the gauge)
+    bool ok = dof > 0;
+    if (ok && ceres_covariance) {
+      std::vector<std::pair<const double*, const double*>> blocks;
+      for (int c = 0; c < nc; ++c) {
+        const double* blk = c == gauge ? gauge_intrinsics : cams[c].data();
+        blocks.emplace_back(blk, blk);
+      }
       ceres::Covariance::Options co;
-      co.algorithm_type = algorithm;
-      co.sparse_linear_algebra_library_type =
-          ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
-              ? ceres::SUITE_SPARSE
-              : ceres::EIGEN_SPARSE;
+      co.algorithm_type = ceres::DENSE_SVD;
       co.num_threads = so.num_threads;
-      cov = std::make_unique<ceres::Covariance>(co);
-      ok = cov->Compute(blocks, &cp);
+      ceres::Covariance cc(co);
+      ok = cc.Compute(blocks, &cp);
+      for (int c = 0; c < nc && ok; ++c) {
+        const int size = c == gauge ? kIntrinsicsBlock : kCameraBlock - 1;
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(size, size);
+        ok = cc.GetCovarianceBlockInTangentSpace(blocks[c].first, blocks[c].first, m.data());
+        cov.emplace_back(m);
+      }
+    } else if (ok) {
+      ok = schur_covariance(problem, gauge, cams, boards, board_used, options.robust_scale_px, cov);
     }
     const double variance = dof > 0 ? total_sq / static_cast<double>(dof) : 0.0;
-    std::vector<double> m(static_cast<size_t>(kCameraBlock - 1) * (kCameraBlock - 1));
     for (int c = 0; c < nc && ok; ++c) {
       CalibCameraResult& r = out.cameras[c];
       // Tangent order: rotation (3), centre (3), fx, fy, cx, cy, distortion; the gauge camera's
       // block is its 9 intrinsics alone.
-      const int size = c == gauge ? kIntrinsicsBlock : kCameraBlock - 1;
       const int k0 = c == gauge ? 0 : 6;
-      ok = cov->GetCovarianceBlockInTangentSpace(blocks[c].first, blocks[c].first, m.data());
-      if (!ok) break;
-      auto sigma = [&](int i) { return std::sqrt(std::max(0.0, m[i * size + i]) * variance); };
+      auto sigma = [&](int i) { return std::sqrt(std::max(0.0, cov[c](i, i)) * variance); };
       r.sigma_fx = sigma(k0);
       r.sigma_fy = sigma(k0 + 1);
       r.sigma_cx = sigma(k0 + 2);
@@ -466,6 +567,12 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
 
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+}  // namespace calib
+
+CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options) {
+  return calib::solve_rig_impl(problem, options, false);
 }
 
 }  // namespace lf

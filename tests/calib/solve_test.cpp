@@ -15,9 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "bench_calib.hpp"
 #include "lf/calib.hpp"
 #include "lf/error.hpp"
 #include "rig_cost.hpp"
+#include "solve_rig_impl.hpp"
 #include "synthetic_rig.hpp"
 
 namespace lf {
@@ -142,6 +144,17 @@ TEST(CalibSolve, RigOf3x3MatchesTruthAndOpenCv) {
               static_cast<int>(std::count_if(
                   rig.problem.detections.begin(), rig.problem.detections.end(),
                   [&](const BoardDetection& d) { return d.camera == static_cast<int>(c); })));
+  }
+  // The same sigmas as ceres::Covariance's dense SVD of the whole Jacobian.
+  const CalibSolution ref = calib::solve_rig_impl(rig.problem, CalibSolveOptions{}, true);
+  for (size_t c = 0; c < sol.cameras.size(); ++c) {
+    const CalibCameraResult& a = sol.cameras[c];
+    const CalibCameraResult& b = ref.cameras[c];
+    EXPECT_NEAR(a.sigma_fx, b.sigma_fx, 1e-4 * b.sigma_fx) << c;
+    EXPECT_NEAR(a.sigma_fy, b.sigma_fy, 1e-4 * b.sigma_fy) << c;
+    EXPECT_NEAR(a.sigma_cx, b.sigma_cx, 1e-4 * b.sigma_cx) << c;
+    EXPECT_NEAR(a.sigma_cy, b.sigma_cy, 1e-4 * b.sigma_cy) << c;
+    EXPECT_NEAR(a.sigma_center_m, b.sigma_center_m, 1e-4 * b.sigma_center_m) << c;
   }
   const double z = std::sqrt(z2 / nz);
   std::printf("3x3: intrinsics' errors / sigma: RMS %.2f over %d\n", z, nz);
@@ -506,6 +519,20 @@ TEST(CalibSolve, SolverChoice) {
     }
     EXPECT_NEAR(other.rms_px, dense.rms_px, 1e-6);
   }
+}
+
+TEST(CalibSolve, BenchTableHasARowPerRigAndSolver) {
+  BenchCalibOptions o;
+  o.sizes = {2};
+  o.solvers = {CalibSolver::DenseSchur, CalibSolver::IterativeSchur};
+  o.shots = 8;
+  const std::string table = bench_calib(o);
+  std::printf("%s", table.c_str());
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3);
+  EXPECT_NE(table.find("centre mm"), std::string::npos);
+  EXPECT_NE(table.find("2x2"), std::string::npos);
+  EXPECT_NE(table.find("dense-schur"), std::string::npos);
+  EXPECT_NE(table.find("iterative-schur"), std::string::npos);
 }
 
 }  // namespace
