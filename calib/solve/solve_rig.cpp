@@ -403,7 +403,14 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
   out.solver_used = calib_solver_for(options.solver, nc);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres_solver(out.solver_used);
-  if (out.solver_used == CalibSolver::IterativeSchur) so.preconditioner_type = ceres::SCHUR_JACOBI;
+  if (out.solver_used == CalibSolver::IterativeSchur) {
+    // The Schur complement is the small system of board poses: forming it explicitly makes each
+    // conjugate-gradient step cheap, and a tighter forcing sequence keeps the Levenberg-Marquardt
+    // iterations as few as with the direct solvers.
+    so.preconditioner_type = ceres::SCHUR_JACOBI;
+    so.use_explicit_schur_complement = true;
+    so.eta = 1e-4;
+  }
   if (out.solver_used == CalibSolver::SparseSchur) {
     for (auto lib : {ceres::SUITE_SPARSE, ceres::EIGEN_SPARSE, ceres::CX_SPARSE})
       if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(lib)) {
