@@ -85,8 +85,13 @@ struct CalibSolution {
 };
 
 // One Ceres bundle adjustment of the whole rig (calib/solve/). Throws lf::Error naming the
-// camera or shot when the problem is degenerate (a camera with no detection, a camera not
-// connected to the gauge camera through shared shots, too few corners).
+// camera or shot when the problem is degenerate (a camera with no detection or with fewer than 3
+// shots — its 9 intrinsics are always estimated —, a camera not connected to the gauge camera
+// through shared shots, a detection with the wrong number of corners or a non-finite one, a
+// camera or shot detected twice). Warnings ("calib: ..."): boards nearly fronto-parallel to a
+// camera (all tilts under 10 degrees), fewer than 5 shots for a camera, a reprojection RMS above
+// 3x expected_noise_px, a distortion that folds over inside the image (distortion_folds), a
+// covariance that cannot be computed (the sigmas are then 0).
 CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options = {});
 
 const char* calib_solver_name(CalibSolver s);

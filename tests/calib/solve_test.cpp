@@ -416,6 +416,23 @@ TEST(CalibSolve, GantryTwoCamerasAndTinyBaselineSolve) {
   expect_solves(tiny, 1e-3, 0.005, "1 mm baseline");
 }
 
+TEST(CalibSolve, AnyCameraCanBeTheGauge) {
+  SyntheticRig rig = make_synthetic_rig(SyntheticRigOptions{});
+  // cam04 known exactly, cam00 as far off as the others.
+  rig.problem.cameras[4].initial.rotation = rig.truth[4].rotation;
+  rig.problem.cameras[4].initial.center = rig.truth[4].center;
+  rig.problem.cameras[0].initial.center += Vec3(0.002, -0.003, 0.001);
+  CalibSolveOptions o;
+  o.gauge_camera = 4;
+  const CalibSolution sol = solve_rig(rig.problem, o);
+  const Errors e = errors_of(rig, sol);
+  EXPECT_LT(e.max_center_m, 1e-3);
+  EXPECT_LT(e.max_focal_frac, 0.005);
+  EXPECT_EQ(sol.cameras[4].model.center, rig.truth[4].center);  // held
+  EXPECT_EQ(sol.cameras[4].sigma_center_m, 0.0);
+  EXPECT_GT(sol.cameras[0].sigma_center_m, 0.0);
+}
+
 template <typename F>
 void expect_error(F&& f, const std::vector<std::string>& parts) {
   try {
@@ -430,6 +447,11 @@ void expect_error(F&& f, const std::vector<std::string>& parts) {
 
 TEST(CalibSolve, DegenerateInputIsAnErrorNamingIt) {
   const SyntheticRig rig = make_synthetic_rig(SyntheticRigOptions{});
+  {  // a gauge camera that does not exist
+    CalibSolveOptions o;
+    o.gauge_camera = 9;
+    expect_error([&] { solve_rig(rig.problem, o); }, {"gauge camera 9"});
+  }
   {  // cam04 sees nothing
     CalibProblem p = rig.problem;
     std::erase_if(p.detections, [](const BoardDetection& d) { return d.camera == 4; });
