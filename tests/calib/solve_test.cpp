@@ -416,6 +416,28 @@ TEST(CalibSolve, GantryTwoCamerasAndTinyBaselineSolve) {
   expect_solves(tiny, 1e-3, 0.005, "1 mm baseline");
 }
 
+TEST(CalibSolve, ConvergesFromPoorInitialValues) {
+  // Four times the usual initial errors: focal +-12%, principal point +-20 px, poses +-12 mm and
+  // up to 4 degrees off.
+  SyntheticRigOptions o;
+  o.focal_frac = 0.12;
+  o.pp_px = 20.0;
+  o.pose_m = 0.012;
+  o.pose_deg = 4.0;
+  const SyntheticRig rig = make_synthetic_rig(o);
+  double initial_focal = 0.0;
+  for (size_t c = 0; c < rig.truth.size(); ++c)
+    initial_focal = std::max(
+        initial_focal,
+        std::abs(rig.problem.cameras[c].initial.intrinsics.fx / rig.truth[c].intrinsics.fx - 1.0));
+  ASSERT_GT(initial_focal, 0.06);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  EXPECT_LT(e.max_center_m, 1e-3);
+  EXPECT_LT(e.max_focal_frac, 0.005);
+  EXPECT_LT(sol.rms_px, 2.0 * o.noise_px * std::sqrt(2.0));
+}
+
 TEST(CalibSolve, AnyCameraCanBeTheGauge) {
   SyntheticRig rig = make_synthetic_rig(SyntheticRigOptions{});
   // cam04 known exactly, cam00 as far off as the others.
