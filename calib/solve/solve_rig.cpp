@@ -432,6 +432,11 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
   if (!summary.IsSolutionUsable())
     throw Error("calib: the bundle adjustment failed: " + summary.message);
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  if (summary.termination_type == ceres::NO_CONVERGENCE)
+    out.warnings.push_back("calib: the bundle adjustment stopped at " +
+                           std::to_string(options.max_iterations) +
+                           " iterations without converging: some parameters are poorly "
+                           "constrained (see the other warnings)");
 
   // The solution as camera models and board poses.
   out.cameras.resize(nc);

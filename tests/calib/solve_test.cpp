@@ -376,6 +376,28 @@ TEST(CalibSolve, FrontoParallelBoardsWarn) {
   for (const CalibCameraResult& r : sol.cameras) {
     EXPECT_TRUE(std::isfinite(r.model.intrinsics.fx) && std::isfinite(r.sigma_fx));
   }
+  // Here the rig still pins the focal lengths (the cameras' own few-degree rotations tilt the
+  // boards slightly against each image plane). Exactly fronto-parallel boards and cameras make
+  // focal and board depth trade off exactly: the solver then stops at max_iterations with the
+  // focal lengths drifted from their initial values (~7% here, from ~3%), the RMS still at the
+  // noise, and says so: fronto-parallel, no convergence, no covariance (sigmas 0).
+  o.tilt_max_deg = 0.0;
+  o.rotation_deg = 0.0;
+  const SyntheticRig exact = make_synthetic_rig(o);
+  const CalibSolution degenerate = solve_rig(exact.problem);
+  const Errors de = errors_of(exact, degenerate);
+  std::printf("exactly fronto-parallel: focal error max %.3g%%, centre %.3g mm, rms %.4f px\n",
+              de.max_focal_frac * 100, de.max_center_m * 1e3, degenerate.rms_px);
+  for (const std::string& w : degenerate.warnings) std::printf("  %s\n", w.c_str());
+  EXPECT_TRUE(has_warning(degenerate, "calib: boards nearly fronto-parallel"));
+  EXPECT_TRUE(has_warning(degenerate, "calib: the covariance could not be computed"));
+  EXPECT_TRUE(has_warning(degenerate, "without converging"));
+  EXPECT_LT(de.max_focal_frac, 0.2);
+  EXPECT_LT(degenerate.rms_px, 2.0 * o.noise_px * std::sqrt(2.0));
+  for (const CalibCameraResult& r : degenerate.cameras) {
+    EXPECT_TRUE(std::isfinite(r.model.intrinsics.fx));
+    EXPECT_EQ(r.sigma_fx, 0.0);
+  }
 }
 
 // A rig shape that must solve: centres within `center_m`, focal within `focal_frac`, finite.
