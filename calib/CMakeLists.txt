@@ -9,4 +9,5 @@
 find_package(Ceres CONFIG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 
+add_subdirectory(solve)
 add_subdirectory(parallax)
