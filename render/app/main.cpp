@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "args.hpp"
+#include "calib_commands.hpp"
 #include "ingest_commands.hpp"
 #include "lf/error.hpp"
 #include "render_commands.hpp"
@@ -16,6 +17,7 @@ namespace {
 std::vector<lf::Command> command_table() {
   std::vector<lf::Command> table = lf::ingest_commands();
   for (const lf::Command& c : lf::render_commands()) table.push_back(c);
+  for (const lf::Command& c : lf::calib_commands()) table.push_back(c);
   return table;
 }
 
