@@ -11,6 +11,7 @@
 find_package(Ceres CONFIG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 
+add_subdirectory(solve)
 add_subdirectory(synth)
 add_subdirectory(board)
 add_subdirectory(rig)
