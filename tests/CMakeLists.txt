@@ -45,7 +45,15 @@ target_link_libraries(test_calib_solve PRIVATE
   GTest::gtest_main lf_warnings)
 gtest_discover_tests(test_calib_solve DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 
-foreach(suite test_ingest test_render)
+# The calibration pipeline: synthetic shots, detection, the rig frame, RIG.json, `lfedit calib`.
+add_executable(test_calib
+  calib/calib_synth_test.cpp calib/calib_board_test.cpp calib/calib_rig_test.cpp
+  calib/calib_cli_test.cpp)
+target_link_libraries(test_calib PRIVATE
+  lf_calib_synth lf_calib_board lf_calib_rig lf_calib_solve lf_readers lf_base_private
+  opencv_core opencv_calib3d lf_test_support GTest::gtest_main lf_warnings)
+
+foreach(suite test_ingest test_render test_calib)
   add_dependencies(${suite} lfedit)
   gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 endforeach()

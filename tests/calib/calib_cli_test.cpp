@@ -1,0 +1,194 @@
+// `lfedit calib` end to end on a synthetic rig (then `lfedit ingest rig`), and its errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "calib_rig.hpp"
+#include "calib_synth.hpp"
+#include "lf/lightfield.hpp"
+#include "test_support.hpp"
+
+namespace lf {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+// The largest distance between corresponding points after the best rigid alignment (Kabsch).
+double aligned_residual(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  Vec3 ma(0.0), mb(0.0);
+  for (size_t i = 0; i < a.size(); ++i) {
+    ma += a[i];
+    mb += b[i];
+  }
+  ma /= double(a.size());
+  mb /= double(b.size());
+  cv::Matx33d cov = cv::Matx33d::zeros();
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Vec3 p = a[i] - ma, q = b[i] - mb;
+    cov += cv::Vec3d(q.x, q.y, q.z) * cv::Vec3d(p.x, p.y, p.z).t();
+  }
+  cv::Matx33d u, vt;
+  cv::Matx31d w;
+  cv::SVD::compute(cov, w, u, vt);
+  cv::Matx33d d = cv::Matx33d::eye();
+  d(2, 2) = cv::determinant(u * vt) < 0 ? -1.0 : 1.0;
+  const cv::Matx33d r = u * d * vt;  // a -> b
+  double worst = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Vec3 p = a[i] - ma;
+    const cv::Vec3d q = r * cv::Vec3d(p.x, p.y, p.z);
+    worst = std::max(worst, glm::length(Vec3(q[0], q[1], q[2]) - (b[i] - mb)));
+  }
+  return worst;
+}
+
+std::string q(const fs::path& p) {
+  std::string s(1, '\'');
+  s += p.string();
+  s += '\'';
+  return s;
+}
+
+// Each view's PSNR against the centre view of a light field written by `ingest rig`.
+std::vector<double> psnr_to_centre(const fs::path& lf_dir, int rows, int cols) {
+  const Image centre =
+      read_image(lf_dir / view_file_name(rows / 2, cols / 2, ColorSpace::Srgb));
+  std::vector<double> out;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      out.push_back(psnr_srgb(read_image(lf_dir / view_file_name(r, c, ColorSpace::Srgb)), centre));
+  return out;
+}
+
+// The scene shots have ZERO distortion: `ingest rig` does not undistort yet, so the whole rig
+// is generated without lens distortion (the calibration still estimates it).
+TEST(CalibCli, EndToEndThreeByThreeRig) {
+  synth::SynthRigSpec spec;
+  spec.distortion = Distortion{};
+  const synth::SynthRig rig = synth::make_synth_rig(spec);
+  const fs::path dir = test::scratch_dir();
+  synth::write_board_shots(rig, dir / "shots", false);
+  synth::write_scene_shots(rig, dir / "images", 1.5);
+  const auto run = test::run_lfedit("calib " + q(dir / "shots") + " -o " + q(dir / "rig.json") +
+                                    " --board 9x6 --square 0.04 --grid 3x3 --st-depth 1.5");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::printf("%s", run.output.c_str());
+  const json j = read_json(dir / "rig.json");
+  ASSERT_EQ(j["cameras"].size(), 9u);
+  std::vector<Vec3> found, truth;
+  double worst_f = 0.0;
+  for (size_t i = 0; i < 9; ++i) {
+    const json& c = j["cameras"][i];
+    EXPECT_EQ(c["name"], rig.names[i]);
+    found.emplace_back(c["center"][0].get<double>(), c["center"][1].get<double>(),
+                       c["center"][2].get<double>());
+    truth.push_back(rig.cameras[i].center);
+    const double fx = c["intrinsics"]["fx"].get<double>(), fy = c["intrinsics"]["fy"].get<double>();
+    worst_f = std::max(worst_f, std::abs(fx / rig.cameras[i].intrinsics.fx - 1.0));
+    worst_f = std::max(worst_f, std::abs(fy / rig.cameras[i].intrinsics.fy - 1.0));
+  }
+  const double residual = aligned_residual(found, truth);
+  std::printf("end to end: centres within %.3f mm after alignment, focals within %.3f%%\n",
+              residual * 1e3, worst_f * 100);
+  EXPECT_LT(residual, 0.001);
+  EXPECT_LT(worst_f, 0.005);
+  EXPECT_LT(j["calibration_rms_px"].get<double>(), 0.3);
+
+  // The true calibration's RIG.json, the same ST plane and view size.
+  CalibProblem problem;
+  problem.board = spec.board;
+  for (const std::string& n : rig.names)
+    problem.cameras.push_back(CalibCamera{n, spec.width, spec.height, {}});
+  RigFrameOptions options;
+  options.st_depth = 1.5;
+  write_rig_json(dir / "true.json",
+                 fit_rig_frame(problem, synth::true_solution(rig), 3, 3, options));
+  for (const std::string name : {"rig", "true"}) {
+    std::string cmd = "ingest rig ";
+    cmd += q(dir / (name + ".json"));
+    cmd += " ";
+    cmd += q(dir / "images");
+    cmd += " -o ";
+    cmd += q(dir / (name + ".lf"));
+    cmd += " --quiet";
+    const auto in = test::run_lfedit(cmd);
+    ASSERT_EQ(in.exit_code, 0) << in.output;
+  }
+  const std::vector<double> cal = psnr_to_centre(dir / "rig.lf", 3, 3);
+  const std::vector<double> tru = psnr_to_centre(dir / "true.lf", 3, 3);
+  for (size_t v = 0; v < 9; ++v) {
+    if (v == 4) continue;
+    std::printf("view %zu vs centre: %.2f dB (true calibration %.2f dB)\n", v, cal[v], tru[v]);
+    EXPECT_GT(cal[v], tru[v] - 1.0) << "view " << v;
+    EXPECT_GT(tru[v], 30.0) << "view " << v;  // the true rectification itself works
+  }
+}
+
+// A small, fast rig for the error cases.
+fs::path small_shots(const fs::path& dir) {
+  synth::SynthRigSpec spec;
+  spec.rows = 1;
+  spec.cols = 2;
+  spec.shots = 3;
+  spec.width = 320;
+  spec.height = 240;
+  spec.focal = 280;
+  spec.partial_shots = false;
+  synth::write_board_shots(synth::make_synth_rig(spec), dir / "shots", false);
+  return dir / "shots";
+}
+
+std::string calib_error(const fs::path& shots, const std::string& grid = "1x2") {
+  const auto run = test::run_lfedit("calib " + q(shots) + " -o " + q(shots.parent_path() / "r.json") +
+                                    " --board 9x6 --square 0.04 --grid " + grid + " --quiet");
+  EXPECT_NE(run.exit_code, 0) << run.output;
+  EXPECT_FALSE(fs::exists(shots.parent_path() / "r.json"));
+  return run.output;
+}
+
+TEST(CalibCli, GridThatDoesNotMatchTheFolders) {
+  const fs::path shots = small_shots(test::scratch_dir());
+  const std::string out = calib_error(shots, "2x2");
+  EXPECT_NE(out.find("--grid 2x2 needs 4 camera folders, found 2"), std::string::npos) << out;
+  EXPECT_NE(out.find("cam_00_01"), std::string::npos) << out;
+}
+
+TEST(CalibCli, ImagesOfDifferentSizes) {
+  const fs::path shots = small_shots(test::scratch_dir());
+  write_image(shots / "cam_00_01" / "shot_09.png", Image(100, 80, Rgba(0.5f, 0.5f, 0.5f, 1)));
+  const std::string out = calib_error(shots);
+  EXPECT_NE(out.find("camera folder cam_00_01, file shot_09.png: 100x80 pixels"),
+            std::string::npos)
+      << out;
+}
+
+TEST(CalibCli, BoardNeverFound) {
+  const fs::path shots = small_shots(test::scratch_dir());
+  for (const char* s : {"shot_00.png", "shot_01.png", "shot_02.png"})
+    write_image(shots / "cam_00_01" / s, Image(320, 240, Rgba(0.5f, 0.5f, 0.5f, 1)));
+  const std::string out = calib_error(shots);
+  EXPECT_NE(out.find("camera folder cam_00_01: the 9x6 board was not found in any of its 3 "
+                     "images (first shot_00.png)"),
+            std::string::npos)
+      << out;
+}
+
+TEST(CalibCli, UnreadableImage) {
+  const fs::path shots = small_shots(test::scratch_dir());
+  std::ofstream(shots / "cam_00_00" / "shot_05.png") << "not a png";
+  const std::string out = calib_error(shots);
+  EXPECT_NE(out.find("camera folder cam_00_00, file shot_05.png"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace lf
