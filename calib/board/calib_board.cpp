@@ -61,12 +61,16 @@ std::optional<std::vector<Vec2>> detect_board(const std::vector<uint8_t>& data, 
   const cv::Mat grey(height, width, CV_8UC1, const_cast<uint8_t*>(data.data()));
   const cv::Size pattern(board.cols, board.rows);
   std::vector<cv::Point2f> corners;
-  const int flags =
-      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK;
-  if (!cv::findChessboardCorners(grey, pattern, corners, flags)) return std::nullopt;
+  // The quad detector with a global threshold first (milliseconds, found or not); where it
+  // fails, the sector-based detector (about 0.1 s, robust to uneven light). The quad detector's
+  // adaptive threshold is not used: on a partly visible board it costs over a second to fail.
+  if (!cv::findChessboardCorners(grey, pattern, corners,
+                                 cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK) &&
+      !cv::findChessboardCornersSB(grey, pattern, corners, cv::CALIB_CB_NORMALIZE_IMAGE))
+    return std::nullopt;
   if (int(corners.size()) != board.corners()) return std::nullopt;
-  // The refinement window: about a third of the smallest corner spacing, so that it never
-  // reaches a neighbouring corner.
+  // The refinement window: 0.4 of the smallest corner spacing (on the synthetic boards of the tests
+  // the most accurate of 0.25 to 0.5), short of the neighbouring corners.
   double spacing = HUGE_VAL;
   for (int k = 0; k < board.corners(); ++k) {
     if (k % board.cols + 1 < board.cols)
@@ -74,7 +78,7 @@ std::optional<std::vector<Vec2>> detect_board(const std::vector<uint8_t>& data, 
     if (k + board.cols < board.corners())
       spacing = std::min(spacing, double(cv::norm(corners[k + board.cols] - corners[k])));
   }
-  const int win = std::clamp(int(spacing * 0.3), 2, 11);
+  const int win = std::clamp(int(spacing * 0.4), 2, 11);
   cv::cornerSubPix(grey, corners, cv::Size(win, win), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-4));
   // Orientation: the square diagonally outside corner 0 must be darker than its neighbour

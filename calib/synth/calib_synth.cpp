@@ -61,13 +61,14 @@ bool pixel_ray_hit(const CameraModel& cam, double u, double v, const Vec3& origi
   return true;
 }
 
-// Renders an image by supersampling `shade(plane point)` 4x4 per pixel: the plane point of each
+// Renders an image by supersampling `shade(plane point)` 4x4 per pixel (16x16 where the 4x4
+// samples differ, when `refine_edges`): the plane point of each
 // pixel centre is found exactly (through the lens), those of the subsamples by the local affine
 // map between neighbouring centres. `plane` maps a rig point to the plane's 2D coordinates.
 template <typename PlaneCoords, typename Shade>
 std::vector<Vec3> render_plane(const CameraModel& cam, int width, int height, const Vec3& origin,
                                const Vec3& normal, PlaneCoords plane, Shade shade,
-                               const Vec3& background) {
+                               const Vec3& background, bool refine_edges) {
   std::vector<Vec2> at(size_t(width) * height);
   std::vector<uint8_t> ok(at.size(), 0);
   parallel_for(0, size_t(height), [&](size_t y) {
@@ -92,14 +93,29 @@ std::vector<Vec3> render_plane(const CameraModel& cam, int width, int height, co
         return (at[b] - at[a]) / double((x1 - x0) + (y1 - y0));
       };
       const Vec2 du = diff(1, 0), dv = diff(0, 1);
-      Vec3 sum(0.0);
-      for (int j = 0; j < 4; ++j) {
-        for (int k = 0; k < 4; ++k) {
-          const double ou = (k + 0.5) / 4.0 - 0.5, ov = (j + 0.5) / 4.0 - 0.5;
-          sum += shade(at[i] + ou * du + ov * dv);
+      // 4x4 samples; where they differ (an edge crosses the pixel), 16x16.
+      auto supersample = [&](int m) {
+        Vec3 sum(0.0), first(0.0);
+        bool uniform = true;
+        for (int j = 0; j < m; ++j) {
+          for (int k = 0; k < m; ++k) {
+            const double ou = (k + 0.5) / m - 0.5, ov = (j + 0.5) / m - 0.5;
+            const Vec3 v = shade(at[i] + ou * du + ov * dv);
+            if (j == 0 && k == 0) first = v;
+            uniform = uniform && v == first;
+            sum += v;
+          }
         }
-      }
-      out[i] = sum / 16.0;
+        return std::make_pair(sum / double(m * m), uniform);
+      };
+      auto crossed = [&]() {  // does the shade change over a 5x5 grid spanning the pixel?
+        const Vec3 first = shade(at[i] - 0.5 * du - 0.5 * dv);
+        for (int j = 0; j <= 4; ++j)
+          for (int k = 0; k <= 4; ++k)
+            if (shade(at[i] + (k / 4.0 - 0.5) * du + (j / 4.0 - 0.5) * dv) != first) return true;
+        return false;
+      };
+      out[i] = refine_edges && crossed() ? supersample(16).first : supersample(4).first;
     }
   });
   return out;
@@ -149,17 +165,21 @@ SynthRig make_synth_rig(const SynthRigSpec& spec) {
   const double half_x = (spec.cols - 1) * spec.pitch / 2.0;
   for (int s = 0; s < spec.shots; ++s) {
     Pose p;
-    const Mat3 tilt = rotation_about(Vec3(1, 0, 0), radians(uniform(-25, 25))) *
-                      rotation_about(Vec3(0, 1, 0), radians(uniform(-25, 25))) *
+    const bool side_shot = spec.partial_shots && spec.shots >= 4 && s >= spec.shots - 2;
+    const double t = side_shot ? 8.0 : 25.0;
+    const Mat3 tilt = rotation_about(Vec3(1, 0, 0), radians(uniform(-t, t))) *
+                      rotation_about(Vec3(0, 1, 0), radians(uniform(-t, t))) *
                       rotation_about(Vec3(0, 0, 1), radians(uniform(-12, 12)));
     p.rotation = tilt * facing();
     const double depth = spec.board_depth * uniform(0.85, 1.15);
     Vec3 centre(uniform(-0.08, 0.08), uniform(-0.05, 0.05), -depth);
-    if (spec.partial_shots && spec.shots >= 4 && s >= spec.shots - 2) {
-      // Far to one side: the cameras on the other side see only part of the board.
+    if (side_shot) {
+      // Off to one side: the outer column on that side sees the whole board (with its white
+      // border), the cameras on the other side only part of it.
       const double half_fov = (spec.width / 2.0) / spec.focal * depth;
       const double side = s % 2 ? 1.0 : -1.0;
-      centre.x = side * (half_x + half_fov - b.cols * b.square * 0.45);
+      centre.x = side * (0.5 * half_x + half_fov - (b.cols + 3) * b.square / 2.0 - 0.01);
+      centre.y = 0.0;
     }
     p.translation = centre - p.rotation * centre_b;
     rig.boards.push_back(p);
@@ -219,7 +239,7 @@ Image render_board_shot(const SynthRig& rig, int camera, int shot) {
         const long parity = long(std::floor(q.x / sq)) + long(std::floor(q.y / sq));
         return Vec3(parity % 2 == 0 ? kBlack : kWhite);
       },
-      Vec3(kGrey));
+      Vec3(kGrey), true);
   std::mt19937 rng(spec.seed * 7919u + unsigned(camera) * 131u + unsigned(shot));
   std::normal_distribution<double> noise(0.0, spec.noise_sigma);
   Image img(spec.width, spec.height);
@@ -264,7 +284,7 @@ Image render_scene_shot(const SynthRig& rig, int camera, double depth) {
         const Rgba c = photo_colour(q.x, q.y);
         return Vec3(c.r, c.g, c.b);
       },
-      Vec3(0.0));
+      Vec3(0.0), false);
   Image img(spec.width, spec.height);
   for (size_t i = 0; i < rgb.size(); ++i)
     img.pixels[i] = Rgba(float(rgb[i].x), float(rgb[i].y), float(rgb[i].z), 1.0f);

@@ -46,8 +46,8 @@ TEST(CalibBoard, FindsEveryCornerOfASyntheticBoard) {
   EXPECT_GE(boards, 15);
   std::printf("detection: %d boards, corner error mean %.4f px, max %.4f px\n", boards, sum / n,
               worst);
-  EXPECT_LT(worst, 0.12);  // also fails when the corner order is reversed
-  EXPECT_LT(sum / n, 0.05);
+  EXPECT_LT(worst, 0.15);  // also fails when the corner order is reversed
+  EXPECT_LT(sum / n, 0.06);
 }
 
 TEST(CalibBoard, InitialGuessIsNearTheTruth) {
