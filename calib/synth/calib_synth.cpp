@@ -61,8 +61,8 @@ bool pixel_ray_hit(const CameraModel& cam, double u, double v, const Vec3& origi
   return true;
 }
 
-// Renders an image by supersampling `shade(plane point)` 4x4 per pixel (16x16 where the 4x4
-// samples differ, when `refine_edges`): the plane point of each
+// Renders an image by supersampling `shade(plane point)`: 4x4 per pixel for a smooth image; for
+// a sharp one (`refine_edges`), 16x16 where an edge is near, else the centre's shade: the plane point of each
 // pixel centre is found exactly (through the lens), those of the subsamples by the local affine
 // map between neighbouring centres. `plane` maps a rig point to the plane's 2D coordinates.
 template <typename PlaneCoords, typename Shade>
@@ -80,11 +80,29 @@ std::vector<Vec3> render_plane(const CameraModel& cam, int width, int height, co
       }
     }
   });
+  // The shade at each pixel centre; a pixel whose 3x3 neighbourhood of centres shades alike
+  // is taken as uniform (the shaded features are several pixels wide).
+  std::vector<Vec3> centre(at.size(), background);
+  for (size_t i = 0; i < at.size(); ++i)
+    if (ok[i]) centre[i] = shade(at[i]);
   std::vector<Vec3> out(at.size(), background);
   parallel_for(0, size_t(height), [&](size_t y) {
     for (int x = 0; x < width; ++x) {
       const size_t i = y * width + x;
       if (!ok[i]) continue;
+      bool uniform = refine_edges;
+      for (int dy = -1; dy <= 1 && uniform; ++dy) {
+        for (int dx = -1; dx <= 1 && uniform; ++dx) {
+          const int nx = std::clamp(x + dx, 0, width - 1);
+          const int ny = std::clamp(int(y) + dy, 0, height - 1);
+          const size_t j = size_t(ny) * width + nx;
+          uniform = ok[j] && centre[j] == centre[i];
+        }
+      }
+      if (uniform) {
+        out[i] = centre[i];
+        continue;
+      }
       auto diff = [&](int dx, int dy) {
         const int x0 = std::max(0, x - dx), x1 = std::min(width - 1, x + dx);
         const int y0 = std::max(0, int(y) - dy), y1 = std::min(height - 1, int(y) + dy);
@@ -93,29 +111,16 @@ std::vector<Vec3> render_plane(const CameraModel& cam, int width, int height, co
         return (at[b] - at[a]) / double((x1 - x0) + (y1 - y0));
       };
       const Vec2 du = diff(1, 0), dv = diff(0, 1);
-      // 4x4 samples; where they differ (an edge crosses the pixel), 16x16.
-      auto supersample = [&](int m) {
-        Vec3 sum(0.0), first(0.0);
-        bool uniform = true;
-        for (int j = 0; j < m; ++j) {
-          for (int k = 0; k < m; ++k) {
-            const double ou = (k + 0.5) / m - 0.5, ov = (j + 0.5) / m - 0.5;
-            const Vec3 v = shade(at[i] + ou * du + ov * dv);
-            if (j == 0 && k == 0) first = v;
-            uniform = uniform && v == first;
-            sum += v;
-          }
+      // 16x16 samples near an edge of a sharp (board) image, 4x4 for a smooth one.
+      const int m = refine_edges ? 16 : 4;
+      Vec3 sum(0.0);
+      for (int j = 0; j < m; ++j) {
+        for (int k = 0; k < m; ++k) {
+          const double ou = (k + 0.5) / m - 0.5, ov = (j + 0.5) / m - 0.5;
+          sum += shade(at[i] + ou * du + ov * dv);
         }
-        return std::make_pair(sum / double(m * m), uniform);
-      };
-      auto crossed = [&]() {  // does the shade change over a 5x5 grid spanning the pixel?
-        const Vec3 first = shade(at[i] - 0.5 * du - 0.5 * dv);
-        for (int j = 0; j <= 4; ++j)
-          for (int k = 0; k <= 4; ++k)
-            if (shade(at[i] + (k / 4.0 - 0.5) * du + (j / 4.0 - 0.5) * dv) != first) return true;
-        return false;
-      };
-      out[i] = refine_edges && crossed() ? supersample(16).first : supersample(4).first;
+      }
+      out[i] = sum / double(m * m);
     }
   });
   return out;
@@ -172,7 +177,8 @@ SynthRig make_synth_rig(const SynthRigSpec& spec) {
                       rotation_about(Vec3(0, 0, 1), radians(uniform(-12, 12)));
     p.rotation = tilt * facing();
     const double depth = spec.board_depth * uniform(0.85, 1.15);
-    Vec3 centre(uniform(-0.08, 0.08), uniform(-0.05, 0.05), -depth);
+    Vec3 centre(uniform(-spec.spread_x, spec.spread_x), uniform(-spec.spread_y, spec.spread_y),
+                -depth);
     if (side_shot) {
       // Off to one side: the outer column on that side sees the whole board (with its white
       // border), the cameras on the other side only part of it.
@@ -285,9 +291,16 @@ Image render_scene_shot(const SynthRig& rig, int camera, double depth) {
         return Vec3(c.r, c.g, c.b);
       },
       Vec3(0.0), false);
+  std::mt19937 rng(spec.seed * 104729u + unsigned(camera));
+  std::normal_distribution<double> noise(0.0, spec.scene_noise_sigma / 255.0);
+  auto noisy = [&](double v) {
+    if (spec.scene_noise_sigma <= 0.0) return float(v);
+    const double e = std::clamp(linear_to_srgb(float(v)) + noise(rng), 0.0, 1.0);
+    return srgb_to_linear(float(e));
+  };
   Image img(spec.width, spec.height);
   for (size_t i = 0; i < rgb.size(); ++i)
-    img.pixels[i] = Rgba(float(rgb[i].x), float(rgb[i].y), float(rgb[i].z), 1.0f);
+    img.pixels[i] = Rgba(noisy(rgb[i].x), noisy(rgb[i].y), noisy(rgb[i].z), 1.0f);
   return img;
 }
 

@@ -27,8 +27,10 @@ struct SynthRigSpec {
   double position_error = 0.002;  // largest random offset of a camera centre per axis, metres
   BoardSpec board{9, 6, 0.04};
   int shots = 8;
-  double board_depth = 0.9;     // metres in front of the rig (mean)
-  double noise_sigma = 2.0;     // Gaussian noise of the 8-bit images, grey levels
+  double board_depth = 0.9;     // metres in front of the rig (mean, +- 15%)
+  double spread_x = 0.08, spread_y = 0.05;  // board centres within +- these of the axis, metres
+  double noise_sigma = 2.0;     // Gaussian noise of the 8-bit board images, grey levels
+  double scene_noise_sigma = 0.0;  // Gaussian noise of the scene shots, 8-bit sRGB levels
   // Shots placed off to the side so that some cameras do not see the whole board.
   bool partial_shots = true;
   unsigned seed = 1;

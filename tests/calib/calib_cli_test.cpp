@@ -75,6 +75,14 @@ std::vector<double> psnr_to_centre(const fs::path& lf_dir, int rows, int cols) {
 TEST(CalibCli, EndToEndThreeByThreeRig) {
   synth::SynthRigSpec spec;
   spec.distortion = Distortion{};
+  // Boards over the whole field of view, so that the lens model is measured where the scene
+  // shots use it.
+  spec.shots = 14;
+  spec.spread_x = 0.32;
+  spec.spread_y = 0.24;
+  // Scene shots with a camera's noise (1 level of 8 bits): noise-free, the comparison measures
+  // misregistration of a few hundredths of a texel (both PSNRs near 50 dB).
+  spec.scene_noise_sigma = 1.0;
   const synth::SynthRig rig = synth::make_synth_rig(spec);
   const fs::path dir = test::scratch_dir();
   synth::write_board_shots(rig, dir / "shots", false);
