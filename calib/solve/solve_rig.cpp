@@ -6,10 +6,12 @@
 #include <ceres/product_manifold.h>
 #include <ceres/rotation.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -18,6 +20,7 @@
 #include "lf/error.hpp"
 #include "parallel.hpp"
 #include "rig_cost.hpp"
+#include "solve_rig_impl.hpp"
 
 namespace lf {
 
@@ -206,12 +209,116 @@ double tilt_degrees(const CameraModel& cam, const Pose& board) {
   return std::acos(std::min(1.0, std::abs(normal_cam.z) / glm::length(normal_cam))) * 180.0 / kPi;
 }
 
+// The inverse of a symmetric positive definite matrix by its eigen-decomposition, or false
+// when it is singular or too ill-conditioned to invert (eigenvalues below 1e-12 of the largest).
+bool spd_inverse(const Eigen::MatrixXd& m, Eigen::MatrixXd& inverse) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
+  if (eig.info() != Eigen::Success) return false;
+  const Eigen::VectorXd& l = eig.eigenvalues();
+  if (!(l.maxCoeff() > 0.0) || !(l.minCoeff() > 1e-12 * l.maxCoeff())) return false;
+  inverse = eig.eigenvectors() * l.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  return true;
+}
+
+// The camera blocks of the inverse of the Gauss-Newton matrix J^T J (tangent space), through the
+// Schur complement on the board poses: with H = [E F; F^T B] (E block-diagonal over cameras),
+// S = B - F^T E^-1 F, the camera block of H^-1 is E_c^-1 + E_c^-1 F_c S^-1 F_c^T E_c^-1. Exact,
+// and far cheaper than a QR of the whole Jacobian. Residuals in Huber's linear region are
+// weighted by the loss's slope, as the solver's Jacobian is. False when singular.
+bool schur_covariance(const CalibProblem& p, int gauge,
+                      const std::vector<std::array<double, kCameraBlock>>& cams,
+                      const std::vector<std::array<double, kBoardBlock>>& boards,
+                      const std::vector<bool>& board_used, double huber,
+                      std::vector<Eigen::MatrixXd>& cov) {
+  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const int nc = static_cast<int>(cams.size());
+  std::vector<int> board_index(boards.size(), -1);
+  int nb = 0;
+  for (size_t s = 0; s < boards.size(); ++s)
+    if (board_used[s]) board_index[s] = nb++;
+  auto size_of = [&](int c) { return c == gauge ? kIntrinsicsBlock : kCameraBlock - 1; };
+
+  // Plus Jacobians (ambient x tangent) of every camera and board block.
+  const ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<12>> cam_m{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<12>()};
+  const ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>> board_m{
+      ceres::QuaternionManifold(), ceres::EuclideanManifold<3>()};
+  std::vector<RowMat> cam_plus(nc), board_plus(boards.size());
+  for (int c = 0; c < nc; ++c) {
+    if (c == gauge) continue;
+    cam_plus[c].resize(kCameraBlock, kCameraBlock - 1);
+    cam_m.PlusJacobian(cams[c].data(), cam_plus[c].data());
+  }
+  for (size_t s = 0; s < boards.size(); ++s) {
+    if (!board_used[s]) continue;
+    board_plus[s].resize(kBoardBlock, 6);
+    board_m.PlusJacobian(boards[s].data(), board_plus[s].data());
+  }
+
+  std::vector<Eigen::MatrixXd> e(nc);
+  for (int c = 0; c < nc; ++c) e[c] = Eigen::MatrixXd::Zero(size_of(c), size_of(c));
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(6 * nb, 6 * nb);
+  std::vector<Eigen::MatrixXd> f(p.detections.size());  // per detection: camera x 6
+  std::vector<std::vector<int>> of_camera(nc);
+  RowMat jc(2, kCameraBlock), jb(2, kBoardBlock);
+  for (size_t i = 0; i < p.detections.size(); ++i) {
+    const BoardDetection& d = p.detections[i];
+    const int c = d.camera, m = size_of(c), bi = board_index[d.shot];
+    of_camera[c].push_back(static_cast<int>(i));
+    f[i] = Eigen::MatrixXd::Zero(m, 6);
+    const double* params[2] = {c == gauge ? cams[c].data() + 7 : cams[c].data(),
+                               boards[d.shot].data()};
+    jc.resize(2, c == gauge ? kIntrinsicsBlock : kCameraBlock);
+    double* jac[2] = {jc.data(), jb.data()};
+    for (int k = 0; k < p.board.corners(); ++k) {
+      const Vec3 corner = p.board.corner(k);
+      const double observed[2] = {d.points[k].x, d.points[k].y};
+      const double xyz[3] = {corner.x, corner.y, corner.z};
+      const calib::CornerCost cost(observed, xyz, c == gauge ? cams[c].data() : nullptr);
+      double r[2];
+      if (!cost.Evaluate(params, r, jac)) return false;
+      const double norm = std::sqrt(r[0] * r[0] + r[1] * r[1]);
+      const double w = huber > 0.0 && norm > huber ? huber / norm : 1.0;
+      const Eigen::MatrixXd tc =
+          c == gauge ? Eigen::MatrixXd(jc) : Eigen::MatrixXd(jc * cam_plus[c]);
+      const Eigen::MatrixXd tb = jb * board_plus[d.shot];
+      e[c].noalias() += w * tc.transpose() * tc;
+      f[i].noalias() += w * tc.transpose() * tb;
+      b.block(6 * bi, 6 * bi, 6, 6).noalias() += w * tb.transpose() * tb;
+    }
+  }
+  std::vector<Eigen::MatrixXd> einv(nc);
+  Eigen::MatrixXd schur = b;
+  for (int c = 0; c < nc; ++c) {
+    if (!spd_inverse(e[c], einv[c])) return false;
+    for (int i : of_camera[c]) {
+      const Eigen::MatrixXd fe = f[i].transpose() * einv[c];  // 6 x m
+      const int si = board_index[p.detections[i].shot];
+      for (int j : of_camera[c])
+        schur.block(6 * si, 6 * board_index[p.detections[j].shot], 6, 6).noalias() -= fe * f[j];
+    }
+  }
+  Eigen::MatrixXd sinv;
+  if (nb > 0 && !spd_inverse(schur, sinv)) return false;
+  cov.assign(nc, Eigen::MatrixXd());
+  for (int c = 0; c < nc; ++c) {
+    // G = E_c^-1 F_c (m x 6nb), cov = E_c^-1 + G S^-1 G^T.
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(size_of(c), 6 * nb);
+    for (int i : of_camera[c])
+      g.middleCols(6 * board_index[p.detections[i].shot], 6) = einv[c] * f[i];
+    cov[c] = einv[c] + g * sinv * g.transpose();
+  }
+  return true;
+}
+
+}  // namespace
+
 // Whether the radial-tangential model stays one-to-one out to the image corners: the radial
 // mapping r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) increasing up to the corners' undistorted radius,
 // and lf::undistort finding every corner.
-bool distortion_folds(const CalibCamera& cam, const CameraModel& m) {
+bool distortion_folds(const CameraModel& m, int width, int height) {
   double rmax = 0.0;
-  const double w = cam.width - 0.5, h = cam.height - 0.5;
+  const double w = width - 0.5, h = height - 0.5;
   for (const Vec2& px : {Vec2(-0.5, -0.5), Vec2(w, -0.5), Vec2(-0.5, h), Vec2(w, h),
                          Vec2(w / 2, -0.5), Vec2(w / 2, h), Vec2(-0.5, h / 2), Vec2(w, h / 2)}) {
     const std::optional<Vec2> n = undistort(m.distortion, to_normalized(m.intrinsics, px));
@@ -226,9 +333,10 @@ bool distortion_folds(const CalibCamera& cam, const CameraModel& m) {
   return false;
 }
 
-}  // namespace
+namespace calib {
 
-CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options) {
+CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOptions& options,
+                             bool ceres_covariance) {
   const auto start = std::chrono::steady_clock::now();
   validate(problem, options);
   const int nc = static_cast<int>(problem.cameras.size());
@@ -268,22 +376,11 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
     double* board = boards[d.shot].data();
     for (int k = 0; k < problem.board.corners(); ++k) {
       const Vec3 corner = problem.board.corner(k);
-      ceres::CostFunction* cost = nullptr;
-      double* cam_block = nullptr;
-      if (d.camera == gauge) {
-        auto* f = new calib::GaugeCornerCost{
-            {d.points[k].x, d.points[k].y}, {corner.x, corner.y, corner.z}, {}};
-        std::copy(cams[gauge].begin(), cams[gauge].begin() + 7, f->pose);
-        cost = new ceres::AutoDiffCostFunction<calib::GaugeCornerCost, 2, kIntrinsicsBlock,
-                                               kBoardBlock>(f);
-        cam_block = gauge_intrinsics;
-      } else {
-        cost =
-            new ceres::AutoDiffCostFunction<calib::CameraCornerCost, 2, kCameraBlock, kBoardBlock>(
-                new calib::CameraCornerCost{{d.points[k].x, d.points[k].y},
-                                            {corner.x, corner.y, corner.z}});
-        cam_block = cams[d.camera].data();
-      }
+      const double observed[2] = {d.points[k].x, d.points[k].y};
+      const double xyz[3] = {corner.x, corner.y, corner.z};
+      const bool is_gauge = d.camera == gauge;
+      auto* cost = new calib::CornerCost(observed, xyz, is_gauge ? cams[gauge].data() : nullptr);
+      double* cam_block = is_gauge ? gauge_intrinsics : cams[d.camera].data();
       cp.AddResidualBlock(cost, loss.get(), cam_block, board);
     }
   }
@@ -306,7 +403,14 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
   out.solver_used = calib_solver_for(options.solver, nc);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres_solver(out.solver_used);
-  if (out.solver_used == CalibSolver::IterativeSchur) so.preconditioner_type = ceres::SCHUR_JACOBI;
+  if (out.solver_used == CalibSolver::IterativeSchur) {
+    // The Schur complement is the small system of board poses: forming it explicitly makes each
+    // conjugate-gradient step cheap, and a tighter forcing sequence keeps the Levenberg-Marquardt
+    // iterations as few as with the direct solvers.
+    so.preconditioner_type = ceres::SCHUR_JACOBI;
+    so.use_explicit_schur_complement = true;
+    so.eta = 1e-4;
+  }
   if (out.solver_used == CalibSolver::SparseSchur) {
     for (auto lib : {ceres::SUITE_SPARSE, ceres::EIGEN_SPARSE, ceres::CX_SPARSE})
       if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(lib)) {
@@ -324,6 +428,7 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
   so.gradient_tolerance = 1e-12;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &cp, &summary);
+  if (!options.quiet) std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
   if (!summary.IsSolutionUsable())
     throw Error("calib: the bundle adjustment failed: " + summary.message);
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -380,6 +485,57 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
       throw Error("calib: camera '" + problem.cameras[c].name +
                   "': the bundle adjustment diverged (non-finite result)");
 
+  // One-sigma uncertainties: the covariance of the tangent-space parameters at the solution,
+  // scaled by the residuals' variance (sum of squares over the degrees of freedom).
+  if (options.covariance) {
+    const int tangent = summary.num_effective_parameters;
+    const long dof = 2 * total_n - tangent;
+    std::vector<Eigen::MatrixXd> cov;  // per camera, its tangent block (15, or 9 for the gauge)
+    bool ok = dof > 0;
+    if (ok && ceres_covariance) {
+      std::vector<std::pair<const double*, const double*>> blocks;
+      for (int c = 0; c < nc; ++c) {
+        const double* blk = c == gauge ? gauge_intrinsics : cams[c].data();
+        blocks.emplace_back(blk, blk);
+      }
+      ceres::Covariance::Options co;
+      co.algorithm_type = ceres::DENSE_SVD;
+      co.num_threads = so.num_threads;
+      ceres::Covariance cc(co);
+      ok = cc.Compute(blocks, &cp);
+      for (int c = 0; c < nc && ok; ++c) {
+        const int size = c == gauge ? kIntrinsicsBlock : kCameraBlock - 1;
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(size, size);
+        ok = cc.GetCovarianceBlockInTangentSpace(blocks[c].first, blocks[c].first, m.data());
+        cov.emplace_back(m);
+      }
+    } else if (ok) {
+      ok = schur_covariance(problem, gauge, cams, boards, board_used, options.robust_scale_px, cov);
+    }
+    const double variance = dof > 0 ? total_sq / static_cast<double>(dof) : 0.0;
+    for (int c = 0; c < nc && ok; ++c) {
+      CalibCameraResult& r = out.cameras[c];
+      // Tangent order: rotation (3), centre (3), fx, fy, cx, cy, distortion; the gauge camera's
+      // block is its 9 intrinsics alone.
+      const int k0 = c == gauge ? 0 : 6;
+      auto sigma = [&](int i) { return std::sqrt(std::max(0.0, cov[c](i, i)) * variance); };
+      r.sigma_fx = sigma(k0);
+      r.sigma_fy = sigma(k0 + 1);
+      r.sigma_cx = sigma(k0 + 2);
+      r.sigma_cy = sigma(k0 + 3);
+      r.sigma_center_m = c == gauge ? 0.0 : std::max({sigma(3), sigma(4), sigma(5)});
+      const double all[] = {r.sigma_fx, r.sigma_fy, r.sigma_cx, r.sigma_cy, r.sigma_center_m};
+      for (double v : all) ok = ok && std::isfinite(v);
+    }
+    if (!ok) {
+      for (CalibCameraResult& r : out.cameras)
+        r.sigma_fx = r.sigma_fy = r.sigma_cx = r.sigma_cy = r.sigma_center_m = 0.0;
+      out.warnings.push_back(
+          "calib: the covariance could not be computed (the problem is rank-deficient or too "
+          "ill-conditioned): the uncertainties are reported as 0");
+    }
+  }
+
   // Diagnostics.
   std::vector<std::string> fronto, few, noisy, folds;
   double fronto_lo = 90.0, fronto_hi = 0.0;
@@ -394,7 +550,8 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
     if (out.cameras[c].detections < 5) few.push_back(name);
     if (out.cameras[c].rms_px > 3.0 * options.expected_noise_px)
       noisy.push_back("'" + name + "' " + fixed(out.cameras[c].rms_px, 3) + " px");
-    if (distortion_folds(problem.cameras[c], out.cameras[c].model)) folds.push_back(name);
+    if (distortion_folds(out.cameras[c].model, problem.cameras[c].width, problem.cameras[c].height))
+      folds.push_back(name);
   }
   if (!fronto.empty())
     out.warnings.push_back("calib: boards nearly fronto-parallel to camera(s) " +
@@ -417,6 +574,12 @@ CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& op
 
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+}  // namespace calib
+
+CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options) {
+  return calib::solve_rig_impl(problem, options, false);
 }
 
 }  // namespace lf
