@@ -136,8 +136,7 @@ void initialise_problem(CalibProblem& problem, int gauge_camera, BoardInitReport
     for (size_t d : of_camera[c]) {
       objects.push_back(object);
       std::vector<cv::Point2f> pts;
-      for (const Vec2& p : problem.detections[d].points)
-        pts.emplace_back(float(p.x), float(p.y));
+      for (const Vec2& p : problem.detections[d].points) pts.emplace_back(float(p.x), float(p.y));
       images.push_back(std::move(pts));
     }
     cv::Matx33d k(1, 0, 0, 0, 1, 0, 0, 0, 1);
@@ -147,9 +146,9 @@ void initialise_problem(CalibProblem& problem, int gauge_camera, BoardInitReport
       try {
         cv::Mat km;
         std::vector<cv::Mat> rv, tv;
-        const double rms = cv::calibrateCamera(objects, images, cv::Size(cam.width, cam.height),
-                                               km, dist, rv, tv,
-                                               cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST);
+        const double rms =
+            cv::calibrateCamera(objects, images, cv::Size(cam.width, cam.height), km, dist, rv, tv,
+                                cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST);
         k = cv::Matx33d(km);
         calibrated = std::isfinite(rms) && k(0, 0) > 0 && k(1, 1) > 0;
         if (calibrated && rms > 2.0 && report) {
@@ -262,9 +261,9 @@ CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int r
     throw Error(dir.string() + ": --grid " + std::to_string(rows) + "x" + std::to_string(cols) +
                 " needs " + std::to_string(rows * cols) + " camera folders, found " +
                 std::to_string(folders.size()) +
-                (folders.empty() ? std::string() : " (first " + folders.front().filename().string() +
-                                                       ", last " +
-                                                       folders.back().filename().string() + ")"));
+                (folders.empty() ? std::string()
+                                 : " (first " + folders.front().filename().string() + ", last " +
+                                       folders.back().filename().string() + ")"));
   }
   // Every (camera, file) pair, and the union of the shot names.
   struct Job {
@@ -343,9 +342,8 @@ CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int r
   std::vector<int> shot_index(names.size(), -1);
   for (const Job& j : jobs) {
     if (!j.corners) continue;
-    const size_t n = size_t(std::lower_bound(names.begin(), names.end(),
-                                             j.file.filename().string()) -
-                            names.begin());
+    const size_t n = size_t(
+        std::lower_bound(names.begin(), names.end(), j.file.filename().string()) - names.begin());
     shot_index[n] = 0;
   }
   for (size_t n = 0; n < names.size(); ++n) {
@@ -364,9 +362,8 @@ CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int r
       }
       continue;
     }
-    const size_t n = size_t(std::lower_bound(names.begin(), names.end(),
-                                             j.file.filename().string()) -
-                            names.begin());
+    const size_t n = size_t(
+        std::lower_bound(names.begin(), names.end(), j.file.filename().string()) - names.begin());
     BoardDetection d;
     d.camera = int(j.camera);
     d.shot = shot_index[n];

@@ -12,11 +12,11 @@
 
 namespace lf {
 
-// The inner corners of `board` in an 8-bit grey image (cv::findChessboardCorners, or
-// cv::findChessboardCornersSB where it fails, then cv::cornerSubPix) (row-major, width*height bytes), OpenCV
-// pixel convention, refined to sub-pixel accuracy; nullopt when the whole board is not found.
-// The order is made consistent between cameras: corner 0 is the one whose outer diagonal square
-// is dark (boards with cols + rows odd have no 180-degree symmetry, so this fixes the order).
+// The inner corners of `board` in an 8-bit grey image (row-major, width*height bytes), OpenCV
+// pixel convention: cv::findChessboardCorners (global threshold), or cv::findChessboardCornersSB
+// where it fails, then cv::cornerSubPix; nullopt when the whole board is not found. The order is
+// made consistent between cameras: corner 0 is the one whose outer diagonal square is dark
+// (boards with cols + rows odd have no 180-degree symmetry, so this fixes the order).
 std::optional<std::vector<Vec2>> detect_board(const std::vector<uint8_t>& grey, int width,
                                               int height, const BoardSpec& board);
 

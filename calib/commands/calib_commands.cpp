@@ -38,10 +38,10 @@ CalibSolver parse_solver(const std::string& s) {
 }
 
 int run_calib(const std::vector<std::string>& argv) {
-  const Args args(argv,
-                  {"-o", "--output", "--board", "--square", "--grid", "--st-depth", "--view-size",
-                   "--solver"},
-                  {});
+  const Args args(
+      argv,
+      {"-o", "--output", "--board", "--square", "--grid", "--st-depth", "--view-size", "--solver"},
+      {});
   const std::string& dir = args.need(0, "the shots folder (lfedit calib SHOTS_DIR -o RIG.json)");
   if (args.positional().size() > 1)
     throw Error("unexpected argument '" + args.positional()[1] + "'");
@@ -74,15 +74,17 @@ int run_calib(const std::vector<std::string>& argv) {
   RigFrame rig = fit_rig_frame(problem, solution, rows, cols, frame);
   write_rig_json(*out, rig);
 
-  std::printf("calibrated %dx%d cameras from %zu shots (%zu board detections): RMS %.3f px, "
-              "%d iterations, %.2f s (%s)\n",
-              rows, cols, problem.shots.size(), problem.detections.size(), solution.rms_px,
-              solution.iterations, solution.seconds, calib_solver_name(solution.solver_used));
+  std::printf(
+      "calibrated %dx%d cameras from %zu shots (%zu board detections): RMS %.3f px, "
+      "%d iterations, %.2f s (%s)\n",
+      rows, cols, problem.shots.size(), problem.detections.size(), solution.rms_px,
+      solution.iterations, solution.seconds, calib_solver_name(solution.solver_used));
   for (const RigCameraEntry& e : rig.cameras) {
-    std::printf("  %s (row %d, col %d): RMS %.3f px over %d shots, f %.1f/%.1f px, centre "
-                "(%.4f, %.4f, %.4f) m\n",
-                e.name.c_str(), e.row, e.col, e.rms_px, e.detections, e.model.intrinsics.fx,
-                e.model.intrinsics.fy, e.model.center.x, e.model.center.y, e.model.center.z);
+    std::printf(
+        "  %s (row %d, col %d): RMS %.3f px over %d shots, f %.1f/%.1f px, centre "
+        "(%.4f, %.4f, %.4f) m\n",
+        e.name.c_str(), e.row, e.col, e.rms_px, e.detections, e.model.intrinsics.fx,
+        e.model.intrinsics.fy, e.model.center.x, e.model.center.y, e.model.center.z);
   }
   std::printf("ST plane z = -%.4f m, %.4f x %.4f m, %dx%d texels\n", rig.st_depth,
               2 * rig.half_width, 2 * rig.half_height, rig.view_width, rig.view_height);

@@ -53,8 +53,8 @@ std::vector<cv::Point2f> ideal_bounds(const CameraModel& cam, int width, int hei
 bool sees(const CameraModel& cam, const std::vector<cv::Point2f>& bounds, const Vec3& p) {
   const auto c = to_camera(cam, p);
   if (!c) return false;
-  return cv::pointPolygonTest(bounds, cv::Point2f(float(c->x / c->z), float(c->y / c->z)),
-                              false) >= 0;
+  return cv::pointPolygonTest(bounds, cv::Point2f(float(c->x / c->z), float(c->y / c->z)), false) >=
+         0;
 }
 
 void put(std::ostringstream& s, double v) {
@@ -107,8 +107,7 @@ RigFrame fit_rig_frame(const CalibProblem& problem, const CalibSolution& solutio
   const size_t n = problem.cameras.size();
   if (rows < 1 || cols < 1 || size_t(rows) * cols != n) {
     throw Error("the grid " + std::to_string(rows) + "x" + std::to_string(cols) + " needs " +
-                std::to_string(rows * cols) + " cameras, the calibration has " +
-                std::to_string(n));
+                std::to_string(rows * cols) + " cameras, the calibration has " + std::to_string(n));
   }
   LF_CHECK(solution.cameras.size() == n, "solution camera count");
   RigFrame rig;

@@ -62,9 +62,10 @@ bool pixel_ray_hit(const CameraModel& cam, double u, double v, const Vec3& origi
 }
 
 // Renders an image by supersampling `shade(plane point)`: 4x4 per pixel for a smooth image; for
-// a sharp one (`refine_edges`), 16x16 where an edge is near, else the centre's shade: the plane point of each
-// pixel centre is found exactly (through the lens), those of the subsamples by the local affine
-// map between neighbouring centres. `plane` maps a rig point to the plane's 2D coordinates.
+// a sharp one (`refine_edges`), 16x16 where an edge is near, else the centre's shade: the plane
+// point of each pixel centre is found exactly (through the lens), those of the subsamples by the
+// local affine map between neighbouring centres. `plane` maps a rig point to the plane's 2D
+// coordinates.
 template <typename PlaneCoords, typename Shade>
 std::vector<Vec3> render_plane(const CameraModel& cam, int width, int height, const Vec3& origin,
                                const Vec3& normal, PlaneCoords plane, Shade shade,
@@ -200,7 +201,8 @@ std::vector<Vec2> true_corners(const SynthRig& rig, int camera, int shot) {
   std::vector<Vec2> out;
   const BoardSpec& b = rig.spec.board;
   for (int k = 0; k < b.corners(); ++k) {
-    const auto p = project(rig.cameras[size_t(camera)], rig.boards[size_t(shot)].apply(b.corner(k)));
+    const auto p =
+        project(rig.cameras[size_t(camera)], rig.boards[size_t(shot)].apply(b.corner(k)));
     out.push_back(p ? *p : Vec2(-1e9));
   }
   return out;

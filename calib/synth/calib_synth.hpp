@@ -19,18 +19,18 @@ namespace lf::synth {
 
 struct SynthRigSpec {
   int rows = 3, cols = 3;
-  double pitch = 0.08;          // metres between neighbouring cameras
+  double pitch = 0.08;            // metres between neighbouring cameras
   int width = 480, height = 360;  // image size, pixels
-  double focal = 420.0;         // pixels (fx; fy = focal * 1.002)
+  double focal = 420.0;           // pixels (fx; fy = focal * 1.002)
   Distortion distortion{{-0.1, 0.02, 0.0005, -0.0003, 0.0}};
-  double tilt_deg = 2.0;        // largest random tilt of a camera about each axis
+  double tilt_deg = 2.0;          // largest random tilt of a camera about each axis
   double position_error = 0.002;  // largest random offset of a camera centre per axis, metres
   BoardSpec board{9, 6, 0.04};
   int shots = 8;
-  double board_depth = 0.9;     // metres in front of the rig (mean, +- 15%)
+  double board_depth = 0.9;                 // metres in front of the rig (mean, +- 15%)
   double spread_x = 0.08, spread_y = 0.05;  // board centres within +- these of the axis, metres
-  double noise_sigma = 2.0;     // Gaussian noise of the 8-bit board images, grey levels
-  double scene_noise_sigma = 0.0;  // Gaussian noise of the scene shots, 8-bit sRGB levels
+  double noise_sigma = 2.0;                 // Gaussian noise of the 8-bit board images, grey levels
+  double scene_noise_sigma = 0.0;           // Gaussian noise of the scene shots, 8-bit sRGB levels
   // Shots placed off to the side so that some cameras do not see the whole board.
   bool partial_shots = true;
   unsigned seed = 1;
@@ -38,10 +38,10 @@ struct SynthRigSpec {
 
 struct SynthRig {
   SynthRigSpec spec;
-  std::vector<CameraModel> cameras;       // truth, rig frame, row-major (row 0 the top)
-  std::vector<std::string> names;         // camera folder names: "cam_RR_CC"
-  std::vector<std::string> shots;         // shot file names: "shot_NN.png"
-  std::vector<Pose> boards;               // per shot: board frame -> rig frame
+  std::vector<CameraModel> cameras;  // truth, rig frame, row-major (row 0 the top)
+  std::vector<std::string> names;    // camera folder names: "cam_RR_CC"
+  std::vector<std::string> shots;    // shot file names: "shot_NN.png"
+  std::vector<Pose> boards;          // per shot: board frame -> rig frame
 };
 
 SynthRig make_synth_rig(const SynthRigSpec& spec);

@@ -1,12 +1,13 @@
 // Board detection and the initial guess: synthetic images with known corners, and the OpenCV
 // sample stereo pair against cv::stereoCalibrate.
+#include "calib_board.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 
-#include "calib_board.hpp"
 #include "calib_synth.hpp"
 #include "lf/calib.hpp"
 #include "test_support.hpp"

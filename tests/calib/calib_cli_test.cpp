@@ -61,8 +61,7 @@ std::string q(const fs::path& p) {
 
 // Each view's PSNR against the centre view of a light field written by `ingest rig`.
 std::vector<double> psnr_to_centre(const fs::path& lf_dir, int rows, int cols) {
-  const Image centre =
-      read_image(lf_dir / view_file_name(rows / 2, cols / 2, ColorSpace::Srgb));
+  const Image centre = read_image(lf_dir / view_file_name(rows / 2, cols / 2, ColorSpace::Srgb));
   std::vector<double> out;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c)
@@ -157,8 +156,9 @@ fs::path small_shots(const fs::path& dir) {
 }
 
 std::string calib_error(const fs::path& shots, const std::string& grid = "1x2") {
-  const auto run = test::run_lfedit("calib " + q(shots) + " -o " + q(shots.parent_path() / "r.json") +
-                                    " --board 9x6 --square 0.04 --grid " + grid + " --quiet");
+  const auto run =
+      test::run_lfedit("calib " + q(shots) + " -o " + q(shots.parent_path() / "r.json") +
+                       " --board 9x6 --square 0.04 --grid " + grid + " --quiet");
   EXPECT_NE(run.exit_code, 0) << run.output;
   EXPECT_FALSE(fs::exists(shots.parent_path() / "r.json"));
   return run.output;
@@ -175,8 +175,7 @@ TEST(CalibCli, ImagesOfDifferentSizes) {
   const fs::path shots = small_shots(test::scratch_dir());
   write_image(shots / "cam_00_01" / "shot_09.png", Image(100, 80, Rgba(0.5f, 0.5f, 0.5f, 1)));
   const std::string out = calib_error(shots);
-  EXPECT_NE(out.find("camera folder cam_00_01, file shot_09.png: 100x80 pixels"),
-            std::string::npos)
+  EXPECT_NE(out.find("camera folder cam_00_01, file shot_09.png: 100x80 pixels"), std::string::npos)
       << out;
 }
 

@@ -1,10 +1,11 @@
 // The rig frame, the ST rectangle and the homographies, on the TRUE solution of synthetic rigs.
+#include "calib_rig.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "calib_rig.hpp"
 #include "calib_synth.hpp"
 #include "lf/calib.hpp"
 
@@ -56,8 +57,8 @@ void expect_sees_rectangle(const RigFrame& rig, double scale, bool all) {
         const Vec3 p((-1 + i / 10.0) * rig.half_width * scale,
                      (-1 + j / 10.0) * rig.half_height * scale, -rig.st_depth);
         const auto q = project(e.model, p);
-        const bool in = q && q->x >= -0.5 && q->y >= -0.5 && q->x <= e.width - 0.5 &&
-                        q->y <= e.height - 0.5;
+        const bool in =
+            q && q->x >= -0.5 && q->y >= -0.5 && q->x <= e.width - 0.5 && q->y <= e.height - 0.5;
         every = every && in;
       }
     }

@@ -1,9 +1,9 @@
 // The synthetic rig generator: its truth agrees with its own rendered images.
+#include "calib_synth.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "calib_synth.hpp"
 
 namespace lf {
 namespace {
@@ -17,13 +17,11 @@ double edge_offset(const Image& img, const Vec2& p, const Vec2& dir, double blac
   const bool mostly_horizontal = std::abs(dir.x) >= std::abs(dir.y);
   const int u = int(std::lround(mostly_horizontal ? p.x : p.y));
   // The edge's crossing of that column (row) by its local direction.
-  const double along = mostly_horizontal ? p.y + (u - p.x) * dir.y / dir.x
-                                         : p.x + (u - p.y) * dir.x / dir.y;
+  const double along =
+      mostly_horizontal ? p.y + (u - p.x) * dir.y / dir.x : p.x + (u - p.y) * dir.x / dir.y;
   const int k0 = int(std::lround(along)) - 4, k1 = k0 + 8;
   double cover = 0.0;
-  auto value = [&](int k) {
-    return mostly_horizontal ? code_at(img, u, k) : code_at(img, k, u);
-  };
+  auto value = [&](int k) { return mostly_horizontal ? code_at(img, u, k) : code_at(img, k, u); };
   for (int k = k0; k <= k1; ++k) cover += (value(k) - black) / (white - black);
   // Bright towards k1: the edge is cover pixels before the strip's far end; else after its start.
   const double edge = value(k1) > value(k0) ? (k1 + 0.5) - cover : (k0 - 0.5) + cover;
@@ -60,7 +58,8 @@ TEST(CalibSynth, TruthReprojectsToItsRenderedEdges) {
             worst = std::max(worst, std::abs(e));
             sum += std::abs(e);
             ++checked;
-            if (std::abs(e) > 0.03 && false) std::printf("h c%d s%d i%d j%d e %.3f\n", c, s, i, j, e);
+            if (std::abs(e) > 0.03 && false)
+              std::printf("h c%d s%d i%d j%d e %.3f\n", c, s, i, j, e);
           }
           if (j + 1 < b.rows) {
             const double e =
@@ -79,8 +78,8 @@ TEST(CalibSynth, TruthReprojectsToItsRenderedEdges) {
     }
   }
   EXPECT_GT(checked, 400);
-  std::printf("rendered edges vs truth: mean %.4f px, max %.4f px over %d edges\n",
-              sum / checked, worst, checked);
+  std::printf("rendered edges vs truth: mean %.4f px, max %.4f px over %d edges\n", sum / checked,
+              worst, checked);
   EXPECT_LT(worst, 0.08);
 }
 
