@@ -156,7 +156,7 @@ TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
   EXPECT_NE(r.output.find("unsupported output format '.jpg2'"), std::string::npos) << r.output;
 }
 
-const char* kCommands[] = {"ingest", "pack", "info", "render", "demo", "bench"};
+const char* kCommands[] = {"ingest", "pack", "info", "render", "demo", "bench", "calib"};
 
 TEST(Cli, HelpListsEveryCommandAndEachCommandsUsage) {
   auto top = run_lfedit("--help");
