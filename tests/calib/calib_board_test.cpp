@@ -79,6 +79,48 @@ TEST(CalibBoard, InitialGuessIsNearTheTruth) {
   }
 }
 
+// The pipeline up to the solver on a rig with lens distortion (k1 about -0.1) and shots that
+// some cameras see only in part: distances between the camera centres (gauge-free), focals and
+// k1 against the truth.
+TEST(CalibBoard, PipelineRecoversADistortedRig) {  // a 2x3 rig
+  synth::SynthRigSpec spec;
+  spec.rows = 2;
+  spec.shots = 10;
+  spec.spread_x = 0.25;
+  spec.spread_y = 0.18;
+  const synth::SynthRig rig = synth::make_synth_rig(spec);
+  const fs::path shots = test::scratch_dir() / "shots";
+  synth::write_board_shots(rig, shots, false);
+  std::vector<std::string> warnings;
+  CalibProblem problem = load_board_shots(shots, spec.board, 2, 3, true, &warnings);
+  size_t missing = 0;
+  for (const std::string& w : warnings) missing += w.find("board not found") != std::string::npos;
+  EXPECT_GT(missing, 0u) << "some cameras see some boards only in part";
+  EXPECT_EQ(problem.detections.size() + missing, 6u * spec.shots);
+  initialise_problem(problem, 0, nullptr);
+  const CalibSolution solution = solve_rig(problem);
+  double worst_d = 0.0, worst_f = 0.0, worst_k1 = 0.0;
+  for (size_t i = 0; i < 6; ++i) {
+    const CameraModel& m = solution.cameras[i].model;
+    const CameraModel& t = rig.cameras[i];
+    for (size_t j = 0; j < i; ++j) {
+      const double found = glm::length(m.center - solution.cameras[j].model.center);
+      const double truth = glm::length(t.center - rig.cameras[j].center);
+      worst_d = std::max(worst_d, std::abs(found - truth));
+    }
+    worst_f = std::max(worst_f, std::abs(m.intrinsics.fx / t.intrinsics.fx - 1.0));
+    worst_k1 = std::max(worst_k1, std::abs(m.distortion.k[0] - t.distortion.k[0]));
+  }
+  std::printf(
+      "distorted 2x3 rig: RMS %.3f px, centre distances within %.3f mm, focals within "
+      "%.3f%%, k1 within %.4f\n",
+      solution.rms_px, worst_d * 1e3, worst_f * 100, worst_k1);
+  EXPECT_LT(solution.rms_px, 0.1);
+  EXPECT_LT(worst_d, 0.001);
+  EXPECT_LT(worst_f, 0.005);
+  EXPECT_LT(worst_k1, 0.01);
+}
+
 // The OpenCV sample stereo pair as a 1x2 rig: the pipeline's RMS against cv::stereoCalibrate's
 // on the same corners.
 TEST(CalibBoard, StereoPairMatchesStereoCalibrate) {
