@@ -70,7 +70,11 @@ std::vector<double> psnr_to_centre(const fs::path& lf_dir, int rows, int cols) {
 }
 
 // The scene shots have ZERO distortion: `ingest rig` does not undistort yet, so the whole rig
-// is generated without lens distortion (the calibration still estimates it).
+// is generated without lens distortion (the calibration still estimates it). Once ingest rig
+// undistorts (branch `undistort`), drop the `spec.distortion = Distortion{}` line: on a trial
+// merge the test then passes with the default lens (k1 about -0.1; worst gap 0.54 dB, centres
+// within 0.13 mm), while the zero-distortion rig, whose small estimated distortion is then
+// applied, trails by 1.48 dB in one view.
 TEST(CalibCli, EndToEndThreeByThreeRig) {
   synth::SynthRigSpec spec;
   spec.distortion = Distortion{};
