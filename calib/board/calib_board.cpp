@@ -354,12 +354,12 @@ CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int r
     shot_index[n] = int(problem.shots.size());
     problem.shots.push_back(names[n]);
   }
+  std::vector<std::string> missed(folders.size());  // per camera, the files without a board
+  std::vector<int> missed_count(folders.size(), 0);
   for (Job& j : jobs) {
     if (!j.corners) {
-      if (warnings) {
-        warnings->push_back("calib: camera " + problem.cameras[j.camera].name + ", file " +
-                            j.file.filename().string() + ": board not found");
-      }
+      if (++missed_count[j.camera] <= 5)
+        missed[j.camera] += (missed[j.camera].empty() ? "" : ", ") + j.file.filename().string();
       continue;
     }
     const size_t n = size_t(
@@ -369,6 +369,12 @@ CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int r
     d.shot = shot_index[n];
     d.points = std::move(*j.corners);
     problem.detections.push_back(std::move(d));
+  }
+  for (size_t c = 0; c < folders.size() && warnings; ++c) {
+    if (missed_count[c] == 0) continue;
+    warnings->push_back("calib: camera " + problem.cameras[c].name + ": board not found in " +
+                        std::to_string(missed_count[c]) + " of " + std::to_string(images[c]) +
+                        " images (" + missed[c] + (missed_count[c] > 5 ? ", ..." : "") + ")");
   }
   return problem;
 }

@@ -93,10 +93,19 @@ TEST(CalibBoard, PipelineRecoversADistortedRig) {  // a 2x3 rig
   synth::write_board_shots(rig, shots, false);
   std::vector<std::string> warnings;
   CalibProblem problem = load_board_shots(shots, spec.board, 2, 3, true, &warnings);
-  size_t missing = 0;
-  for (const std::string& w : warnings) missing += w.find("board not found") != std::string::npos;
-  EXPECT_GT(missing, 0u) << "some cameras see some boards only in part";
-  EXPECT_EQ(problem.detections.size() + missing, 6u * spec.shots);
+  // Some cameras see some boards only in part: a camera's warning counts the images it did not
+  // find the board in, and those and its detections make up its images.
+  int missing = 0;
+  for (size_t c = 0; c < 6; ++c) {
+    int found = 0, unseen = 0;
+    for (const BoardDetection& d : problem.detections) found += d.camera == int(c);
+    const std::string head = "calib: camera " + rig.names[c] + ": board not found in ";
+    for (const std::string& w : warnings)
+      if (w.rfind(head, 0) == 0) unseen += std::atoi(w.c_str() + head.size());
+    EXPECT_EQ(found + unseen, spec.shots) << rig.names[c];
+    missing += unseen;
+  }
+  EXPECT_GT(missing, 0);
   initialise_problem(problem, 0, nullptr);
   const CalibSolution solution = solve_rig(problem);
   double worst_d = 0.0, worst_f = 0.0, worst_k1 = 0.0;
