@@ -150,7 +150,7 @@ fs::path small_shots(const fs::path& dir) {
   synth::SynthRigSpec spec;
   spec.rows = 1;
   spec.cols = 2;
-  spec.shots = 3;
+  spec.shots = 4;
   spec.width = 320;
   spec.height = 240;
   spec.focal = 280;
@@ -166,6 +166,19 @@ std::string calib_error(const fs::path& shots, const std::string& grid = "1x2") 
   EXPECT_NE(run.exit_code, 0) << run.output;
   EXPECT_FALSE(fs::exists(shots.parent_path() / "r.json"));
   return run.output;
+}
+
+TEST(CalibCli, CameraMayLackAShot) {
+  const fs::path shots = small_shots(test::scratch_dir());
+  fs::remove(shots / "cam_00_01" / "shot_03.png");
+  const auto run =
+      test::run_lfedit("calib " + q(shots) + " -o " + q(shots.parent_path() / "r.json") +
+                       " --board 9x6 --square 0.04 --grid 1x2 --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("from 4 shots (7 board detections)"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("cam_00_01 (row 0, col 1): RMS"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("over 3 shots"), std::string::npos) << run.output;
+  EXPECT_TRUE(fs::exists(shots.parent_path() / "r.json"));
 }
 
 TEST(CalibCli, GridThatDoesNotMatchTheFolders) {
@@ -185,10 +198,10 @@ TEST(CalibCli, ImagesOfDifferentSizes) {
 
 TEST(CalibCli, BoardNeverFound) {
   const fs::path shots = small_shots(test::scratch_dir());
-  for (const char* s : {"shot_00.png", "shot_01.png", "shot_02.png"})
+  for (const char* s : {"shot_00.png", "shot_01.png", "shot_02.png", "shot_03.png"})
     write_image(shots / "cam_00_01" / s, Image(320, 240, Rgba(0.5f, 0.5f, 0.5f, 1)));
   const std::string out = calib_error(shots);
-  EXPECT_NE(out.find("camera folder cam_00_01: the 9x6 board was not found in any of its 3 "
+  EXPECT_NE(out.find("camera folder cam_00_01: the 9x6 board was not found in any of its 4 "
                      "images (first shot_00.png)"),
             std::string::npos)
       << out;
