@@ -1,12 +1,14 @@
 // lfedit: one program, one subcommand per stage. Each library's commands folder contributes its
-// entries to the table (ingest_commands(), render_commands()); this file only joins them and
-// dispatches. `lfedit help NAME` and `lfedit NAME -h|--help` print that command's usage.
+// entries to the table (ingest_commands(), render_commands(), calib_commands()); this file only
+// joins them and dispatches. `lfedit help NAME` and `lfedit NAME -h|--help` print that command's
+// usage.
 #include <cstdio>
 #include <exception>
 #include <string>
 #include <vector>
 
 #include "args.hpp"
+#include "calib_commands.hpp"
 #include "ingest_commands.hpp"
 #include "lf/error.hpp"
 #include "render_commands.hpp"
@@ -16,6 +18,7 @@ namespace {
 std::vector<lf::Command> command_table() {
   std::vector<lf::Command> table = lf::ingest_commands();
   for (const lf::Command& c : lf::render_commands()) table.push_back(c);
+  for (const lf::Command& c : lf::calib_commands()) table.push_back(c);
   return table;
 }
 
