@@ -58,10 +58,11 @@ foreach(suite test_ingest test_render test_calib)
   gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 endforeach()
 
-# Plane + parallax calibration (calib/parallax/); does not run the program.
+# Plane + parallax calibration (calib/parallax/) and `lfedit calib --plane-parallax`.
 add_executable(test_calib_parallax calib/parallax_test.cpp)
 target_link_libraries(test_calib_parallax PRIVATE
   lf_calib_parallax lf_test_support GTest::gtest_main lf_warnings)
+add_dependencies(test_calib_parallax lfedit)
 gtest_discover_tests(test_calib_parallax DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 

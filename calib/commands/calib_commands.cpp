@@ -1,13 +1,20 @@
-// `lfedit calib SHOTS_DIR -o RIG.json ...`: detect, initialise, solve, fit the rig frame, write.
+// `lfedit calib SHOTS_DIR -o RIG.json ...`: detect, initialise, solve, fit the rig frame, write;
+// `lfedit calib --plane-parallax ...`: plane + parallax; `lfedit bench calib`: the solver's error
+// against time on synthetic rigs.
 #include "calib_commands.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <iostream>
 #include <string>
 
+#include "bench_calib.hpp"
 #include "calib_board.hpp"
 #include "calib_rig.hpp"
 #include "lf/calib.hpp"
 #include "lf/error.hpp"
+#include "lf/plane_parallax.hpp"
 
 namespace lf {
 
@@ -28,7 +35,70 @@ constexpr const char* kCalibUsage =
     "  --st-depth   the ST plane z = -METRES in the rig frame (default: the boards' median\n"
     "               depth)\n"
     "  --view-size  texels of the ST rectangle (default: the first camera's image size)\n"
-    "  --solver     the bundle adjustment's linear solver (default auto)\n";
+    "  --solver     the bundle adjustment's linear solver (default auto)\n"
+    "\n"
+    "usage: lfedit calib --plane-parallax SHOTS_DIR --board COLSxROWS --grid ROWSxCOLS\n"
+    "                    --plane-shot FILE --offplane-shot FILE [--pitch METRES] [--quiet]\n"
+    "  plane + parallax (Vaish et al. 2004) for arrays where only a reference plane is known:\n"
+    "  in every camera folder, FILE of --plane-shot shows the board on the reference plane\n"
+    "  and FILE of --offplane-shot the same board at another depth. Prints each camera's\n"
+    "  homography to the centre camera with its residual, the cameras' relative positions\n"
+    "  (in metres when --pitch gives the distance from the centre camera to its right\n"
+    "  neighbour), the rank-1 residual and the ratio of the second to the first singular\n"
+    "  value of the parallax.\n";
+
+constexpr const char* kBenchCalibUsage =
+    "usage: lfedit bench calib [--sizes N,N,...] [--shots N] [--noise PX] [--covariance]\n"
+    "  synthetic NxN rigs (default 4, 8, 16) solved with every linear solver: reprojection\n"
+    "  RMS, the worst camera-centre and focal errors against the truth, seconds, iterations.\n";
+
+// The camera folders of SHOTS_DIR in sorted order, checked against the grid.
+std::vector<std::filesystem::path> camera_folders(const std::filesystem::path& dir, int rows,
+                                                  int cols) {
+  if (!std::filesystem::is_directory(dir)) throw Error(dir.string() + ": not a folder");
+  std::vector<std::filesystem::path> folders;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.is_directory()) folders.push_back(e.path());
+  std::sort(folders.begin(), folders.end());
+  if (int(folders.size()) != rows * cols)
+    throw Error(dir.string() + ": --grid " + std::to_string(rows) + "x" + std::to_string(cols) +
+                " needs " + std::to_string(rows * cols) + " camera folders, found " +
+                std::to_string(folders.size()));
+  return folders;
+}
+
+int run_plane_parallax(const Args& args) {
+  const std::string& dir = args.need(0, "the shots folder (lfedit calib --plane-parallax DIR)");
+  if (args.positional().size() > 1)
+    throw Error("unexpected argument '" + args.positional()[1] + "'");
+  for (const char* option : {"-o", "--output", "--square", "--st-depth", "--view-size", "--solver"})
+    if (args.value(option))
+      throw Error(std::string(option) + ": not for lfedit calib --plane-parallax");
+  PlaneParallaxImages images;
+  parse_size(args.need_value("--board"), "--board", &images.cols, &images.rows);
+  int rows = 0, cols = 0;
+  parse_size(args.need_value("--grid"), "--grid", &rows, &cols);
+  const std::string plane = args.need_value("--plane-shot");
+  const std::string offplane = args.need_value("--offplane-shot");
+  for (const auto& folder : camera_folders(dir, rows, cols)) {
+    images.plane_shots.push_back(folder / plane);
+    images.offplane_shots.push_back(folder / offplane);
+    images.camera_names.push_back(folder.filename().string());
+  }
+  images.reference = (rows / 2) * cols + cols / 2;
+  PlaneParallaxInput input = plane_parallax_input_from_images(images);
+  if (auto v = args.value("--pitch")) {
+    const double pitch = parse_number(*v, "--pitch");
+    if (!(pitch > 0.0)) throw Error("--pitch: expected a positive number of metres");
+    if (cols < 2) throw Error("--pitch: the grid has one column, no right neighbour to scale by");
+    const int right =
+        images.reference % cols + 1 < cols ? images.reference + 1 : images.reference - 1;
+    input.scale = PlaneParallaxScale{images.reference, right, pitch};
+  }
+  const PlaneParallaxResult result = solve_plane_parallax(input);
+  std::cout << plane_parallax_report(result, images.camera_names);
+  return 0;
+}
 
 CalibSolver parse_solver(const std::string& s) {
   if (s == "auto") return CalibSolver::Auto;
@@ -38,10 +108,13 @@ CalibSolver parse_solver(const std::string& s) {
 }
 
 int run_calib(const std::vector<std::string>& argv) {
-  const Args args(
-      argv,
-      {"-o", "--output", "--board", "--square", "--grid", "--st-depth", "--view-size", "--solver"},
-      {});
+  const Args args(argv,
+                  {"-o", "--output", "--board", "--square", "--grid", "--st-depth", "--view-size",
+                   "--solver", "--plane-shot", "--offplane-shot", "--pitch"},
+                  {"--plane-parallax"});
+  if (args.flag("--plane-parallax")) return run_plane_parallax(args);
+  for (const char* option : {"--plane-shot", "--offplane-shot", "--pitch"})
+    if (args.value(option)) throw Error(std::string(option) + ": only with --plane-parallax");
   const std::string& dir = args.need(0, "the shots folder (lfedit calib SHOTS_DIR -o RIG.json)");
   if (args.positional().size() > 1)
     throw Error("unexpected argument '" + args.positional()[1] + "'");
@@ -88,13 +161,42 @@ int run_calib(const std::vector<std::string>& argv) {
   }
   std::printf("ST plane z = -%.4f m, %.4f x %.4f m, %dx%d texels\n", rig.st_depth,
               2 * rig.half_width, 2 * rig.half_height, rig.view_width, rig.view_height);
-  for (const auto* list : {&warnings, &init.warnings, &rig.warnings})
+  const std::vector<const std::vector<std::string>*> lists = {&warnings, &init.warnings,
+                                                              &solution.warnings, &rig.warnings};
+  for (const std::vector<std::string>* list : lists)
     for (const std::string& w : *list) std::printf("warning: %s\n", w.c_str());
   std::printf("wrote %s\n", out->c_str());
   return 0;
 }
 
 }  // namespace
+
+int run_bench_calib(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--sizes", "--shots", "--noise"}, {"--covariance"});
+  if (!args.positional().empty()) throw Error("unexpected argument '" + args.positional()[0] + "'");
+  BenchCalibOptions options;
+  if (auto v = args.value("--sizes")) {
+    options.sizes.clear();
+    std::string rest = *v;
+    while (!rest.empty()) {
+      const size_t comma = rest.find(',');
+      const int n = parse_positive_int(rest.substr(0, comma), "--sizes");
+      if (n > 64) throw Error("--sizes: at most 64x64 cameras, got " + std::to_string(n));
+      options.sizes.push_back(n);
+      rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+    }
+  }
+  if (auto v = args.value("--shots")) options.shots = parse_positive_int(*v, "--shots");
+  if (auto v = args.value("--noise")) {
+    options.noise_px = parse_number(*v, "--noise");
+    if (!(options.noise_px >= 0.0)) throw Error("--noise: expected pixels >= 0");
+  }
+  options.covariance = args.flag("--covariance");
+  std::cout << bench_calib(options);
+  return 0;
+}
+
+const char* const kBenchCalibUsageText = kBenchCalibUsage;
 
 std::vector<Command> calib_commands() {
   return {{"calib", run_calib, "calibrate a camera array from checkerboard shots -> RIG.json",

@@ -15,11 +15,27 @@
 
 namespace {
 
+// `lfedit bench` is the render commands' (bench render, bench pack); benchmarks of libraries the
+// render commands do not depend on join it here.
+int run_bench_calib_stage(const std::vector<std::string>& args) {
+  return lf::run_bench_calib(std::vector<std::string>(args.begin() + 1, args.end()));
+}
+
 std::vector<lf::Command> command_table() {
   std::vector<lf::Command> table = lf::ingest_commands();
   for (const lf::Command& c : lf::render_commands()) table.push_back(c);
   for (const lf::Command& c : lf::calib_commands()) table.push_back(c);
   return table;
+}
+
+// The command that runs `args` (bench calib is routed to calibration), and its usage text.
+lf::Command resolve(const lf::Command& c, const std::vector<std::string>& args) {
+  if (std::string(c.name) != "bench") return c;
+  static const std::string usage = std::string(c.usage) + lf::kBenchCalibUsageText;
+  lf::Command bench = c;
+  bench.usage = usage.c_str();
+  if (!args.empty() && args[0] == "calib") bench.run = run_bench_calib_stage;
+  return bench;
 }
 
 void usage(FILE* to, const std::vector<lf::Command>& table) {
@@ -73,22 +89,23 @@ int main(int argc, char** argv) {
     }
     const lf::Command* c = find(table, args[0]);
     if (!c) return unknown(args[0], table);
-    std::fputs(c->usage, stdout);
+    std::fputs(resolve(*c, {}).usage, stdout);
     return 0;
   }
-  const lf::Command* c = find(table, name);
-  if (!c) return unknown(name, table);
+  const lf::Command* found = find(table, name);
+  if (!found) return unknown(name, table);
+  const lf::Command c = resolve(*found, args);
   if (asks_for_help(args)) {
-    std::fputs(c->usage, stdout);
+    std::fputs(c.usage, stdout);
     return 0;
   }
   try {
-    return c->run(args);
+    return c.run(args);
   } catch (const lf::Error& e) {
-    std::fprintf(stderr, "lfedit %s: %s\n", c->name, e.what());
+    std::fprintf(stderr, "lfedit %s: %s\n", c.name, e.what());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "lfedit %s: %s\n", c->name, e.what());
+    std::fprintf(stderr, "lfedit %s: %s\n", c.name, e.what());
     return 3;
   }
 }

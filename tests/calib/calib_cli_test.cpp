@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <sstream>
 
 #include "calib_rig.hpp"
 #include "calib_synth.hpp"
@@ -69,15 +71,10 @@ std::vector<double> psnr_to_centre(const fs::path& lf_dir, int rows, int cols) {
   return out;
 }
 
-// The scene shots have ZERO distortion: `ingest rig` does not undistort yet, so the whole rig
-// is generated without lens distortion (the calibration still estimates it). Once ingest rig
-// undistorts (branch `undistort`), drop the `spec.distortion = Distortion{}` line: on a trial
-// merge the test then passes with the default lens (k1 about -0.1; worst gap 0.54 dB, centres
-// within 0.13 mm), while the zero-distortion rig, whose small estimated distortion is then
-// applied, trails by 1.48 dB in one view.
+// The rig has the default lens (k1 about -0.1): `ingest rig` undistorts each view with the
+// calibrated intrinsics and distortion in the same resampling as the rectification.
 TEST(CalibCli, EndToEndThreeByThreeRig) {
   synth::SynthRigSpec spec;
-  spec.distortion = Distortion{};
   // Boards over the whole field of view, so that the lens model is measured where the scene
   // shots use it.
   spec.shots = 14;
@@ -212,6 +209,38 @@ TEST(CalibCli, UnreadableImage) {
   std::ofstream(shots / "cam_00_00" / "shot_05.png") << "not a png";
   const std::string out = calib_error(shots);
   EXPECT_NE(out.find("camera folder cam_00_00, file shot_05.png"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace lf
+
+namespace lf {
+namespace {
+
+TEST(CalibCli, BenchCalibReportsErrorAndTimeForEverySolver) {
+  const test::CommandResult r = test::run_lfedit("bench calib --sizes 2,3 --shots 8");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int rows = 0;
+  std::istringstream lines(r.output);
+  std::string line;
+  while (std::getline(lines, line)) {
+    char rig[16], solver[32];
+    int cameras = 0, detections = 0, iterations = 0;
+    double rms = 0, centre_mm = 0, focal_pct = 0, seconds = 0;
+    if (std::sscanf(line.c_str(), "%15s %d %d %31s %lf %lf %lf %lf %d", rig, &cameras, &detections,
+                    solver, &rms, &centre_mm, &focal_pct, &seconds, &iterations) != 9)
+      continue;
+    ++rows;
+    EXPECT_TRUE(cameras == 4 || cameras == 9) << line;
+    EXPECT_LT(rms, 0.2) << line;  // the synthetic corners carry 0.05 px of noise
+    EXPECT_LT(centre_mm, 2.0) << line;
+    EXPECT_LT(focal_pct, 0.5) << line;
+    EXPECT_TRUE(std::isfinite(seconds) && seconds >= 0.0) << line;
+  }
+  EXPECT_EQ(rows, 6) << r.output;  // two rigs x three solvers
+  const test::CommandResult help = test::run_lfedit("help bench");
+  EXPECT_NE(help.output.find("lfedit bench calib"), std::string::npos) << help.output;
+  EXPECT_EQ(test::run_lfedit("bench calib --sizes 0").exit_code, 1);
 }
 
 }  // namespace

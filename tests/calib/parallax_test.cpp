@@ -428,9 +428,11 @@ TEST(PlaneParallax, FromRenderedCheckerboardShots) {
   images.rows = rows;
   images.reference = 4;
   for (size_t i = 0; i < cams.size(); ++i) {
+    // Laid out as `lfedit calib --plane-parallax` reads them: one folder per camera.
     const std::string name = "cam" + std::to_string(i);
-    images.plane_shots.push_back(dir / (name + "_plane.png"));
-    images.offplane_shots.push_back(dir / (name + "_off.png"));
+    std::filesystem::create_directories(dir / name);
+    images.plane_shots.push_back(dir / name / "plane.png");
+    images.offplane_shots.push_back(dir / name / "off.png");
     images.camera_names.push_back(name);
     write_image(images.plane_shots.back(),
                 render_board(cams[i], w, h, Vec3(-0.18, -0.14, 1.0), e1, e2, cols, rows, 0.04));
@@ -457,6 +459,31 @@ TEST(PlaneParallax, FromRenderedCheckerboardShots) {
   EXPECT_LT(worst_h, 0.25);
   EXPECT_LT(r.rank1_residual_px, 0.2);
   EXPECT_LT(r.singular_ratio, 0.01);
+
+  // The same through the command: the centre camera is the reference, --pitch scales by its
+  // right neighbour, so the left neighbour is one pitch away and a corner camera sqrt(2).
+  const test::CommandResult cli = test::run_lfedit(
+      "calib --plane-parallax " + dir.string() +
+      " --board 8x6 --grid 3x3 --plane-shot plane.png --offplane-shot off.png --pitch 0.1");
+  ASSERT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_NE(cli.output.find("rank-1 residual"), std::string::npos) << cli.output;
+  auto position_of = [&](const std::string& camera) {
+    const size_t line = cli.output.find("(" + camera + ")");
+    EXPECT_NE(line, std::string::npos) << camera << "\n" << cli.output;
+    const size_t at = cli.output.find("position (", line);
+    double x = 0.0, y = 0.0;
+    EXPECT_EQ(std::sscanf(cli.output.c_str() + at, "position (%lf, %lf)", &x, &y), 2);
+    return Vec2(x, y);
+  };
+  EXPECT_NEAR(glm::length(position_of("cam3") - position_of("cam4")), pitch, 0.02 * pitch);
+  EXPECT_NEAR(glm::length(position_of("cam8") - position_of("cam4")), std::sqrt(2.0) * pitch,
+              0.02 * pitch);
+  const test::CommandResult wrong_grid =
+      test::run_lfedit("calib --plane-parallax " + dir.string() +
+                       " --board 8x6 --grid 2x3 --plane-shot plane.png --offplane-shot off.png");
+  EXPECT_EQ(wrong_grid.exit_code, 1);
+  EXPECT_NE(wrong_grid.output.find("needs 6 camera folders, found 9"), std::string::npos)
+      << wrong_grid.output;
 
   // A shot without the board is an error naming the file.
   const std::filesystem::path blank = dir / "blank.png";
