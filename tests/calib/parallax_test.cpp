@@ -468,7 +468,8 @@ TEST(PlaneParallax, FromRenderedCheckerboardShots) {
   ASSERT_EQ(cli.exit_code, 0) << cli.output;
   EXPECT_NE(cli.output.find("rank-1 residual"), std::string::npos) << cli.output;
   auto position_of = [&](const std::string& camera) {
-    const size_t line = cli.output.find("(" + camera + ")");
+    // Past the first line, which names the reference camera too.
+    const size_t line = cli.output.find("(" + camera + ")", cli.output.find('\n'));
     EXPECT_NE(line, std::string::npos) << camera << "\n" << cli.output;
     const size_t at = cli.output.find("position (", line);
     double x = 0.0, y = 0.0;
