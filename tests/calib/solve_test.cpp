@@ -380,7 +380,9 @@ TEST(CalibSolve, FrontoParallelBoardsWarn) {
   // boards slightly against each image plane). Exactly fronto-parallel boards and cameras make
   // focal and board depth trade off exactly: the solver then stops at max_iterations with the
   // focal lengths drifted from their initial values (~7% here, from ~3%), the RMS still at the
-  // noise, and says so: fronto-parallel, no convergence, no covariance (sigmas 0).
+  // noise, and says so: fronto-parallel, no convergence, and either no covariance (sigmas 0)
+  // or one whose focal sigmas show the focal length is not determined. Which of the two depends
+  // on a numerical rank decision that the thread count's summation order can flip.
   o.tilt_max_deg = 0.0;
   o.rotation_deg = 0.0;
   const SyntheticRig exact = make_synthetic_rig(o);
@@ -390,13 +392,18 @@ TEST(CalibSolve, FrontoParallelBoardsWarn) {
               de.max_focal_frac * 100, de.max_center_m * 1e3, degenerate.rms_px);
   for (const std::string& w : degenerate.warnings) std::printf("  %s\n", w.c_str());
   EXPECT_TRUE(has_warning(degenerate, "calib: boards nearly fronto-parallel"));
-  EXPECT_TRUE(has_warning(degenerate, "calib: the covariance could not be computed"));
+  const bool no_covariance = has_warning(degenerate, "calib: the covariance could not be computed");
   EXPECT_TRUE(has_warning(degenerate, "without converging"));
   EXPECT_LT(de.max_focal_frac, 0.2);
   EXPECT_LT(degenerate.rms_px, 2.0 * o.noise_px * std::sqrt(2.0));
   for (const CalibCameraResult& r : degenerate.cameras) {
-    EXPECT_TRUE(std::isfinite(r.model.intrinsics.fx));
-    EXPECT_EQ(r.sigma_fx, 0.0);
+    EXPECT_TRUE(std::isfinite(r.model.intrinsics.fx) && std::isfinite(r.sigma_fx));
+    if (no_covariance) {
+      EXPECT_EQ(r.sigma_fx, 0.0);
+    } else {
+      // Well-posed rigs above give sigmas of a few hundredths of a pixel.
+      EXPECT_GT(r.sigma_fx, 0.01 * r.model.intrinsics.fx) << r.model.intrinsics.fx;
+    }
   }
 }
 
