@@ -18,6 +18,21 @@
 
 namespace lf {
 
+CalibRun calibrate_shots(const std::filesystem::path& shots_dir, const BoardSpec& board, int rows,
+                         int cols, const RigFrameOptions& frame, const CalibSolveOptions& solve,
+                         const std::filesystem::path& rig_json, bool quiet) {
+  CalibRun run;
+  run.problem = load_board_shots(shots_dir, board, rows, cols, quiet, &run.warnings);
+  BoardInitReport init;
+  initialise_problem(run.problem, solve.gauge_camera, &init);
+  run.solution = solve_rig(run.problem, solve);
+  run.rig = fit_rig_frame(run.problem, run.solution, rows, cols, frame);
+  write_rig_json(rig_json, run.rig);
+  for (const auto* list : {&init.warnings, &run.solution.warnings, &run.rig.warnings})
+    run.warnings.insert(run.warnings.end(), list->begin(), list->end());
+  return run;
+}
+
 namespace {
 
 constexpr const char* kCalibUsage =
@@ -139,14 +154,10 @@ int run_calib(const std::vector<std::string>& argv) {
   const bool quiet = args.flag("--quiet");
   solve.quiet = quiet;
 
-  std::vector<std::string> warnings;
-  CalibProblem problem = load_board_shots(dir, board, rows, cols, quiet, &warnings);
-  BoardInitReport init;
-  initialise_problem(problem, solve.gauge_camera, &init);
-  const CalibSolution solution = solve_rig(problem, solve);
-  RigFrame rig = fit_rig_frame(problem, solution, rows, cols, frame);
-  write_rig_json(*out, rig);
-
+  const CalibRun run = calibrate_shots(dir, board, rows, cols, frame, solve, *out, quiet);
+  const CalibProblem& problem = run.problem;
+  const CalibSolution& solution = run.solution;
+  const RigFrame& rig = run.rig;
   std::printf(
       "calibrated %dx%d cameras from %zu shots (%zu board detections): RMS %.3f px, "
       "%d iterations, %.2f s (%s)\n",
@@ -161,10 +172,7 @@ int run_calib(const std::vector<std::string>& argv) {
   }
   std::printf("ST plane z = -%.4f m, %.4f x %.4f m, %dx%d texels\n", rig.st_depth,
               2 * rig.half_width, 2 * rig.half_height, rig.view_width, rig.view_height);
-  const std::vector<const std::vector<std::string>*> lists = {&warnings, &init.warnings,
-                                                              &solution.warnings, &rig.warnings};
-  for (const std::vector<std::string>* list : lists)
-    for (const std::string& w : *list) std::printf("warning: %s\n", w.c_str());
+  for (const std::string& w : run.warnings) std::printf("warning: %s\n", w.c_str());
   std::printf("wrote %s\n", out->c_str());
   return 0;
 }

@@ -9,6 +9,7 @@
 
 #include "args.hpp"
 #include "calib_commands.hpp"
+#include "demo.hpp"
 #include "ingest_commands.hpp"
 #include "lf/error.hpp"
 #include "render_commands.hpp"
@@ -25,6 +26,8 @@ std::vector<lf::Command> command_table() {
   std::vector<lf::Command> table = lf::ingest_commands();
   for (const lf::Command& c : lf::render_commands()) table.push_back(c);
   for (const lf::Command& c : lf::calib_commands()) table.push_back(c);
+  table.push_back({"demo", lf::run_demo, "run the whole pipeline on built-in synthetic captures",
+                   lf::kDemoUsageText});
   return table;
 }
 

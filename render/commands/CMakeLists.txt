@@ -1,6 +1,6 @@
-# lf_render_commands: `info`, `render`, `demo` and `bench` (the OpenCV shift-and-sum is the
+# lf_render_commands: `info`, `render` and `bench` (the OpenCV shift-and-sum is the
 # benchmark's CPU peer), for the program's table.
-add_library(lf_render_commands render_command.cpp demo.cpp bench.cpp)
+add_library(lf_render_commands render_command.cpp bench.cpp)
 target_include_directories(lf_render_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lf_render_commands
   PUBLIC lf_base_private

@@ -47,12 +47,6 @@ constexpr const char* kInfoUsage =
     "  --gpu  also describe the GPU lfedit renders on (renderer, OpenGL version, how it was\n"
     "         reached, limits, memory)\n";
 
-constexpr const char* kDemoUsage =
-    "usage: lfedit demo OUTDIR [--size N] [--quiet]\n"
-    "  runs the pipeline on a built-in synthetic capture: two 9x9 light fields (spheres with\n"
-    "  soft alpha, an opaque backdrop), packed, composited, twisted and refocused; writes the\n"
-    "  light fields, scenes and pictures (NxN, default 256) into OUTDIR.\n";
-
 constexpr const char* kBenchUsage =
     "usage: lfedit bench render [--quick] [--backend cpu|gpu|both] [--hci DIR] [--csv FILE]\n"
     "                           [--no-paper-sizes] [--quiet]\n"
@@ -142,7 +136,6 @@ std::vector<Command> render_commands() {
       {"info", run_info, "describe a light field or the GPU: info NAME.lf, info --gpu", kInfoUsage},
       {"render", run_render, "render a scene: render SCENE.lfs -o OUT.png --size WxH",
        kRenderUsage},
-      {"demo", run_demo, "run the whole pipeline on a built-in synthetic capture", kDemoUsage},
       {"bench", run_bench, "measure error against run time: bench render|pack [...]", kBenchUsage},
   };
 }

@@ -8,12 +8,11 @@
 
 namespace lf {
 
-// info, render, demo, bench.
+// info, render, bench.
 std::vector<Command> render_commands();
 
 int run_render(const std::vector<std::string>& args);  // render/commands/render_command.cpp
 int run_info(const std::vector<std::string>& args);    // render_command.cpp (light field + GPU)
-int run_demo(const std::vector<std::string>& args);    // demo.cpp
 int run_bench(const std::vector<std::string>& args);   // bench.cpp
 
 }  // namespace lf

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
+#include <iterator>
 #include <sstream>
 #include <vector>
 
@@ -454,6 +455,37 @@ TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
   // They are not the composite: the twist moved the spheres, the aperture blurred them.
   EXPECT_LT(psnr_srgb(read_image(dir / "twist.png"), got), 35.0);
   EXPECT_LT(psnr_srgb(read_image(dir / "aperture.png"), got), 35.0);
+
+  // The capture side: the synthetic array was calibrated (rig/RIG.json) and its scene shots
+  // undistorted and rectified into rig.lf, whose ST plane is the photo's plane. Refocused through
+  // the nine cameras onto that plane the photo stays as sharp as from the centre of the array
+  // (misregistered views would blur it); refocused 30 cm nearer it does not.
+  for (const char* f : {"rig/RIG.json", "rig.lf/lightfield.json", "rig_centre.png",
+                        "rig_refocus.png", "rig_refocus.lfs"})
+    ASSERT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream rig_json(dir / "rig/RIG.json");
+  const std::string rig_text((std::istreambuf_iterator<char>(rig_json)),
+                             std::istreambuf_iterator<char>());
+  const size_t rms_at = rig_text.find("\"calibration_rms_px\":");
+  ASSERT_NE(rms_at, std::string::npos);
+  const double rms = std::atof(rig_text.c_str() + rms_at + 21);
+  EXPECT_GT(rms, 0.0);
+  EXPECT_LT(rms, 0.2);  // 8-bit shots with 2 grey levels of noise: about 0.05 px
+  const Image centre = read_image(dir / "rig_centre.png");
+  const double focused = psnr_srgb(read_image(dir / "rig_refocus.png"), centre);
+  std::ofstream(dir / "rig_near.lfs")
+      << "lightfield rig = load(\"rig.lf\")\n"
+         "render sum(i in cameras(rig)) project(i, plane(center: (0, 0, -1.2), right: "
+         "(0.36, 0, 0), up: (0, 0.36, 0)), rig)\n";
+  auto near_run = run_lfedit("render '" + (dir / "rig_near.lfs").string() + "' -o '" +
+                             (dir / "rig_near.png").string() + "' --size 96x96 --quiet");
+  ASSERT_EQ(near_run.exit_code, 0) << near_run.output;
+  const double defocused = psnr_srgb(read_image(dir / "rig_near.png"), centre);
+  std::cerr << "demo rig: refocused on the photo against the centre " << focused
+            << " dB, 30 cm nearer " << defocused << " dB\n";
+  // Measured 49.6 and 17.9 dB (96x96, GPU backend on llvmpipe).
+  EXPECT_GE(focused, 47.0);
+  EXPECT_LT(defocused, focused - 20.0);
 }
 
 }  // namespace

@@ -1,19 +1,26 @@
 // `lfedit demo OUTDIR`: the whole pipeline on a built-in synthetic capture, so a fresh machine
 // can show what lfedit does without any downloaded data. Each stage of the pipeline joins the
-// demo as it lands; today: synthetic capture -> NAME.lf -> pack (S3TC into texture.ktx2) ->
-// scenes -> composited, refocused and deformed renders (GPU backend by default).
+// demo as it lands; today: a synthetic camera array's checkerboard and scene shots ->
+// calibration (RIG.json) -> ingest rig (undistorted, rectified) -> NAME.lf; synthetic light
+// fields -> pack (S3TC into texture.ktx2) -> scenes -> composited, refocused and deformed renders
+// (GPU backend by default). It lives with the program because it runs every library.
+#include "demo.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "args.hpp"
+#include "calib_commands.hpp"
+#include "calib_synth.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/pack.hpp"
+#include "lf/readers.hpp"
 #include "lf/render.hpp"
 #include "lf/synthetic.hpp"
-#include "render_commands.hpp"
 
 namespace lf {
 
@@ -22,6 +29,20 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+std::string fixed2(double v, int digits = 2) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+constexpr const char* kDemoUsage =
+    "usage: lfedit demo OUTDIR [--size N] [--quiet]\n"
+    "  runs the pipeline on built-in synthetic captures: a 3x3 camera array's checkerboard\n"
+    "  shots calibrated into rig/RIG.json and its scene shots rectified into rig.lf; two 9x9\n"
+    "  light fields (spheres with soft alpha, an opaque backdrop), packed, composited, twisted\n"
+    "  and refocused; writes the light fields, scenes and pictures (NxN, default 256) into\n"
+    "  OUTDIR.\n";
 
 // The demo's camera array: 9x9 cameras 2 cm apart looking at an ST plane 1 m away.
 CaptureOptions demo_capture(int resolution) {
@@ -64,7 +85,49 @@ Image side_by_side(const std::vector<Image>& images) {
   return out;
 }
 
+// 0. The capture side: a synthetic 3x3 camera array (lens distortion, small pose errors) takes
+//    checkerboard shots and shots of a photo lying 1.5 m away; `lfedit calib`'s calibration
+//    writes rig/RIG.json, `lfedit ingest rig` undistorts and rectifies the scene shots into
+//    rig.lf, whose ST plane is the photo's plane.
+void calibrate_demo_rig(const std::filesystem::path& dir, bool quiet,
+                        const std::function<void(const std::string&)>& say) {
+  auto t0 = std::chrono::steady_clock::now();
+  synth::SynthRigSpec spec;
+  spec.shots = 10;
+  spec.spread_x = 0.3;
+  spec.spread_y = 0.22;
+  spec.scene_noise_sigma = 1.0;
+  const synth::SynthRig rig = synth::make_synth_rig(spec);
+  const std::filesystem::path rig_dir = dir / "rig";
+  synth::write_board_shots(rig, rig_dir / "shots", false);
+  synth::write_scene_shots(rig, rig_dir / "images", 1.5);
+  say("rig: a synthetic 3x3 camera array took " + std::to_string(spec.shots) +
+      " checkerboard shots and one scene shot each (" + fixed2(seconds_since(t0)) + " s)");
+
+  t0 = std::chrono::steady_clock::now();
+  RigFrameOptions frame;
+  frame.st_depth = 1.5;
+  CalibSolveOptions solve;
+  const CalibRun run = calibrate_shots(rig_dir / "shots", spec.board, spec.rows, spec.cols, frame,
+                                       solve, rig_dir / "RIG.json", quiet);
+  say("calib: rig/RIG.json, RMS " + fixed2(run.solution.rms_px, 3) + " px over " +
+      std::to_string(run.problem.detections.size()) + " board detections (" +
+      fixed2(seconds_since(t0)) + " s)");
+  for (const std::string& w : run.warnings) say("warning: " + w);
+
+  t0 = std::chrono::steady_clock::now();
+  IngestOptions io;
+  io.quiet = true;
+  const LightFieldInfo info =
+      ingest_rig(rig_dir / "RIG.json", rig_dir / "images", dir / "rig.lf", io);
+  say("ingest: rig.lf, " + std::to_string(info.rows) + "x" + std::to_string(info.cols) +
+      " views of " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+      ", undistorted and rectified to the photo's plane (" + fixed2(seconds_since(t0)) + " s)");
+}
+
 }  // namespace
+
+const char* const kDemoUsageText = kDemoUsage;
 
 int run_demo(const std::vector<std::string>& argv) {
   Args args(argv, {"--size"}, {"--quiet"});
@@ -85,6 +148,8 @@ int run_demo(const std::vector<std::string>& argv) {
     std::fputc('\n', stderr);
   };
   auto t_all = std::chrono::steady_clock::now();
+
+  calibrate_demo_rig(dir, quiet, [&](const std::string& line) { say("%s", line.c_str()); });
 
   // 1. Capture: two synthetic light fields, an opaque backdrop and soft-edged spheres with alpha.
   auto t0 = std::chrono::steady_clock::now();
@@ -137,6 +202,18 @@ int run_demo(const std::vector<std::string>& argv) {
                  "samples: 64)) project(i, " +
                  focal_plane("depth") + ", spheres over backdrop)\n");
 
+  // The calibrated rig's light field: the photo seen from the centre of the array, and refocused
+  // through all nine cameras onto its plane (sharp where the calibration is right).
+  const std::string rig_decl = "lightfield rig = load(\"rig.lf\")\n";
+  const std::string photo_plane =
+      "plane(center: (0, 0, -1.5), right: (0.45, 0, 0), up: (0, 0.45, 0))";
+  write_text(dir / "rig_centre.lfs",
+             "# The calibrated array's light field from the centre of the array.\n" + rig_decl +
+                 "render project((0, 0, 0), " + photo_plane + ", rig)\n");
+  write_text(dir / "rig_refocus.lfs",
+             "# Refocused through the nine calibrated cameras onto the photo's plane.\n" +
+                 rig_decl + "render sum(i in cameras(rig)) project(i, " + photo_plane + ", rig)\n");
+
   // 4. Render.
   RenderOptions ro;
   ro.width = size;
@@ -148,8 +225,8 @@ int run_demo(const std::vector<std::string>& argv) {
     std::vector<std::string> set;
   };
   std::vector<Job> jobs = {
-      {"composite.lfs", "composite.png", {}},
-      {"twist.lfs", "twist.png", {}},
+      {"rig_centre.lfs", "rig_centre.png", {}}, {"rig_refocus.lfs", "rig_refocus.png", {}},
+      {"composite.lfs", "composite.png", {}},   {"twist.lfs", "twist.png", {}},
       {"aperture.lfs", "aperture.png", {}},
   };
   for (const auto& job : jobs) {
