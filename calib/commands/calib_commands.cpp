@@ -49,8 +49,12 @@ constexpr const char* kCalibUsage =
 
 constexpr const char* kBenchCalibUsage =
     "usage: lfedit bench calib [--sizes N,N,...] [--shots N] [--noise PX] [--covariance]\n"
+    "                          [--csv FILE] [--plot FILE.png]\n"
     "  synthetic NxN rigs (default 4, 8, 16) solved with every linear solver: reprojection\n"
-    "  RMS, the worst camera-centre and focal errors against the truth, seconds, iterations.\n";
+    "  RMS, the worst camera-centre and focal errors against the truth, seconds, iterations.\n"
+    "  --csv writes the table as CSV; --plot (default: the CSV's name with .png) draws, with\n"
+    "  gnuplot, the worst camera-centre error and the RMS against seconds, one series per\n"
+    "  solver, each point labelled by its rig (skipped, and said so, without gnuplot).\n";
 
 // The camera folders of SHOTS_DIR in sorted order, checked against the grid.
 std::vector<std::filesystem::path> camera_folders(const std::filesystem::path& dir, int rows,
@@ -172,7 +176,7 @@ int run_calib(const std::vector<std::string>& argv) {
 }  // namespace
 
 int run_bench_calib(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--sizes", "--shots", "--noise"}, {"--covariance"});
+  const Args args(argv, {"--sizes", "--shots", "--noise", "--csv", "--plot"}, {"--covariance"});
   if (!args.positional().empty()) throw Error("unexpected argument '" + args.positional()[0] + "'");
   BenchCalibOptions options;
   if (auto v = args.value("--sizes")) {
@@ -192,6 +196,8 @@ int run_bench_calib(const std::vector<std::string>& argv) {
     if (!(options.noise_px >= 0.0)) throw Error("--noise: expected pixels >= 0");
   }
   options.covariance = args.flag("--covariance");
+  if (auto v = args.value("--csv")) options.csv = *v;
+  if (auto v = args.value("--plot")) options.plot = *v;
   std::cout << bench_calib(options);
   return 0;
 }

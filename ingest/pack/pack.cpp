@@ -19,6 +19,7 @@
 #include "lf/readers.hpp"
 #include "lf/synthetic.hpp"
 #include "parallel.hpp"
+#include "plot.hpp"
 
 namespace lf {
 
@@ -359,17 +360,6 @@ PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
 
 namespace {
 
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream dirs(path);
-  std::string d;
-  while (std::getline(dirs, d, ':')) {
-    if (!d.empty() && ::access((fs::path(d) / program).c_str(), X_OK) == 0) return true;
-  }
-  return false;
-}
-
 struct BenchRow {
   std::string light_field;
   PackReport report;
@@ -377,31 +367,17 @@ struct BenchRow {
 
 // Plots RGB PSNR against Mpix/s per encoder and light field. Returns what happened, one line.
 std::string plot_rows(const std::vector<BenchRow>& rows, const fs::path& png) {
-  if (!on_path("gnuplot")) return "plot skipped: gnuplot is not on PATH";
-  const fs::path data = detail::temp_sibling(png, /*keep_extension=*/false).string() + ".dat";
-  const fs::path script = detail::temp_sibling(png, /*keep_extension=*/false).string() + ".gp";
-  {
-    std::ofstream d(data);
-    for (const BenchRow& r : rows) {
-      d << r.report.mpix_per_s() << " " << r.report.rgb_psnr << " \"" << r.light_field << " "
-        << r.report.texture.encoder << "\"\n";
-    }
-    std::ofstream g(script);
-    g << "set terminal pngcairo size 900,600\n"
-      << "set output '" << png.string() << "'\n"
-      << "set title 'lfedit pack: RGB PSNR against encoding speed'\n"
-      << "set xlabel 'Mpix/s (all cores)'\nset ylabel 'RGB PSNR (dB)'\nset logscale x\n"
-      << "set key off\nset grid\n"
-      << "plot '" << data.string() << "' using 1:2 with points pt 7 ps 1.5, "
-      << "'' using 1:2:3 with labels offset 0,1 font ',8'\n";
+  std::ostringstream data;
+  for (const BenchRow& r : rows) {
+    data << r.report.mpix_per_s() << " " << r.report.rgb_psnr << " \"" << r.light_field << " "
+         << r.report.texture.encoder << "\"\n";
   }
-  const std::string command = "gnuplot '" + script.string() + "' 2>&1";
-  const int rc = std::system(command.c_str());
-  std::error_code ec;
-  fs::remove(data, ec);
-  fs::remove(script, ec);
-  if (rc != 0) return "plot failed: gnuplot exited with status " + std::to_string(rc);
-  return "plot: " + png.string();
+  return detail::gnuplot_png(png, data.str(),
+                             "set title 'lfedit pack: RGB PSNR against encoding speed'\n"
+                             "set xlabel 'Mpix/s (all cores)'\nset ylabel 'RGB PSNR (dB)'\n"
+                             "set logscale x\nset key off\nset grid\n"
+                             "plot datafile using 1:2 with points pt 7 ps 1.5, "
+                             "'' using 1:2:3 with labels offset 0,1 font ',8'\n");
 }
 
 }  // namespace

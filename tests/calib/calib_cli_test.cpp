@@ -1,6 +1,7 @@
 // `lfedit calib` end to end on a synthetic rig (then `lfedit ingest rig`), and its errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,7 +12,9 @@
 
 #include "calib_rig.hpp"
 #include "calib_synth.hpp"
+#include "lf/image.hpp"
 #include "lf/lightfield.hpp"
+#include "plot.hpp"
 #include "test_support.hpp"
 
 namespace lf {
@@ -241,6 +244,67 @@ TEST(CalibCli, BenchCalibReportsErrorAndTimeForEverySolver) {
   const test::CommandResult help = test::run_lfedit("help bench");
   EXPECT_NE(help.output.find("lfedit bench calib"), std::string::npos) << help.output;
   EXPECT_EQ(test::run_lfedit("bench calib --sizes 0").exit_code, 1);
+}
+
+TEST(CalibCli, BenchCalibWritesCsvAndPlot) {
+  const fs::path dir = test::scratch_dir();
+  const fs::path csv = dir / "calib.csv", png = dir / "calib.png";
+  const test::CommandResult r = test::run_lfedit("bench calib --sizes 2 --shots 8 --csv '" +
+                                                 csv.string() + "' --plot '" + png.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(csv);
+  ASSERT_TRUE(in) << csv;
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "rig,cameras,detections,solver,rms_px,centre_mm,focal_pct,seconds,iterations");
+  int rows = 0;
+  std::vector<std::string> solvers;
+  while (std::getline(in, line)) {
+    ++rows;
+    std::vector<std::string> f;
+    std::stringstream fields(line);
+    std::string field;
+    while (std::getline(fields, field, ',')) f.push_back(field);
+    ASSERT_EQ(f.size(), 9u) << line;
+    EXPECT_EQ(f[0], "2x2") << line;
+    EXPECT_EQ(f[1], "4") << line;
+    EXPECT_GT(std::stoi(f[2]), 0) << line;
+    solvers.push_back(f[3]);
+    for (int i : {4, 5, 6, 7, 8}) {
+      ASSERT_FALSE(f[size_t(i)].empty()) << "column " << i << ": " << line;
+      size_t used = 0;
+      const double v = std::stod(f[size_t(i)], &used);
+      EXPECT_EQ(used, f[size_t(i)].size()) << line;
+      EXPECT_TRUE(std::isfinite(v) && v >= 0.0) << "column " << i << ": " << line;
+    }
+    EXPECT_LT(std::stod(f[4]), 0.2) << line;  // 0.05 px of noise on the corners
+    EXPECT_LT(std::stod(f[5]), 2.0) << line;
+  }
+  EXPECT_EQ(rows, 3) << r.output;  // one rig x three solvers
+  std::sort(solvers.begin(), solvers.end());
+  EXPECT_EQ(std::unique(solvers.begin(), solvers.end()), solvers.end()) << r.output;
+  EXPECT_NE(r.output.find("csv: " + csv.string()), std::string::npos) << r.output;
+  // No scratch or temporary files are left beside the outputs.
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+
+  if (!detail::on_path("gnuplot")) {
+    EXPECT_NE(r.output.find("plot skipped: gnuplot is not on PATH"), std::string::npos) << r.output;
+    GTEST_SKIP() << "gnuplot is not on PATH: the PNG is not checked";
+  }
+  EXPECT_NE(r.output.find("plot: " + png.string()), std::string::npos) << r.output;
+  std::ifstream p(png, std::ios::binary);
+  ASSERT_TRUE(p) << png;
+  char sig[8] = {};
+  p.read(sig, 8);
+  EXPECT_EQ(std::string(sig, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const Image image = read_image(png);
+  EXPECT_EQ(image.width, 1200);
+  EXPECT_EQ(image.height, 550);
+  // Not a blank canvas: more than one colour is drawn.
+  bool varied = false;
+  for (const auto& px : image.pixels) varied = varied || px != image.pixels.front();
+  EXPECT_TRUE(varied);
 }
 
 }  // namespace
