@@ -64,6 +64,21 @@ void put(std::ostringstream& s, double v) {
   s << buf;
 }
 
+// A 3x3 matrix as rows of numbers: [[m(0,0), m(0,1), m(0,2)], ...].
+template <typename At>
+void put_matrix(std::ostringstream& s, At at) {
+  s << "[";
+  for (int r = 0; r < 3; ++r) {
+    s << (r ? ", [" : "[");
+    for (int c = 0; c < 3; ++c) {
+      if (c) s << ", ";
+      put(s, at(r, c));
+    }
+    s << "]";
+  }
+  s << "]";
+}
+
 std::string quoted(const std::string& text) {
   std::string out = "\"";
   for (const char ch : text) {
@@ -269,16 +284,9 @@ std::string rig_json_text(const RigFrame& rig) {
     put(s, m.center.x);
     s << ", ";
     put(s, m.center.y);
-    s << "],\n     \"homography\": [";
-    for (int r = 0; r < 3; ++r) {
-      s << (r ? ", [" : "[");
-      for (int c = 0; c < 3; ++c) {
-        if (c) s << ", ";
-        put(s, e.homography[r][c]);
-      }
-      s << "]";
-    }
-    s << "],\n     \"intrinsics\": {\"fx\": ";
+    s << "],\n     \"homography\": ";
+    put_matrix(s, [&](int r, int c) { return e.homography[r][c]; });
+    s << ",\n     \"intrinsics\": {\"fx\": ";
     put(s, m.intrinsics.fx);
     s << ", \"fy\": ";
     put(s, m.intrinsics.fy);
@@ -297,16 +305,9 @@ std::string rig_json_text(const RigFrame& rig) {
     put(s, m.center.y);
     s << ", ";
     put(s, m.center.z);
-    s << "],\n     \"rotation\": [";
-    for (int r = 0; r < 3; ++r) {
-      s << (r ? ", [" : "[");
-      for (int c = 0; c < 3; ++c) {
-        if (c) s << ", ";
-        put(s, m.rotation[c][r]);
-      }
-      s << "]";
-    }
-    s << "],\n     \"rms_px\": ";
+    s << "],\n     \"rotation\": ";
+    put_matrix(s, [&](int r, int c) { return m.rotation[c][r]; });
+    s << ",\n     \"rms_px\": ";
     put(s, e.rms_px);
     s << ", \"detections\": " << e.detections << ",\n     \"sigma\": {\"fx\": ";
     put(s, e.sigma_fx);
