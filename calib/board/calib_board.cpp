@@ -245,10 +245,7 @@ bool is_image_file(const fs::path& p) {
 
 }  // namespace
 
-CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int rows, int cols,
-                              bool quiet, std::vector<std::string>* warnings) {
-  if (board.cols < 2 || board.rows < 2 || !(board.square > 0.0))
-    throw Error("--board/--square: the board needs at least 2x2 inner corners and a square > 0");
+std::vector<fs::path> camera_folders(const fs::path& dir, int rows, int cols) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw Error(dir.string() + ": not a folder (expected one folder of shots per camera)");
@@ -265,6 +262,14 @@ CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int r
                                  : " (first " + folders.front().filename().string() + ", last " +
                                        folders.back().filename().string() + ")"));
   }
+  return folders;
+}
+
+CalibProblem load_board_shots(const fs::path& dir, const BoardSpec& board, int rows, int cols,
+                              bool quiet, std::vector<std::string>* warnings) {
+  if (board.cols < 2 || board.rows < 2 || !(board.square > 0.0))
+    throw Error("--board/--square: the board needs at least 2x2 inner corners and a square > 0");
+  const std::vector<fs::path> folders = camera_folders(dir, rows, cols);
   // Every (camera, file) pair, and the union of the shot names.
   struct Job {
     size_t camera;

@@ -35,6 +35,11 @@ struct BoardInitReport {
 // or one that shares no shot with the cameras reached from the gauge.
 void initialise_problem(CalibProblem& problem, int gauge_camera, BoardInitReport* report);
 
+// The camera folders of a shots folder DIR (not hidden ones), sorted: they fill the rows x cols
+// grid row by row. lf::Error naming DIR when it is not a folder or the count does not match.
+std::vector<std::filesystem::path> camera_folders(const std::filesystem::path& dir, int rows,
+                                                  int cols);
+
 // Reads a folder of checkerboard shots: DIR holds one folder per camera (sorted names fill the
 // rows x cols grid row by row, row 0 the top), each one image per shot (.png, .jpg, .jpeg, .tif,
 // .tiff, .bmp; the same file name in two folders is the same moment; a camera may lack a shot).

@@ -71,21 +71,6 @@ constexpr const char* kBenchCalibUsage =
     "  gnuplot, the worst camera-centre error and the RMS against seconds, one series per\n"
     "  solver, each point labelled by its rig (skipped, and said so, without gnuplot).\n";
 
-// The camera folders of SHOTS_DIR in sorted order, checked against the grid.
-std::vector<std::filesystem::path> camera_folders(const std::filesystem::path& dir, int rows,
-                                                  int cols) {
-  if (!std::filesystem::is_directory(dir)) throw Error(dir.string() + ": not a folder");
-  std::vector<std::filesystem::path> folders;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    if (e.is_directory()) folders.push_back(e.path());
-  std::sort(folders.begin(), folders.end());
-  if (int(folders.size()) != rows * cols)
-    throw Error(dir.string() + ": --grid " + std::to_string(rows) + "x" + std::to_string(cols) +
-                " needs " + std::to_string(rows * cols) + " camera folders, found " +
-                std::to_string(folders.size()));
-  return folders;
-}
-
 int run_plane_parallax(const Args& args) {
   const std::string& dir = args.need(0, "the shots folder (lfedit calib --plane-parallax DIR)");
   if (args.positional().size() > 1)

@@ -85,9 +85,7 @@ void unpack_intrinsics(const double* k, CameraModel& m) {
   for (int i = 0; i < 5; ++i) m.distortion.k[i] = k[4 + i];
 }
 
-bool finite(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
+using lf::finite;  // the Vec3 one, beside this overload
 bool finite(const Mat3& m) { return finite(m[0]) && finite(m[1]) && finite(m[2]); }
 
 // 'a', 'b', ... and 3 more (names already quoted where quoted is false).

@@ -80,6 +80,11 @@ class PlaneIntersector {
 
 // True when (a, b) lies in the closed unit square, with a tolerance of `eps` for rays that
 // land exactly on an edge (a camera at the border of the UV rectangle).
+// Whether every coordinate is finite (neither NaN nor infinite).
+inline bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
 inline bool inside_unit(double a, double b, double eps = 1e-9) {
   return a >= -eps && a <= 1.0 + eps && b >= -eps && b <= 1.0 + eps;
 }

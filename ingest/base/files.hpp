@@ -21,10 +21,6 @@ std::filesystem::path temp_sibling(const std::filesystem::path& target, bool kee
 // and filename() mean what they say.
 std::filesystem::path without_trailing_slash(const std::filesystem::path& target);
 
-inline bool finite(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
 // "pixel (3, 2) channel G is NaN" for the first non-finite channel of `image`, or "" when every
 // channel is finite.
 std::string first_nonfinite(const Image& image);

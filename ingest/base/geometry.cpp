@@ -13,10 +13,6 @@ namespace {
 // below this. Well above double rounding (1e-16) and far below any angle a camera would use.
 constexpr double kRelativeTolerance = 1e-12;
 
-bool finite(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
 }  // namespace
 
 PlaneIntersector::PlaneIntersector(const Rect& rect) {

@@ -186,7 +186,7 @@ ViewTexels to_texels(const Image& image, ColorSpace storage) {
 }
 
 void check_rect(const std::string& where, const char* name, const Rect& r) {
-  if (!detail::finite(r.origin) || !detail::finite(r.right) || !detail::finite(r.up)) {
+  if (!finite(r.origin) || !finite(r.right) || !finite(r.up)) {
     throw Error(where + ": " + name + ": the rectangle has a coordinate that is not finite");
   }
   const double right_len = glm::length(r.right);

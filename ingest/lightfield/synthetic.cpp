@@ -86,7 +86,7 @@ void hit_sphere(const SynthSphere& s, const Ray& ray, std::vector<Hit>& hits) {
 
 std::vector<Hit> collect_hits(const SynthScene& scene, const Ray& ray) {
   std::vector<Hit> hits;
-  if (!detail::finite(ray.origin) || !detail::finite(ray.dir)) return hits;
+  if (!finite(ray.origin) || !finite(ray.dir)) return hits;
   for (const auto& p : scene.planes) hit_plane(p, ray, hits);
   for (const auto& s : scene.spheres) hit_sphere(s, ray, hits);
   std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.t < y.t; });
@@ -128,8 +128,7 @@ Rgba SynthTexture::at(double u, double v) const {
 }
 
 Rgba SynthScene::radiance(const Ray& ray) const {
-  if (!detail::finite(ray.origin) || !detail::finite(ray.dir) ||
-      glm::dot(ray.dir, ray.dir) == 0.0) {
+  if (!finite(ray.origin) || !finite(ray.dir) || glm::dot(ray.dir, ray.dir) == 0.0) {
     return Rgba(0.0f);
   }
   Rgba sum(0.0f);

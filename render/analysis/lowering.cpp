@@ -211,10 +211,6 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const Node& n, const En
 
 namespace {
 
-bool finite(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
 // Rotates p about the line through `origin` along the unit vector `axis` (Rodrigues' formula).
 Vec3 rotate_about(const Vec3& p, const Vec3& origin, const Vec3& axis, double angle) {
   Vec3 v = p - origin;

@@ -407,10 +407,6 @@ bool is_numeric_op(Op op) {
   }
 }
 
-bool finite(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
 }  // namespace
 
 NodePtr fold(const NodePtr& node, const lang::SourceText& source) {
