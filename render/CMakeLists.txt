@@ -1,6 +1,7 @@
 # The render side of lfedit: one library per folder, sources listed by name. Folder-private
 # headers reach other libraries and tests through INTERFACE targets lf_<name>_private.
 #
+#   lut       lf_lut       4D ray-to-ray tables (lut()): lookup, the sphere tracer, the .lut file
 #   lang      lf_lang      lexer, parser, syntax tree, diagnostics, checker, the typed IR (its
 #                          accessors, visitor, mutator, operator facts, folding and the one warp
 #                          push-down), glslang checks of GLSL (user bodies when a scene loads,
@@ -20,6 +21,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glslang CONFIG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 
+add_subdirectory(lut)
 add_subdirectory(lang)
 add_subdirectory(analysis)
 add_subdirectory(cpu)
