@@ -8,6 +8,7 @@
 // the program because it runs every library.
 #include "demo.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include "args.hpp"
 #include "calib_commands.hpp"
 #include "calib_synth.hpp"
+#include "demo_figures.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/pack.hpp"
@@ -42,7 +44,8 @@ std::string fixed2(double v, int digits = 2) {
 }
 
 constexpr const char* kDemoUsage =
-    "usage: lfedit demo OUTDIR [--size N] [--quiet]\n"
+    "usage: lfedit demo OUTDIR [--size N] [--figure NAME|all] [--backend gpu|cpu] [--cpu]\n"
+    "                   [--quiet]\n"
     "  runs the pipeline on built-in synthetic captures: a 3x3 camera array's checkerboard\n"
     "  shots calibrated into rig/RIG.json and its scene shots rectified into rig.lf; a 9x9\n"
     "  array's shots of soft-edged spheres before a studio wall, and of the wall alone, matted\n"
@@ -187,7 +190,7 @@ void matte_demo_spheres(const std::filesystem::path& dir, const CaptureOptions& 
 const char* const kDemoUsageText = kDemoUsage;
 
 int run_demo(const std::vector<std::string>& argv) {
-  Args args(argv, {"--size"}, {"--quiet"});
+  Args args(argv, {"--size", "--backend", "--figure"}, {"--quiet", "--cpu"}, {"--figure"});
   const std::filesystem::path dir = args.need(0, "an output folder (OUTDIR)");
   bool quiet = args.flag("--quiet");
   int size = 256;
@@ -198,13 +201,41 @@ int run_demo(const std::vector<std::string>& argv) {
     if (h != size) throw Error("--size: the demo renders square images; got " + *s);
     if (size < 8 || size > 4096) throw Error("--size: expected 8 to 4096 pixels, got " + *s);
   }
+  Backend backend = args.flag("--cpu") ? Backend::Cpu : Backend::Gpu;
+  if (auto b = args.value("--backend")) {
+    if (*b == "cpu") {
+      backend = Backend::Cpu;
+    } else if (*b != "gpu" || args.flag("--cpu")) {
+      throw Error("--backend: expected gpu or cpu" +
+                  std::string(args.flag("--cpu") ? " (and not with --cpu)" : "") + ", got " + *b);
+    }
+  }
+  const std::vector<std::string> figure_names = args.values("--figure");
+  for (const std::string& n : figure_names) {
+    if (n != "all") figures::find_figure(n);  // a wrong name fails before any work
+  }
   std::filesystem::create_directories(dir);
   auto say = [&](const char* fmt, auto... a) {
     if (quiet) return;
     std::fprintf(stderr, fmt, a...);
     std::fputc('\n', stderr);
   };
+  auto say_line = [&](const std::string& line) { say("%s", line.c_str()); };
   auto t_all = std::chrono::steady_clock::now();
+  // The paper's figures: their data, scenes and pictures in OUTDIR/figures.
+  auto make_figures = [&](const std::vector<std::string>& names, int figure_size) {
+    figures::FigureRunOptions fo;
+    fo.size = figure_size;
+    fo.backend = backend;
+    fo.data.view_size = std::clamp(figure_size / 2, 16, 512);
+    figures::make_figures(dir / "figures", names, fo, say_line);
+  };
+  if (!figure_names.empty()) {
+    make_figures(figure_names, size);
+    say("demo: figures done in %.1f s; the scenes and pictures are in %s/figures",
+        seconds_since(t_all), dir.c_str());
+    return 0;
+  }
 
   calibrate_demo_rig(dir, quiet, [&](const std::string& line) { say("%s", line.c_str()); });
 
@@ -274,6 +305,7 @@ int run_demo(const std::vector<std::string>& argv) {
   ro.width = size;
   ro.height = size;
   ro.quiet = true;
+  ro.backend = backend;
   struct Job {
     const char* scene;
     const char* out;
@@ -301,6 +333,9 @@ int run_demo(const std::vector<std::string>& argv) {
     say("render: refocus.lfs depth=%s -> %s (%.2f s)", z, name.c_str(), seconds_since(t0));
   }
   write_image(dir / "refocus_sweep.png", side_by_side(sweep));
+
+  // 5. The paper's figures, at half the size so that the demo stays quick.
+  make_figures({"all"}, std::max(16, size / 2));
   say("demo: done in %.1f s; open %s/refocus_sweep.png and %s/composite.png", seconds_since(t_all),
       dir.c_str(), dir.c_str());
   return 0;
