@@ -391,43 +391,45 @@ std::vector<FigureResult> make_figures(const std::filesystem::path& figures_dir,
     }
   }
   std::filesystem::create_directories(figures_dir);
-  // Data first, each file once, only those the chosen scenes load.
-  std::vector<std::string> data;
-  for (const FigureScene* f : chosen) {
-    for (const std::string& d : datasets_of(*f)) {
-      if (std::find(data.begin(), data.end(), d) == data.end()) data.push_back(d);
-    }
-  }
-  for (const std::string& d : data) {
-    const auto t0 = std::chrono::steady_clock::now();
-    build_dataset(figures_dir / "data", d, options.data);
-    say("figures: data/" + d + " (" + fixed(seconds_since(t0), 2) + " s)");
-  }
   RenderOptions ro;
   ro.width = ro.height = options.size;
   ro.quiet = true;
   ro.backend = options.backend;
+  std::set<std::string> built;
   std::vector<FigureResult> results;
   for (const FigureScene* f : chosen) {
-    FigureResult r;
-    r.figure = f;
-    r.scene = figures_dir / (f->stem + ".lfs");
-    write_file_atomic(r.scene, f->text);
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<FigureVariant> renders = {{"", {}}};
-    for (const FigureVariant& v : figure_variants(*f)) renders.push_back(v);
-    for (const FigureVariant& v : renders) {
-      const Image im = render_scene_file(r.scene, ro, v.assignments);
-      r.pictures.push_back(figures_dir / (f->stem + v.suffix + ".png"));
-      write_image(r.pictures.back(), im);
+    try {
+      // The data this scene loads, each file once per run.
+      for (const std::string& d : datasets_of(*f)) {
+        if (!built.insert(d).second) continue;
+        const auto t0 = std::chrono::steady_clock::now();
+        build_dataset(figures_dir / "data", d, options.data);
+        say("figures: data/" + d + " (" + fixed(seconds_since(t0), 2) + " s)");
+      }
+      FigureResult r;
+      r.figure = f;
+      r.scene = figures_dir / (f->stem + ".lfs");
+      write_file_atomic(r.scene, f->text);
+      const auto t0 = std::chrono::steady_clock::now();
+      std::vector<FigureVariant> renders = {{"", {}}};
+      for (const FigureVariant& v : figure_variants(*f)) renders.push_back(v);
+      for (const FigureVariant& v : renders) {
+        const Image im = render_scene_file(r.scene, ro, v.assignments);
+        r.pictures.push_back(figures_dir / (f->stem + v.suffix + ".png"));
+        write_image(r.pictures.back(), im);
+      }
+      r.seconds = seconds_since(t0);
+      std::string pictures;
+      for (const auto& p : r.pictures) {
+        pictures += (pictures.empty() ? "" : ", ") + p.filename().string();
+      }
+      say("figures: " + f->name + ": " + f->stem + ".lfs -> " + pictures + " (" +
+          fixed(r.seconds, 2) + " s): " + f->title);
+      results.push_back(std::move(r));
+    } catch (const Error& e) {
+      if (!options.keep_going) throw;
+      say("figures: " + f->name + " not made: " + e.what());
     }
-    r.seconds = seconds_since(t0);
-    std::string pictures;
-    for (const auto& p : r.pictures)
-      pictures += (pictures.empty() ? "" : ", ") + p.filename().string();
-    say("figures: " + f->name + ": " + f->stem + ".lfs -> " + pictures + " (" +
-        fixed(r.seconds, 2) + " s): " + f->title);
-    results.push_back(std::move(r));
   }
   return results;
 }

@@ -74,6 +74,9 @@ struct FigureRunOptions {
   int size = 256;  // square output, pixels
   Backend backend = Backend::Gpu;
   DataOptions data;
+  // Report a figure that cannot be made (its data or its render fails) through `say` and go on
+  // with the others, instead of throwing.
+  bool keep_going = false;
 };
 
 struct FigureResult {
@@ -83,9 +86,10 @@ struct FigureResult {
   double seconds = 0.0;                         // rendering only
 };
 
-// Writes the scenes of `names` into figures_dir, builds the data files they load (each once)
-// into figures_dir/data, renders each scene into figures_dir/STEM.png (fig8 also renders its
-// hard-shadow variant, STEM_hard.png) and reports each step through `say`.
+// Writes the scenes of `names` ("fig4", ..., or "all") into figures_dir, builds the data files
+// they load (each once, none that no chosen scene loads) into figures_dir/data, renders each scene
+// into figures_dir/STEM.png (fig8 also renders its hard-shadow variant, STEM_hard.png) and reports
+// each step through `say`.
 std::vector<FigureResult> make_figures(const std::filesystem::path& figures_dir,
                                        const std::vector<std::string>& names,
                                        const FigureRunOptions& options,

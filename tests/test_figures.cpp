@@ -1,0 +1,339 @@
+// The paper's figures as scenes (render/examples/*.lfs, `lfedit demo OUTDIR --figure NAME`):
+// every scene is the file in the repository, loads only data the figure builder makes, renders on
+// both backends to the same picture (llvmpipe GPU and CPU, 64x64 from 32-texel views and small
+// ray tables), and shows what its figure is about.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <set>
+
+#include "demo_figures.hpp"
+#include "lf/render.hpp"
+#include "lf/scene.hpp"
+#include "test_support.hpp"
+
+namespace lf::test {
+namespace {
+
+using figures::FigureScene;
+
+constexpr int kSize = 64;
+
+// The data a figure loads, small: 32-texel views, 16^2 x 8^2 ray tables.
+figures::DataOptions small_data() {
+  figures::DataOptions o;
+  o.view_size = 32;
+  o.lut_positions = 16;
+  o.lut_slopes = 8;
+  return o;
+}
+
+// Figures whose warps (lut(), to_light()) are still being written on main: skipped until they
+// land, then this list goes.
+bool awaiting_main(const FigureScene& f) {
+  return f.name == "fig1c" || f.name == "fig1d" || f.name == "fig4" || f.name == "fig8";
+}
+
+// Writes the figure's scene into a fresh folder with the data it loads; returns the scene file.
+std::filesystem::path prepare(const FigureScene& f) {
+  const std::filesystem::path dir = scratch_dir();
+  for (const std::string& d : figures::datasets_of(f)) {
+    figures::build_dataset(dir / "data", d, small_data());
+  }
+  const std::filesystem::path scene = dir / (f.stem + ".lfs");
+  write_file_atomic(scene, f.text);
+  return scene;
+}
+
+Image render_file(const std::filesystem::path& scene, Backend backend,
+                  const std::vector<std::string>& set = {}) {
+  RenderOptions o;
+  o.width = o.height = kSize;
+  o.quiet = true;
+  o.backend = backend;
+  RenderStats stats;
+  Image im = render_scene_file(scene, o, set, &stats);
+  EXPECT_EQ(stats.nonfinite_fixed, 0);
+  return im;
+}
+
+// A scene text beside the figure's own (same data folder), rendered on the CPU.
+Image render_text_beside(const std::filesystem::path& scene, const std::string& text,
+                         Backend backend = Backend::Cpu) {
+  const std::filesystem::path file = scene.parent_path() / "probe.lfs";
+  write_file_atomic(file, text);
+  return render_file(file, backend);
+}
+
+double luminance(const Rgba& p) { return 0.2126 * p.r + 0.7152 * p.g + 0.0722 * p.b; }
+
+double luminance_stddev(const Image& im) {
+  double sum = 0.0, sq = 0.0;
+  for (const Rgba& p : im.pixels) {
+    sum += luminance(p);
+    sq += luminance(p) * luminance(p);
+  }
+  const double n = double(im.pixels.size()), mean = sum / n;
+  return std::sqrt(std::max(0.0, sq / n - mean * mean));
+}
+
+Image crop(const Image& im, int x0, int y0, int w, int h) {
+  Image out(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) out.at(x, y) = im.at(x0 + x, y0 + y);
+  return out;
+}
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(Figures, EveryExampleSceneIsEmbeddedAsWrittenAndChecks) {
+  // The program carries render/examples/*.lfs as they are in the repository, one per figure.
+  std::set<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(LF_SOURCE_DIR) /
+                                                           "render" / "examples")) {
+    if (e.path().extension() == ".lfs") files.insert(e.path().stem().string());
+  }
+  std::set<std::string> stems;
+  for (const FigureScene& f : figures::figure_scenes()) {
+    stems.insert(f.stem);
+    EXPECT_EQ(f.text, read_text(std::filesystem::path(LF_SOURCE_DIR) / "render" / "examples" /
+                                (f.stem + ".lfs")))
+        << f.stem;
+    EXPECT_EQ(f.stem.rfind(f.name + "_", 0), 0u) << f.stem;
+    EXPECT_FALSE(f.title.empty());
+    // Each starts by saying which figure it stands in for and how to render it.
+    EXPECT_EQ(f.text.rfind("# Figure ", 0), 0u) << f.stem;
+    EXPECT_NE(f.text.find("lfedit demo OUT --figure " + f.name + "\n"), std::string::npos)
+        << f.stem;
+    EXPECT_NE(f.text.find("lfedit render OUT/figures/" + f.stem + ".lfs"), std::string::npos)
+        << f.stem;
+    // Parses and type-checks as it stands (no data is opened for that).
+    EXPECT_NO_THROW(parse_scene_text(f.text, "/figures/" + f.stem + ".lfs")) << f.stem;
+  }
+  EXPECT_EQ(stems, files);
+  EXPECT_EQ(figures::figure_scenes().size(), 10u);
+  EXPECT_EQ(&figures::find_figure("fig4"), &figures::find_figure("fig4_refraction_highlight"));
+  const std::string bad = error_of([] { figures::find_figure("fig3"); });
+  EXPECT_NE(bad.find("no figure 'fig3'"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("fig1a, fig1b"), std::string::npos) << bad;
+}
+
+TEST(Figures, EachFigureLoadsOnlyTheDataItNeeds) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(figures::datasets_of(figures::find_figure("fig4")),
+            (V{"background.lf", "env.lf", "refr.lut", "refl.lut"}));
+  EXPECT_EQ(figures::datasets_of(figures::find_figure("fig1c")), (V{"background.lf", "refr.lut"}));
+  EXPECT_EQ(figures::datasets_of(figures::find_figure("fig2")),
+            (V{"flower.lf", "giraffe.lf", "background.lf"}));
+  EXPECT_EQ(figures::datasets_of(figures::find_figure("fig8")),
+            (V{"giraffe.lf", "flower.lf", "background.lf", "ambient.lf"}));
+  // Every file any figure loads is one the builder makes.
+  const std::filesystem::path dir = scratch_dir();
+  const std::string bad = error_of([&] { figures::build_dataset(dir, "teapot.lf", small_data()); });
+  EXPECT_NE(bad.find("no data file 'teapot.lf'"), std::string::npos) << bad;
+  for (const FigureScene& f : figures::figure_scenes()) {
+    for (const std::string& d : figures::datasets_of(f)) {
+      EXPECT_TRUE(d == "flower.lf" || d == "giraffe.lf" || d == "table.lf" ||
+                  d == "background.lf" || d == "env.lf" || d == "ambient.lf" || d == "refr.lut" ||
+                  d == "refl.lut")
+          << f.stem << " loads " << d;
+    }
+  }
+}
+
+class FigureRenders : public ::testing::TestWithParam<std::string> {};
+
+#define LF_SKIP_AWAITING_MAIN(f)                                                     \
+  do {                                                                               \
+    if (awaiting_main(f))                                                            \
+      GTEST_SKIP() << (f).stem << " needs lut()/to_light(), not on this branch yet"; \
+  } while (0)
+
+TEST_P(FigureRenders, OnBothBackendsAlike) {
+  const FigureScene& f = figures::find_figure(GetParam());
+  LF_SKIP_AWAITING_MAIN(f);
+  const std::filesystem::path scene = prepare(f);
+  const Image gpu = render_file(scene, Backend::Gpu);
+  const Image cpu = render_file(scene, Backend::Cpu);
+  ASSERT_TRUE(all_finite(gpu) && all_finite(cpu));
+  const double db = psnr_rgba(gpu, cpu);
+  std::cerr << f.stem << ": GPU against CPU " << db << " dB (colour " << psnr_srgb(gpu, cpu)
+            << ", alpha " << psnr_alpha(gpu, cpu) << ")\n";
+  EXPECT_GE(db, 45.0) << f.stem;
+  // A picture, not a blank: every figure fills the frame with something textured.
+  EXPECT_GT(luminance_stddev(cpu), 0.05) << f.stem;
+  double alpha = 0.0;
+  for (const Rgba& p : cpu.pixels) alpha += p.a;
+  EXPECT_GT(alpha / double(cpu.pixels.size()), 0.99) << f.stem;  // the wall is behind it all
+}
+
+INSTANTIATE_TEST_SUITE_P(Figures, FigureRenders,
+                         ::testing::Values("fig1a", "fig1b", "fig1c", "fig1d", "fig2", "fig4",
+                                           "fig5", "fig6", "fig7", "fig8"));
+
+TEST(Figures, Fig4HasABrightHighlightInTheUpperLeftOfTheBall) {
+  LF_SKIP_AWAITING_MAIN(figures::find_figure("fig4"));
+  const std::filesystem::path scene = prepare(figures::find_figure("fig4"));
+  const Image im = render_file(scene, Backend::Cpu);
+  // The ball (radius 0.15 at 1 m) seen through a screen of half extent 0.3: a disk of radius
+  // about 16 pixels around the centre. The window behind the viewer, up and to the left,
+  // reflects in the ball's upper left, brighter than any wall texel (at most 0.8).
+  const double c = kSize / 2.0, r = kSize * 0.15 / 0.6;
+  double best = 0.0;
+  int bx = 0, by = 0;
+  for (int y = 0; y < kSize; ++y) {
+    for (int x = 0; x < kSize; ++x) {
+      const double d = std::hypot(x + 0.5 - c, y + 0.5 - c);
+      const double l = luminance(im.at(x, y));
+      if (d > r + 2.0) {
+        EXPECT_LE(l, 0.81) << x << "," << y;  // the wall alone out there
+      }
+      if (d < r && l > best) {
+        best = l;
+        bx = x;
+        by = y;
+      }
+    }
+  }
+  std::cerr << "fig4: brightest " << best << " at (" << bx << ", " << by << ")\n";
+  EXPECT_GT(best, 0.9);
+  EXPECT_LT(bx, c);
+  EXPECT_LT(by, c);
+  // Without the reflection the ball is the wall refracted: no such highlight.
+  const Image refracted = render_text_beside(
+      scene,
+      "lightfield bg = load(\"data/background.lf\")\n"
+      "render project((0, 0, 0), plane(center: (0, 0, -1), right: (0.3, 0, 0), up: (0, 0.3, 0)),"
+      " warp(bg, lut(\"data/refr.lut\")) over bg)\n");
+  EXPECT_LT(luminance(refracted.at(bx, by)), best - 0.2);
+  // Outside the ball both are the wall.
+  EXPECT_GE(psnr_rgba(crop(im, 0, 0, 8, kSize), crop(refracted, 0, 0, 8, kSize)), 60.0);
+}
+
+// Fraction of the wall's pixels (where the occluders do not cover it) in the penumbra: darkened
+// by the shadow, but less than the umbra.
+struct ShadowStats {
+  int umbra = 0, penumbra = 0;
+};
+ShadowStats shadow_stats(const Image& shadowed, const Image& lit, const Image& occluders) {
+  ShadowStats s;
+  for (size_t i = 0; i < shadowed.pixels.size(); ++i) {
+    if (occluders.pixels[i].a > 0.001f) continue;
+    const double ratio = luminance(shadowed.pixels[i]) / std::max(1e-6, luminance(lit.pixels[i]));
+    if (ratio < 0.33) {
+      ++s.umbra;  // ambient alone is 0.3
+    } else if (ratio < 0.95) {
+      ++s.penumbra;
+    }
+  }
+  return s;
+}
+
+TEST(Figures, Fig8SoftShadowHasAWiderPenumbraThanTheHardOne) {
+  LF_SKIP_AWAITING_MAIN(figures::find_figure("fig8"));
+  const std::filesystem::path scene = prepare(figures::find_figure("fig8"));
+  const Image soft = render_file(scene, Backend::Cpu);
+  const Image hard = render_file(scene, Backend::Cpu, {"light_radius=0"});
+  const std::string head =
+      "lightfield giraffe = load(\"data/giraffe.lf\")\n"
+      "lightfield flower = load(\"data/flower.lf\")\n"
+      "lightfield background = load(\"data/background.lf\")\n"
+      "lightfield occluders = (flower at translate(0.12, -0.02, 0.15)) over (giraffe at "
+      "translate(-0.12, 0, 0))\n"
+      "plane view = plane(center: (0, 0, -1), right: (0.4, 0, 0), up: (0, 0.4, 0))\n";
+  const Image lit = render_text_beside(scene, head +
+                                                  "render project((0, 0, 0), view, occluders "
+                                                  "over background)\n");
+  const Image occ =
+      render_text_beside(scene, head + "render project((0, 0, 0), view, occluders)\n");
+  const ShadowStats h = shadow_stats(hard, lit, occ), s = shadow_stats(soft, lit, occ);
+  std::cerr << "fig8: hard umbra " << h.umbra << " penumbra " << h.penumbra << " px; soft umbra "
+            << s.umbra << " penumbra " << s.penumbra << " px\n";
+  // The point light casts a shadow with an umbra and hardly any penumbra (the occluders' soft
+  // edges and the texel blend); 32 lights on a 12 cm disk spread it.
+  EXPECT_GT(h.umbra, 60);
+  EXPECT_GT(s.penumbra, 2 * h.penumbra + 40);
+  EXPECT_LT(s.umbra, h.umbra);
+  // The occluders themselves are the same in both: only the wall is shadowed.
+  int covered = 0;
+  for (size_t i = 0; i < occ.pixels.size(); ++i) {
+    if (occ.pixels[i].a < 0.999f) continue;
+    ++covered;
+    EXPECT_NEAR(luminance(soft.pixels[i]), luminance(hard.pixels[i]), 1e-3) << i;
+  }
+  EXPECT_GT(covered, 100);
+}
+
+TEST(Figures, Fig1dShadowsTheWallTableAndFlower) {
+  LF_SKIP_AWAITING_MAIN(figures::find_figure("fig1d"));
+  const std::filesystem::path scene = prepare(figures::find_figure("fig1d"));
+  const Image shadowed = render_file(scene, Backend::Cpu);
+  const Image lit = render_text_beside(
+      scene,
+      "lightfield giraffe = load(\"data/giraffe.lf\")\n"
+      "lightfield flower = load(\"data/flower.lf\")\n"
+      "lightfield table = load(\"data/table.lf\")\n"
+      "lightfield background = load(\"data/background.lf\")\n"
+      "render project((0, 0, 0), plane(center: (0, -0.05, -1), right: (0.38, 0, 0), up: (0, "
+      "0.38, 0)), (giraffe at translate(-0.12, 0, 0.05)) over (flower at translate(0.14, 0, "
+      "-0.3)) over table over background)\n");
+  // Darker somewhere, never brighter: a shadow only takes light away.
+  int darker = 0;
+  for (size_t i = 0; i < lit.pixels.size(); ++i) {
+    const double a = luminance(shadowed.pixels[i]), b = luminance(lit.pixels[i]);
+    EXPECT_LE(a, b + 1e-3) << i;
+    if (a < 0.7 * b) ++darker;
+  }
+  std::cerr << "fig1d: " << darker << " pixels darker by 30% or more\n";
+  EXPECT_GT(darker, 100);
+}
+
+TEST(Figures, Fig5TwistsOnlyTheRightGiraffe) {
+  const std::filesystem::path scene = prepare(figures::find_figure("fig5"));
+  const Image twisted = render_file(scene, Backend::Cpu);
+  const Image straight = render_file(scene, Backend::Cpu, {"k=0"});
+  // The left third (the giraffe as captured) is the same; the right half is not.
+  const double left = psnr_rgba(crop(twisted, 0, 0, 20, kSize), crop(straight, 0, 0, 20, kSize));
+  const double right = psnr_rgba(crop(twisted, 36, 0, 28, kSize), crop(straight, 36, 0, 28, kSize));
+  std::cerr << "fig5: twisted against k=0, left " << left << " dB, right " << right << " dB\n";
+  EXPECT_GE(left, 60.0);
+  EXPECT_LT(right, 30.0);
+}
+
+TEST(Figures, Fig6BendsTheNeckNotTheRoom) {
+  const std::filesystem::path scene = prepare(figures::find_figure("fig6"));
+  const Image bent = render_file(scene, Backend::Cpu);
+  const Image captured = render_file(scene, Backend::Cpu, {"bend=0"});
+  // The head moves (the top middle of the frame changes); the bottom rows, the table in front of
+  // the giraffe's feet, do not.
+  const double head = psnr_rgba(crop(bent, 30, 0, 24, 24), crop(captured, 30, 0, 24, 24));
+  const double floor = psnr_rgba(crop(bent, 0, 56, kSize, 8), crop(captured, 0, 56, kSize, 8));
+  std::cerr << "fig6: bent against bend=0, head " << head << " dB, floor " << floor << " dB\n";
+  EXPECT_LT(head, 30.0);
+  EXPECT_GE(floor, 60.0);
+}
+
+TEST(Figures, Fig2PanelsShowFourDifferentOperators) {
+  const std::filesystem::path scene = prepare(figures::find_figure("fig2"));
+  const Image im = render_file(scene, Backend::Cpu);
+  const Image q[4] = {crop(im, 0, 0, 32, 32), crop(im, 32, 0, 32, 32), crop(im, 0, 32, 32, 32),
+                      crop(im, 32, 32, 32, 32)};
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) EXPECT_LT(psnr_rgba(q[i], q[j]), 30.0) << i << " " << j;
+}
+
+TEST(Figures, Fig1bFocusesWhereItsParamSays) {
+  const std::filesystem::path scene = prepare(figures::find_figure("fig1b"));
+  const Image far = render_file(scene, Backend::Cpu);
+  const Image near = render_file(scene, Backend::Cpu, {"depth=0.75"});
+  EXPECT_LT(psnr_rgba(far, near), 35.0);
+}
+
+}  // namespace
+}  // namespace lf::test
