@@ -258,10 +258,10 @@ SynthScene synth_room() {
   SynthScene s;
   // Behind the viewer (+z), up and to the left: the window the ball reflects.
   SynthPlane window;
-  window.rect = Rect::from_center(Vec3(-0.9, 0.9, 2.0), Vec3(0.45, 0.0, 0.0), Vec3(0.0, 0.35, 0.0));
+  window.rect = Rect::from_center(Vec3(-1.6, 1.5, 2.0), Vec3(0.7, 0.0, 0.0), Vec3(0.0, 0.5, 0.0));
   window.texture =
       texture(SynthTexture::Kind::Solid, rgb(1.0f, 0.97f, 0.9f), rgb(1.0f, 0.97f, 0.9f), 1.0);
-  window.soft_edge = 0.15;
+  window.soft_edge = 0.25;
   s.planes.push_back(window);
   s.background = rgb(0.025f, 0.025f, 0.03f);
   return s;
@@ -340,12 +340,13 @@ void build_dataset(const std::filesystem::path& data_dir, const std::string& nam
     write_grid_capture(out, synth_wall(), g);
   } else if (name == "env.lf") {
     // The room behind the viewer: ST plane at z = +2 where the window is; reflected rays leave
-    // the ball toward the viewer and cross z = 0 anywhere within 2.5 m. Its alpha is 1/64: it is
+    // the ball toward the viewer and cross z = 0 anywhere within 2.5 m (everything the room
+    // shows lies in the ST plane, so three by three cameras see it whole). Its alpha is 1/64: it is
     // light added to the ball, not something in front of it, so apply(add, refracted,
     // reflected) keeps the ball's alpha near 1.
     GridCapture g;
-    g.rows = g.cols = 5;
-    g.spacing = 1.0;
+    g.rows = g.cols = 3;
+    g.spacing = 1.7;
     g.st = Rect::from_center(Vec3(0.0, 0.0, 2.0), Vec3(3.0, 0.0, 0.0), Vec3(0.0, 3.0, 0.0));
     g.width = g.height = n;
     g.color_space = ColorSpace::Linear;
@@ -401,9 +402,10 @@ std::vector<FigureResult> make_figures(const std::filesystem::path& figures_dir,
     try {
       // The data this scene loads, each file once per run.
       for (const std::string& d : datasets_of(*f)) {
-        if (!built.insert(d).second) continue;
+        if (built.count(d) != 0) continue;
         const auto t0 = std::chrono::steady_clock::now();
         build_dataset(figures_dir / "data", d, options.data);
+        built.insert(d);
         say("figures: data/" + d + " (" + fixed(seconds_since(t0), 2) + " s)");
       }
       FigureResult r;
