@@ -17,6 +17,7 @@
 
 #include "lf/image.hpp"
 #include "lf/lightfield.hpp"
+#include "lf/raytable.hpp"
 #include "lf/scene.hpp"
 
 namespace lf {
@@ -59,8 +60,16 @@ struct LightFieldNeeds {
   bool alpha_read_by_operators = false;
 };
 
+// A ray table that a lut() of the render expression reads (only those are opened).
+struct RayTableNeeds {
+  std::filesystem::path path;     // as the scene's lut() resolves it
+  std::shared_ptr<RayTable> table;  // the header after analyze_scene, the nodes once loaded
+  bool loaded = false;
+};
+
 struct SceneNeeds {
   std::vector<LightFieldNeeds> lightfields;  // one per Scene::lightfields entry
+  std::vector<RayTableNeeds> tables;         // in order of first use, each path once
   std::set<std::string> operators;           // IR operators of the bound render expression
   long long lens_samples_per_pixel = 1;      // rays per pixel: lens samples x projections
   bool all_views_reason_warp = false;        // a non-rigid warp forced reading every view
@@ -76,7 +85,7 @@ using LightFieldMap = std::map<std::filesystem::path, std::shared_ptr<LightField
 SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
                          const LightFieldMap* in_memory = nullptr);
 
-// Decodes exactly the views `needs` lists.
+// Decodes exactly the views `needs` lists, and reads the nodes of the ray tables it lists.
 void load_needed_views(SceneNeeds& needs, bool quiet);
 
 // The --explain report. Before the render (`rendered` false) it gives the bytes a render would
@@ -96,8 +105,8 @@ struct RenderStats {
 };
 
 // Renders the scene's render expression on the CPU. `needs` must come from analyze_scene and
-// load_needed_views for the same scene and options. GLSL bodies, lut() and to_light() are
-// reported as unsupported (an lf::Error at their place in the scene).
+// load_needed_views for the same scene and options. GLSL bodies are reported as unsupported (an
+// lf::Error at their place in the scene).
 Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
                  RenderStats* stats = nullptr);
 

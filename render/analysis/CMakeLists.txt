@@ -2,7 +2,7 @@
 # scene needs before anything is read (pruning), and the --explain report.
 add_library(lf_analysis lowering.cpp needs.cpp)
 target_link_libraries(lf_analysis
-  PUBLIC lf_lang lf_lightfield
+  PUBLIC lf_lang lf_lightfield lf_lut
   PRIVATE lf_analysis_private lf_lang_private lf_base_private lf_warnings)
 
 add_library(lf_analysis_private INTERFACE)

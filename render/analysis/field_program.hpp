@@ -7,7 +7,8 @@
 // by ir::push_warps_to_leaves (the pass the GLSL generator uses too), which is exact because
 // every operator of the language acts ray by ray: warp(A over B, F) = warp(A, F) over warp(B, F).
 // At the leaf each non-rigid warp knows the light field's UV and ST planes expressed in the frame
-// where the warp applies, which twist() and blend() need.
+// where the warp applies, which twist() and blend() need; lut() carries its table and to_light()
+// the light and the receiver's ST plane, both in the warp's own frame.
 #pragma once
 
 #include <memory>
@@ -18,6 +19,7 @@
 #include "lf/geometry.hpp"
 #include "lf/image.hpp"
 #include "lf/lightfield.hpp"
+#include "lf/raytable.hpp"
 #include "lf/render.hpp"
 #include "lf/scene.hpp"
 
@@ -41,6 +43,8 @@ struct EvalContext {
   // view) instead of being refused.
   bool allow_glsl = false;
   const LightField* lightfield(int index) const;
+  // The table a lut() names (its path as the checker resolved it), from needs->tables.
+  const RayTable* table(const std::string& path, const SourceLoc& loc) const;
   [[noreturn]] void fail(const SourceLoc& loc, const std::string& message) const;
 };
 
@@ -53,7 +57,7 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const ir::Node& n, cons
 // One operation on a ray on its way to a light field. Affine ops change the frame; the others
 // are warps within a frame and carry the leaf's planes as seen from that frame.
 struct RayOp {
-  enum class Kind { Affine, Twist, Blend };
+  enum class Kind { Affine, Twist, Blend, Lut, ToLight };
   Kind kind = Kind::Affine;
   Mat4 m{1.0};               // Affine: r -> m r
   Vec3 axis{0.0, 1.0, 0.0};  // Twist: unit axis through `origin`
@@ -62,6 +66,9 @@ struct RayOp {
   std::shared_ptr<RayOp> f1, f2;  // Blend: the two warps, and the points that weight them
   Vec3 w1{0.0}, w2{0.0};
   Rect uv, st;  // Twist, Blend: the leaf's planes in this op's frame
+  const RayTable* table = nullptr;  // Lut: the table (owned by SceneNeeds)
+  Vec3 light{0.0};                  // ToLight: the point light, and the receiver's ST plane,
+  Rect receiver_st;                 //   both in this op's frame
 };
 
 // Applies ops in order; returns false when the ray became undefined (parallel to a plane,
@@ -100,8 +107,8 @@ Ray pixel_ray(const Vec3& eye, const Rect& screen, int x, int y, int width, int 
 // True when the subtree refers to a lens variable (its value changes per lens sample).
 bool depends_on_lens(const ir::Node& n);
 
-// Reports GLSL bodies, lut() and to_light() in the bound render tree as unsupported by the CPU
-// backend (an lf::Error at their place).
+// Reports GLSL bodies in the bound render tree as unsupported by the CPU backend (an lf::Error at
+// their place).
 void reject_cpu_unsupported(const EvalContext& cx, const ir::Node& render);
 
 }  // namespace lf::detail

@@ -28,6 +28,13 @@ const LightField* EvalContext::lightfield(int index) const {
   return lf.get();
 }
 
+const RayTable* EvalContext::table(const std::string& path, const SourceLoc& loc) const {
+  if (needs)
+    for (const auto& t : needs->tables)
+      if (t.path == path && t.table) return t.table.get();
+  fail(loc, "the ray table " + path + " was not opened for this render");
+}
+
 void EvalContext::fail(const SourceLoc& loc, const std::string& message) const {
   throw Error(scene ? scene->diagnostic(loc, message) : message);
 }
@@ -161,7 +168,7 @@ Mat4 instance_transform(const EvalContext& cx, const Node& n, const Env& env, in
     *load_index = n.lightfield_index();
     return Mat4(1.0);
   }
-  LF_CHECK(n.op == Op::At, "cameras() of something other than an instance chain");
+  LF_CHECK(n.op == Op::At, "an instance chain (cameras(), to_light()) of another op");
   return eval_transform(cx, n.transform(), env) *
          instance_transform(cx, n.field(), env, load_index);
 }
@@ -257,6 +264,19 @@ bool apply_op(const RayOp& op, Ray& ray) {
       ps = rotate_about(ps, op.origin, op.axis, op.radians_per_metre * hs);
       return ray_through(pu, ps, ray);
     }
+    case RayOp::Kind::Lut:
+      // A ray the table does not send on (a miss, or outside its planes) reads transparent.
+      return sample_ray_table(*op.table, ray);
+    case RayOp::Kind::ToLight: {
+      // The shadow ray: from where the ray meets the receiver's ST plane, toward the light.
+      auto hit = intersect_plane(ray, op.receiver_st);
+      if (!hit) return false;
+      const Vec3 x = ray.origin + hit->t * ray.dir;
+      const Vec3 d = op.light - x;
+      if (!finite(x) || !(glm::length(d) > 0.0) || !finite(d)) return false;
+      ray = Ray{x, d};
+      return true;
+    }
     case RayOp::Kind::Blend: {
       // The paper's F_look: the two warps weighted by the ray's proximity to w1 and w2, mixed
       // through the plane points so the result stays a two-plane ray.
@@ -307,6 +327,9 @@ struct PendingOp {
   double radians_per_metre = 0.0;
   std::shared_ptr<PendingOp> f1, f2;
   Vec3 w1{0.0}, w2{0.0};
+  const RayTable* table = nullptr;
+  Vec3 light{0.0};
+  Rect receiver_st;
 };
 
 PendingOp pending_warp(const EvalContext& cx, const Node& f, const Env& env) {
@@ -332,6 +355,18 @@ PendingOp pending_warp(const EvalContext& cx, const Node& f, const Env& env) {
       p.w1 = eval_vec(cx, f.w1(), env);
       p.w2 = eval_vec(cx, f.w2(), env);
       break;
+    case Op::WarpLut:
+      p.kind = RayOp::Kind::Lut;
+      p.table = cx.table(f.lut_path(), f.loc);
+      break;
+    case Op::WarpToLight: {
+      p.kind = RayOp::Kind::ToLight;
+      p.light = eval_vec(cx, f.light(), env);
+      int index = -1;
+      Mat4 m = instance_transform(cx, f.receiver(), env, &index);
+      p.receiver_st = transform_rect(m, cx.lightfield(index)->info().st);
+      break;
+    }
     case Op::WarpGlsl:
       // Only the pruning pass gets here (the CPU backend rejects GLSL before compiling): a GLSL
       // warp is an opaque ray function, so its light field needs every view.
@@ -357,6 +392,9 @@ RayOp resolve(const PendingOp& p, const Rect& uv, const Rect& st) {
   op.radians_per_metre = p.radians_per_metre;
   op.w1 = p.w1;
   op.w2 = p.w2;
+  op.table = p.table;
+  op.light = p.light;
+  op.receiver_st = p.receiver_st;
   op.uv = uv;
   op.st = st;
   if (p.f1) op.f1 = std::make_shared<RayOp>(resolve(*p.f1, uv, st));

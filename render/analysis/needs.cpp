@@ -8,8 +8,9 @@
 // reaches through rigid transforms, the screen rectangle is projected from the eye onto the
 // light field's UV plane; the cameras whose interpolation cells meet that footprint are the
 // views needed. An eye on the UV plane reads one view at a camera position and four between
-// cameras. A non-rigid warp (twist, blend) bends rays unpredictably, so its light field needs
-// every view.
+// cameras. A non-rigid warp (twist, blend, lut, to_light) bends rays unpredictably, so its light
+// field needs every view. A to_light() receiver gives only its ST plane: its manifest is read, no
+// view. A ray table is opened only when a lut() of the render expression names it.
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -38,7 +39,8 @@ void collect_loads(const Node& n, bool under_cameras, std::set<int>& views, std:
     any.insert(n.lightfield_index());
     if (!under_cameras) views.insert(n.lightfield_index());
   }
-  bool cams = under_cameras || n.op == Op::LensCameras;
+  // cameras(L) reads L's camera positions, to_light(receiver: L) its ST plane: no view.
+  bool cams = under_cameras || n.op == Op::LensCameras || n.op == Op::WarpToLight;
   for (const auto& k : n.kids) collect_loads(*k, cams, views, any);
 }
 
@@ -55,9 +57,20 @@ void collect_alpha_readers(const Node& n, bool reading, std::set<int>& out) {
     if (reading) out.insert(n.lightfield_index());
     return;
   }
+  if (n.op == Op::WarpToLight) return;  // the receiver gives only its ST plane
   bool here = reading;
   if (n.is_combiner()) here = reading || ir::reads_alpha(n, 0) || ir::reads_alpha(n, 1);
   for (const auto& k : n.kids) collect_alpha_readers(*k, here, out);
+}
+
+// The tables the lut() warps of the tree read, each path once, in order of first use.
+void collect_tables(const Node& n, std::vector<std::pair<std::string, SourceLoc>>& out) {
+  if (n.op == Op::WarpLut) {
+    bool seen = false;
+    for (const auto& t : out) seen = seen || t.first == n.lut_path();
+    if (!seen) out.emplace_back(n.lut_path(), n.loc);
+  }
+  for (const auto& k : n.kids) collect_tables(*k, out);
 }
 
 // The operators --explain lists (ir::OpFacts::listed), by name.
@@ -263,6 +276,19 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
     need.views_read = with_views.count(int(i)) > 0;
     need.channels = need.lf->info().alpha == AlphaMode::Opaque ? Channels::Rgb : Channels::Rgba;
   }
+  // Ray tables: the header now (every field checked), the nodes with the views.
+  std::vector<std::pair<std::string, SourceLoc>> tables;
+  collect_tables(*root, tables);
+  for (const auto& [path, loc] : tables) {
+    RayTableNeeds t;
+    t.path = path;
+    try {
+      t.table = std::make_shared<RayTable>(read_ray_table(path, true));
+    } catch (const Error& e) {
+      throw Error(scene.diagnostic(loc, std::string(e.what())));
+    }
+    needs.tables.push_back(std::move(t));
+  }
   collect_ops(*root, needs.operators);
   std::set<int> alpha_readers;
   collect_alpha_readers(*root, false, alpha_readers);
@@ -327,6 +353,11 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
 
 void load_needed_views(SceneNeeds& needs, bool quiet) {
   (void)quiet;
+  for (auto& t : needs.tables) {
+    if (t.loaded) continue;
+    *t.table = read_ray_table(t.path);
+    t.loaded = true;
+  }
   for (auto& need : needs.lightfields) {
     if (!need.lf || !need.views_read) continue;
     // The GPU backend uploads a packed light field's compressed layers as they are: nothing to
@@ -424,6 +455,15 @@ std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOpt
       << human_bytes(double(need.decoded_bytes)) << " decoded\n";
     total_file += bytes;
     total_decoded += need.decoded_bytes;
+  }
+  for (const auto& t : needs.tables) {
+    const RayTable& r = *t.table;
+    s << "ray table  " << t.path.string() << "\n    "
+      << (r.kind == RayTableKind::Reflection ? "reflection" : "refraction") << " by a sphere of radius "
+      << r.sphere.radius << " (index " << r.ior << "), " << r.nx << "x" << r.ny << " positions x "
+      << r.nsx << "x" << r.nsy << " slopes\n    " << read << ": "
+      << exact_bytes((long long)(kRayTableHeaderBytes + r.payload_bytes())) << "\n";
+    total_file += (long long)(kRayTableHeaderBytes + r.payload_bytes());
   }
   if (needs.all_views_reason_warp)
     s << "  (a non-rigid warp bends rays, so the light fields under it read every view)\n";

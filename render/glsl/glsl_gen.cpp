@@ -109,6 +109,18 @@ const std::map<std::string, std::string>& helper_library() {
        "  if (!(dot(ps - pu, ps - pu) > 0.0)) ok = false;\n"
        "  return Ray(pu, ps - pu);\n"
        "}\n"},
+      {"lf_to_light",
+       "// to_light(): the shadow ray from where r meets the receiver's ST plane (so, sr, su, moved\n"
+       "// by m) toward the light.\n"
+       "Ray lf_to_light(Ray r, inout bool ok, vec3 light, mat4 m, vec3 so, vec3 sr, vec3 su) {\n"
+       "  vec3 o = (m * vec4(so, 1.0)).xyz, n = cross(mat3(m) * sr, mat3(m) * su);\n"
+       "  float dn = dot(n, r.dir);\n"
+       "  if (!(abs(dn) > 1e-7 * length(n) * length(r.dir))) { ok = false; return r; }\n"
+       "  vec3 x = r.origin + dot(n, o - r.origin) / dn * r.dir;\n"
+       "  vec3 d = light - x;\n"
+       "  if (!(dot(d, d) > 0.0)) ok = false;\n"
+       "  return Ray(x, d);\n"
+       "}\n"},
       {"pd_over", "vec4 pd_over(vec4 a, vec4 b) { return a + b * (1.0 - a.a); }\n"},
       {"pd_dest_over", "vec4 pd_dest_over(vec4 a, vec4 b) { return a * (1.0 - b.a) + b; }\n"},
       {"pd_in", "vec4 pd_in(vec4 a, vec4 b) { return a * b.a; }\n"},
@@ -126,20 +138,21 @@ const std::map<std::string, std::string>& helper_library() {
 const std::vector<std::string>& helper_order() {
   static const std::vector<std::string> order = {
       "lf_xform",     "lf_translate", "lf_scale",     "lf_rotate", "lf_plane_points", "lf_twist",
-      "lf_blend_mix", "pd_over",      "pd_dest_over", "pd_in",     "pd_dest_in",      "pd_out",
+      "lf_blend_mix", "lf_to_light",  "pd_over",      "pd_dest_over", "pd_in",     "pd_dest_in",      "pd_out",
       "pd_dest_out",  "pd_atop",      "pd_dest_atop", "pd_xor"};
   return order;
 }
 
 // A ray operation on the way to a leaf, as GLSL expressions.
 struct ChainOp {
-  enum class Kind { Affine, Twist, Blend, Glsl };
+  enum class Kind { Affine, Twist, Blend, Glsl, Lut, ToLight };
   Kind kind = Kind::Affine;
+  std::string light, receiver;      // ToLight: the light, and the receiver's placement (mat4)
   std::string m;                    // Affine: the mat4 applied to the ray
   std::string axis, origin, rate;   // Twist
   std::shared_ptr<ChainOp> f1, f2;  // Blend
   std::string w1, w2;
-  std::string glsl;                 // Glsl: the mangled function name
+  std::string glsl;                 // Glsl: the mangled function name; Lut: lf_lut<k>
   const Node* transform = nullptr;  // Affine: the IR of the transform, and whether inverted
   bool inverted = false;
   bool lens_dependent = false;  // the op changes with the lens sample
@@ -148,8 +161,8 @@ struct ChainOp {
 class Generator {
  public:
   Generator(const Scene& scene, const std::vector<LightFieldBinding>& lfs,
-            const std::vector<int>& shapes)
-      : scene_(scene), lfs_(lfs), shapes_(shapes) {}
+            const std::vector<int>& shapes, const std::vector<TableBinding>& tables)
+      : scene_(scene), lfs_(lfs), shapes_(shapes), tables_(tables) {}
 
   GeneratedProgram run(const Node& root) {
     if (root.op == Op::Sum) out_.root_sum = &root;
@@ -181,8 +194,12 @@ class Generator {
     for (size_t i = 0; i < lfs_.size(); ++i)
       if (sampled_.count(int(i)))
         s << "layout(binding = " << lfs_[i].unit << ") uniform sampler2DArray u_lf" << i << ";\n";
+    for (int k : luts_used_)
+      s << "layout(binding = " << tables_[size_t(k)].unit << ") uniform sampler2DArray u_lut" << k
+        << ";\n";
     for (const auto& name : helper_order())
       if (helpers_.count(name)) s << helper_library().at(name);
+    for (int k : luts_used_) s << lut_function(k);
     for (int i : sampled_) s << sampler_function(i);
     for (int i : fast_sampled_) s << st_sampler_function(i, false);
     for (int i : fast_one_sampled_) s << st_sampler_function(i, true);
@@ -282,6 +299,35 @@ class Generator {
         helpers_.insert("lf_blend_mix");
         helpers_.insert("lf_plane_points");
         break;
+      case Op::WarpLut: {
+        op.kind = ChainOp::Kind::Lut;
+        int k = -1;
+        for (size_t i = 0; i < tables_.size(); ++i)
+          if (tables_[i].path == f.lut_path()) k = int(i);
+        LF_CHECK(k >= 0 && tables_[size_t(k)].table, "lut() without its table binding");
+        luts_used_.insert(k);
+        op.glsl = "lf_lut" + std::to_string(k);
+        break;
+      }
+      case Op::WarpToLight: {
+        op.kind = ChainOp::Kind::ToLight;
+        op.light = num(f.light());
+        // The receiver's placement: each At, outermost first, applied after those inside it.
+        const Node* n = &f.receiver();
+        std::string m = "mat4(1.0)";
+        while (n->op == Op::At) {
+          m = m + " * " + transform(n->transform());
+          n = &n->field();
+        }
+        const int i = n->lightfield_index();
+        LF_CHECK(i >= 0 && i < int(lfs_.size()) && lfs_[size_t(i)].info,
+                 "to_light() receiver without its manifest");
+        const Rect& st = lfs_[size_t(i)].info->st;
+        op.receiver = m + ", " + vec3_literal(st.origin) + ", " + vec3_literal(st.right) + ", " +
+                      vec3_literal(st.up);
+        helpers_.insert("lf_to_light");
+        break;
+      }
       case Op::WarpGlsl:
         op.kind = ChainOp::Kind::Glsl;
         op.glsl = glsl::mangled_name(scene_.glsl[size_t(f.glsl_index())]);
@@ -474,6 +520,13 @@ class Generator {
         break;
       case ChainOp::Kind::Glsl:
         line(depth, r + " = " + op.glsl + "(" + r + ");");
+        break;
+      case ChainOp::Kind::Lut:
+        line(depth, r + " = " + op.glsl + "(" + r + ", " + ok + ");");
+        break;
+      case ChainOp::Kind::ToLight:
+        line(depth, r + " = lf_to_light(" + r + ", " + ok + ", " + op.light + ", " + op.receiver +
+                        ");");
         break;
       case ChainOp::Kind::Blend: {
         std::string r1 = temp("r"), r2 = temp("r"), ok1 = temp("ok"), ok2 = temp("ok");
@@ -776,6 +829,52 @@ class Generator {
     return s.str();
   }
 
+  // lut(): table k's lookup (lf::sample_ray_table in GLSL): the ray in the table's frame, its
+  // cell, the 16 nodes around it read with texelFetch, only those that hit blended.
+  std::string lut_function(int k) {
+    const TableBinding& b = tables_[size_t(k)];
+    const RayTable& t = *b.table;
+    auto ivec4_of = [](int a, int b2, int c, int d) {
+      return "ivec4(" + std::to_string(a) + ", " + std::to_string(b2) + ", " + std::to_string(c) +
+             ", " + std::to_string(d) + ")";
+    };
+    std::ostringstream s;
+    s << "// lut(\"" << b.path << "\"): " << t.nx << "x" << t.ny << " positions, " << t.nsx << "x"
+      << t.nsy << " slopes.\n";
+    s << "Ray lf_lut" << k << "(Ray r, inout bool ok) {\n";
+    s << "  const vec3 C = " << vec3_literal(t.center) << ";\n";
+    s << "  const mat3 F = mat3(" << vec3_literal(t.axis_x) << ", " << vec3_literal(t.axis_y)
+      << ", " << vec3_literal(t.axis_z) << ");\n";
+    s << "  const ivec4 N = " << ivec4_of(t.nx, t.ny, t.nsx, t.nsy) << ";\n";
+    s << "  vec3 o = (r.origin - C) * F, d = r.dir * F;  // in the table frame\n";
+    s << "  if (!(d.z < 0.0)) { ok = false; return r; }\n";
+    s << "  vec2 sl = d.xy / -d.z, p = o.xy + sl * o.z;\n";
+    s << "  vec4 g = (vec4(p / " << glsl_float(t.half_width) << ", sl / "
+      << glsl_float(t.max_slope) << ") + 1.0) * 0.5 * vec4(N - 1);\n";
+    s << "  if (!(all(greaterThanEqual(g, vec4(0.0))) && all(lessThanEqual(g, vec4(N - 1))))) {\n";
+    s << "    ok = false;\n    return r;\n  }\n";
+    s << "  ivec4 lo = min(ivec4(g), N - 2);\n";
+    s << "  vec4 f = g - vec4(lo);\n";
+    s << "  float hit = 0.0;\n  vec3 point = vec3(0.0), dir = vec3(0.0);\n";
+    s << "  for (int c = 0; c < 16; ++c) {\n";
+    s << "    ivec4 b = ivec4(c & 1, (c >> 1) & 1, (c >> 2) & 1, (c >> 3) & 1);\n";
+    s << "    vec4 wv = mix(1.0 - f, f, vec4(b));\n";
+    s << "    float w = wv.x * wv.y * wv.z * wv.w;\n";
+    s << "    ivec4 n = lo + b;\n";
+    s << "    ivec3 at = ivec3(2 * n.z, n.y * N.w + n.w, n.x);\n";
+    s << "    vec4 a = texelFetch(u_lut" << k << ", at, 0);\n";
+    s << "    if (a.w == 0.0 || w == 0.0) continue;\n";
+    s << "    hit += w;\n";
+    s << "    point += w * a.xyz;\n";
+    s << "    dir += w * texelFetch(u_lut" << k << ", at + ivec3(1, 0, 0), 0).xyz;\n";
+    s << "  }\n";
+    s << "  float len = length(dir);\n";
+    s << "  if (!(hit >= 0.5) || !(len > 1e-6 * hit)) { ok = false; return r; }\n";
+    s << "  return Ray(C + F * (point / hit), F * (dir / len));\n";
+    s << "}\n";
+    return s.str();
+  }
+
   const Scene& scene_;
   const std::vector<LightFieldBinding>& lfs_;
   GeneratedProgram out_;
@@ -795,14 +894,17 @@ class Generator {
   std::vector<ir::NodePtr> lowered_;  // the lowered fields, alive while the program is made
   std::set<int> fast_sampled_, fast_one_sampled_;
   const std::vector<int>& shapes_;
+  const std::vector<TableBinding>& tables_;
+  std::set<int> luts_used_;
 };
 
 }  // namespace
 
 GeneratedProgram generate_program(const Scene& scene, const ir::Node& root,
                                   const std::vector<LightFieldBinding>& lightfields,
-                                  const std::vector<int>& fast_shapes) {
-  Generator g(scene, lightfields, fast_shapes);
+                                  const std::vector<int>& fast_shapes,
+                                  const std::vector<TableBinding>& tables) {
+  Generator g(scene, lightfields, fast_shapes, tables);
   return g.run(root);
 }
 

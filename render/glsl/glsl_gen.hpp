@@ -23,6 +23,7 @@
 #include "gpu_texture.hpp"
 #include "ir.hpp"
 #include "lf/lightfield.hpp"
+#include "lf/raytable.hpp"
 #include "lf/scene.hpp"
 
 namespace lf::gpu {
@@ -30,6 +31,9 @@ namespace lf::gpu {
 // A light field as the program sees it.
 struct LightFieldBinding {
   const LightField* lf = nullptr;  // null: the render expression does not sample it
+  // The manifest of every light field the render opens, sampled or not: a to_light() receiver
+  // needs only its ST plane.
+  const LightFieldInfo* info = nullptr;
   TextureLayout layout;
   int unit = -1;  // texture unit of its sampler u_lf<index>
 };
@@ -51,6 +55,15 @@ struct FastLeaf {
   int binding = 0;
 };
 
+// A ray table a lut() reads: its nodes in an RGBA32F array texture (ArrayTexture::upload_table)
+// on unit `unit`, sampler u_lut<index into the bindings>. The program bakes in its frame, planes
+// and resolution.
+struct TableBinding {
+  std::string path;  // as the scene's lut() resolves it
+  const RayTable* table = nullptr;
+  int unit = -1;
+};
+
 struct GeneratedProgram {
   std::string source;                  // the complete fragment shader
   std::vector<const ir::Node*> sums;   // Sum nodes; sum k reads buffer binding k, range u_lens<k>
@@ -64,9 +77,9 @@ struct GeneratedProgram {
 inline int fast_leaf_binding(int f) { return 16 + f; }
 
 // Generates the fragment program of `root` (a scene's unbound render tree: params stay
-// symbolic). `lightfields` is indexed like Scene::lightfields. Throws lf::Error at the place of
-// a form the GPU backend cannot compile (lut(), to_light(), a lens that depends on an enclosing
-// sum's variable).
+// symbolic). `lightfields` is indexed like Scene::lightfields; `tables` holds every table the
+// render expression's lut() warps name. Throws lf::Error at the place of a form the GPU backend
+// cannot compile (a lens that depends on an enclosing sum's variable).
 //
 // `fast_shapes`, when given, specializes the fast leaves (in the order generate_program finds
 // them): kFastOneTap where every sample's eye sits on a camera, kFastFourTaps where every eye is
@@ -78,7 +91,8 @@ inline constexpr int kFastOneTap = 1;
 inline constexpr int kFastFourTaps = 4;
 GeneratedProgram generate_program(const Scene& scene, const ir::Node& root,
                                   const std::vector<LightFieldBinding>& lightfields,
-                                  const std::vector<int>& fast_shapes = {});
+                                  const std::vector<int>& fast_shapes = {},
+                                  const std::vector<TableBinding>& tables = {});
 
 // Replaces generated temporaries (t12, r7, ok3, …) by names numbered in order of appearance, so
 // golden tests do not depend on the generator's counters.

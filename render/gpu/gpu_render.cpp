@@ -47,6 +47,8 @@ struct GpuRenderer::Impl {
   std::unique_ptr<gpu::Context> context;
   std::vector<gpu::LightFieldBinding> bindings;
   std::vector<gpu::ArrayTexture> textures;
+  std::vector<gpu::TableBinding> table_bindings;  // one per needs->tables entry
+  std::vector<gpu::ArrayTexture> table_textures;
   gpu::GeneratedProgram program;
   unsigned gl_program = 0;
   std::vector<unsigned> lens_buffers;
@@ -68,6 +70,7 @@ struct GpuRenderer::Impl {
     if (!fast_buffers.empty()) glDeleteBuffers(GLsizei(fast_buffers.size()), fast_buffers.data());
     target.reset();
     textures.clear();
+    table_textures.clear();
   }
 
   void start(RenderStats* stats) {
@@ -81,6 +84,7 @@ struct GpuRenderer::Impl {
     int unit = 0;
     for (size_t i = 0; i < needs->lightfields.size(); ++i) {
       const auto& need = needs->lightfields[i];
+      if (need.lf) bindings[i].info = &need.lf->info();
       if (!need.lf || !need.views_read || need.views.empty()) continue;
       std::string name = scene->lightfields[i].name.empty() ? scene->lightfields[i].path.string()
                                                             : scene->lightfields[i].name;
@@ -98,6 +102,17 @@ struct GpuRenderer::Impl {
         textures.push_back(gpu::ArrayTexture::upload(name, *need.lf, b.layout, context->info()));
       }
       bytes_uploaded += textures.back().bytes_uploaded();
+    }
+    // The ray tables of the lut() warps, after the light fields' units.
+    for (const auto& t : needs->tables) {
+      gpu::TableBinding b;
+      b.path = t.path.string();
+      b.table = t.table.get();
+      b.unit = unit++;
+      table_textures.push_back(
+          gpu::ArrayTexture::upload_table(b.path, *t.table, context->info()));
+      bytes_uploaded += table_textures.back().bytes_uploaded();
+      table_bindings.push_back(b);
     }
     if (stats) stats->upload_ms = ms_since(t0);
 
@@ -119,11 +134,11 @@ struct GpuRenderer::Impl {
     detail::EvalContext cx{scene, needs, true};
     // The fast leaves come out in the same order whatever the shapes, so once a program exists its
     // own list serves to measure them; only the first frame generates a program just to find them.
-    if (!gl_program) program = gpu::generate_program(*scene, *scene->render, bindings, shapes);
+    if (!gl_program) program = gpu::generate_program(*scene, *scene->render, bindings, shapes, table_bindings);
     std::vector<int> wanted = compute_fast_tables(cx, program);
     if (gl_program && wanted == shapes) return;
     shapes = wanted;
-    program = gpu::generate_program(*scene, *scene->render, bindings, shapes);
+    program = gpu::generate_program(*scene, *scene->render, bindings, shapes, table_bindings);
     if (program_cache.count(shapes)) {
       gl_program = program_cache[shapes];
       return;
@@ -298,6 +313,10 @@ struct GpuRenderer::Impl {
       glActiveTexture(GLenum(GL_TEXTURE0 + bindings[i].unit));
       glBindTexture(GL_TEXTURE_2D_ARRAY, textures[size_t(t++)].id());
     }
+    for (size_t k = 0; k < table_bindings.size(); ++k) {
+      glActiveTexture(GLenum(GL_TEXTURE0 + table_bindings[k].unit));
+      glBindTexture(GL_TEXTURE_2D_ARRAY, table_textures[k].id());
+    }
     gpu::check_gl("setting up the frame");
 
     // Split the frame so that no draw takes more than max_samples_per_draw samples: the root
@@ -407,6 +426,12 @@ std::string GpuRenderer::explain() const {
       s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter "
         << b.layout.gutter << ")";
     s << ", " << gpu::describe_bytes(b.layout.bytes()) << "\n";  // in the layout's format
+  }
+  for (size_t k = 0; k < m.table_bindings.size(); ++k) {
+    const auto& L = m.table_textures[k].layout();
+    s << "  ray table " << m.table_bindings[k].path << ": " << L.layers << " layers of "
+      << L.layer_width << "x" << L.layer_height << " RGBA32F, " << gpu::describe_bytes(L.bytes())
+      << "\n";
   }
   s << "  bytes uploaded: " << gpu::describe_bytes(m.bytes_uploaded) << "\n";
   s << "  operators compiled in:";

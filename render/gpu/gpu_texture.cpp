@@ -213,6 +213,53 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   return texture;
 }
 
+ArrayTexture ArrayTexture::upload_table(const std::string& name, const RayTable& t,
+                                        const DeviceInfo& device) {
+  LF_CHECK(t.nodes.size() == t.node_count() * kRayTableFloatsPerNode,
+           "ArrayTexture::upload_table: the table's nodes are not loaded");
+  const long long width = 2LL * t.nsx, height = (long long)t.ny * t.nsy, layers = t.nx;
+  const long long bytes = (long long)t.payload_bytes();
+  const std::string sizes = std::to_string(layers) + " layers of " + size_text(width, height) +
+                            ", 32-bit float, " + describe_bytes(bytes);
+  if (layers > device.max_array_layers || width > device.max_texture_size ||
+      height > device.max_texture_size) {
+    throw Error("ray table " + name + ": its texture (" + sizes + ") exceeds what the GPU allows (" +
+                std::to_string(device.max_array_layers) + " layers of at most " +
+                std::to_string(device.max_texture_size) +
+                " texels a side); build it with a lower --resolution");
+  }
+  if (const long long limit = memory_limit(device); limit > 0 && bytes > limit) {
+    throw Error("ray table " + name + ": its texture (" + sizes + ") does not fit the GPU's " +
+                describe_bytes(limit));
+  }
+  ArrayTexture texture;
+  texture.format_ = GL_RGBA32F;
+  texture.layout_.format = TextureFormat::Rgba32F;
+  texture.layout_.layer_width = int(width);
+  texture.layout_.layer_height = int(height);
+  texture.layout_.layers = int(layers);
+  check_gl("the GL calls before uploading a ray table");
+  glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &texture.id_);
+  glTextureStorage3D(texture.id_, 1, GL_RGBA32F, GLsizei(width), GLsizei(height),
+                     GLsizei(layers));
+  if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY) {
+    throw Error("ray table " + name + ": the GPU is out of memory for its texture (" + sizes +
+                ")");
+  } else if (e != GL_NO_ERROR) {
+    internal_error(__FILE__, __LINE__, gl_error_name(e) + " after glTextureStorage3D");
+  }
+  glTextureParameteri(texture.id_, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(texture.id_, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureParameteri(texture.id_, GL_TEXTURE_BASE_LEVEL, 0);
+  glTextureParameteri(texture.id_, GL_TEXTURE_MAX_LEVEL, 0);
+  reset_unpack_state();
+  glTextureSubImage3D(texture.id_, 0, 0, 0, 0, GLsizei(width), GLsizei(height), GLsizei(layers),
+                      GL_RGBA, GL_FLOAT, t.nodes.data());
+  check_gl("uploading a ray table");
+  texture.uploaded_ = bytes;
+  return texture;
+}
+
 ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
                                   const TextureLayout& layout, const DeviceInfo& device) {
   const LightFieldInfo& info = lf.info();

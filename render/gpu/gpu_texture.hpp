@@ -19,6 +19,7 @@
 
 #include "lf/image.hpp"
 #include "lf/lightfield.hpp"
+#include "lf/raytable.hpp"
 #include "lf/texture_layout.hpp"
 
 namespace lf::gpu {
@@ -67,6 +68,13 @@ class ArrayTexture {
   // in its own slot).
   static ArrayTexture upload_packed(const std::string& name, const LightField& lf,
                                     const std::vector<int>& views, const DeviceInfo& device);
+
+  // A ray table (lf/raytable.hpp) as GL_RGBA32F texels read with texelFetch: nx layers, each
+  // 2 nsx wide (point and hit flag, then direction) and ny * nsy high, the nodes' floats as they
+  // are. lf::Error naming the table's file and the sizes when it exceeds the device's layers,
+  // texture size or memory.
+  static ArrayTexture upload_table(const std::string& name, const RayTable& table,
+                                   const DeviceInfo& device);
 
   ArrayTexture() = default;
   ~ArrayTexture();

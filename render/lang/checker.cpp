@@ -220,6 +220,8 @@ class Checker : public SyntaxVisitor {
   NodePtr lower_rotate(const Call& c);
   NodePtr lower_scale(const Call& c);
   NodePtr lower_cameras(const Call& c);
+  // Argument i, which must be a loaded light field or an instance of one (L at T, nested).
+  NodePtr instance_arg(const Call& c, size_t i, const char* form);
   NodePtr lower_disk(const Call& c);
   NodePtr lower_points(const Call& c);
   NodePtr lower_transform(const Call& c);
@@ -786,21 +788,25 @@ NodePtr Checker::lower_scale(const Call& c) {
   return make(Op::Scale, Type::Transform, c.expr.loc, {s});
 }
 
-NodePtr Checker::lower_cameras(const Call& c) {
-  NodePtr l = arg(c, 0, {Type::LightField});
-  // The cameras of an instance are the loaded light field's, moved by its transforms.
+NodePtr Checker::instance_arg(const Call& c, size_t i, const char* form) {
+  NodePtr l = arg(c, i, {Type::LightField});
   const Node* n = l.get();
   while (n->op == Op::At) n = &n->field();
   if (n->op != Op::Load) {
     std::string found = n->op == Op::PorterDuffOp ? std::string("'") + ir::operator_name(*n) + "'"
                         : n->op == Op::ClearField ? std::string("clear")
                                                   : std::string(ir::operator_name(*n)) + "()";
-    source_.error(c.args[0]->loc,
-                  "cameras() needs a loaded light field or an instance of one (L at T), found the "
-                  "result of " +
-                      found);
+    std::string message = form;
+    message += " needs a loaded light field or an instance of one (L at T), found the result of ";
+    message += found;
+    source_.error(c.args[i]->loc, message);
   }
-  return make(Op::LensCameras, Type::Lens, c.expr.loc, {l});
+  return l;
+}
+
+NodePtr Checker::lower_cameras(const Call& c) {
+  // The cameras of an instance are the loaded light field's, moved by its transforms.
+  return make(Op::LensCameras, Type::Lens, c.expr.loc, {instance_arg(c, 0, "cameras()")});
 }
 
 NodePtr Checker::lower_disk(const Call& c) {
@@ -844,8 +850,9 @@ NodePtr Checker::lower_lut(const Call& c) {
 }
 
 NodePtr Checker::lower_to_light(const Call& c) {
+  // The receiver gives its ST plane, placed by its transforms: a light field or an instance.
   return make(Op::WarpToLight, Type::Warp, c.expr.loc,
-              {arg(c, 0, {Type::Vec3}), arg(c, 1, {Type::LightField})});
+              {arg(c, 0, {Type::Vec3}), instance_arg(c, 1, "to_light()'s receiver")});
 }
 
 NodePtr Checker::lower_warp(const Call& c) {

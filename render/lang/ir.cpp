@@ -44,8 +44,6 @@ namespace {
 
 constexpr const char* kGlslOnGpu =
     "glsl bodies run only on the GPU backend; this scene cannot render with --backend cpu";
-constexpr const char* kLutNotYet = "lut() warps are not supported yet";
-constexpr const char* kToLightNotYet = "to_light() warps are not supported yet";
 
 OpFacts named(const char* name) {
   OpFacts f;
@@ -100,8 +98,8 @@ struct FactsTable {
     op(Op::WarpTwist, listed("twist"));
     op(Op::WarpBlend, listed("blend"));
     op(Op::WarpGlsl, refused(listed("glsl_warp"), kGlslOnGpu, nullptr));
-    op(Op::WarpLut, refused(listed("lut"), kLutNotYet, kLutNotYet));
-    op(Op::WarpToLight, refused(listed("to_light"), kToLightNotYet, kToLightNotYet));
+    op(Op::WarpLut, listed("lut"));
+    op(Op::WarpToLight, listed("to_light"));
     op(Op::BlendZero, factor("blend_zero", false));
     op(Op::BlendOne, factor("blend_one", false));
     op(Op::BlendAlpha, factor("blend_alpha", true));
