@@ -59,6 +59,9 @@ struct Sphere {
 
 inline constexpr int kRayTableFloatsPerNode = 8;
 inline constexpr size_t kRayTableHeaderBytes = 200;
+// The largest payload SphereTableOptions::check() accepts (--resolution), 4 GiB: 4096 x 4096
+// positions at 2 x 2 slopes is 2 GiB, 128^4 nodes is 8.6 GB and refused.
+inline constexpr size_t kMaxRayTableBytes = size_t(1) << 32;
 
 struct RayTable {
   RayTableKind kind = RayTableKind::Refraction;
