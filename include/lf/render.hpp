@@ -62,7 +62,7 @@ struct LightFieldNeeds {
 
 // A ray table that a lut() of the render expression reads (only those are opened).
 struct RayTableNeeds {
-  std::filesystem::path path;     // as the scene's lut() resolves it
+  std::filesystem::path path;       // as the scene's lut() resolves it
   std::shared_ptr<RayTable> table;  // the header after analyze_scene, the nodes once loaded
   bool loaded = false;
 };

@@ -65,7 +65,7 @@ struct RayOp {
   double radians_per_metre = 0.0;
   std::shared_ptr<RayOp> f1, f2;  // Blend: the two warps, and the points that weight them
   Vec3 w1{0.0}, w2{0.0};
-  Rect uv, st;  // Twist, Blend: the leaf's planes in this op's frame
+  Rect uv, st;                      // Twist, Blend: the leaf's planes in this op's frame
   const RayTable* table = nullptr;  // Lut: the table (owned by SceneNeeds)
   Vec3 light{0.0};                  // ToLight: the point light, and the receiver's ST plane,
   Rect receiver_st;                 //   both in this op's frame

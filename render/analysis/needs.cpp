@@ -459,9 +459,9 @@ std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOpt
   for (const auto& t : needs.tables) {
     const RayTable& r = *t.table;
     s << "ray table  " << t.path.string() << "\n    "
-      << (r.kind == RayTableKind::Reflection ? "reflection" : "refraction") << " by a sphere of radius "
-      << r.sphere.radius << " (index " << r.ior << "), " << r.nx << "x" << r.ny << " positions x "
-      << r.nsx << "x" << r.nsy << " slopes\n    " << read << ": "
+      << (r.kind == RayTableKind::Reflection ? "reflection" : "refraction")
+      << " by a sphere of radius " << r.sphere.radius << " (index " << r.ior << "), " << r.nx << "x"
+      << r.ny << " positions x " << r.nsx << "x" << r.nsy << " slopes\n    " << read << ": "
       << exact_bytes((long long)(kRayTableHeaderBytes + r.payload_bytes())) << "\n";
     total_file += (long long)(kRayTableHeaderBytes + r.payload_bytes());
   }

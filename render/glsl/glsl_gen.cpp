@@ -110,7 +110,8 @@ const std::map<std::string, std::string>& helper_library() {
        "  return Ray(pu, ps - pu);\n"
        "}\n"},
       {"lf_to_light",
-       "// to_light(): the shadow ray from where r meets the receiver's ST plane (so, sr, su, moved\n"
+       "// to_light(): the shadow ray from where r meets the receiver's ST plane (so, sr, su, "
+       "moved\n"
        "// by m) toward the light.\n"
        "Ray lf_to_light(Ray r, inout bool ok, vec3 light, mat4 m, vec3 so, vec3 sr, vec3 su) {\n"
        "  vec3 o = (m * vec4(so, 1.0)).xyz, n = cross(mat3(m) * sr, mat3(m) * su);\n"
@@ -137,9 +138,9 @@ const std::map<std::string, std::string>& helper_library() {
 // The order in which helpers must appear (a helper before those that call it).
 const std::vector<std::string>& helper_order() {
   static const std::vector<std::string> order = {
-      "lf_xform",     "lf_translate", "lf_scale",     "lf_rotate", "lf_plane_points", "lf_twist",
-      "lf_blend_mix", "lf_to_light",  "pd_over",      "pd_dest_over", "pd_in",     "pd_dest_in",      "pd_out",
-      "pd_dest_out",  "pd_atop",      "pd_dest_atop", "pd_xor"};
+      "lf_xform",     "lf_translate", "lf_scale", "lf_rotate",    "lf_plane_points", "lf_twist",
+      "lf_blend_mix", "lf_to_light",  "pd_over",  "pd_dest_over", "pd_in",           "pd_dest_in",
+      "pd_out",       "pd_dest_out",  "pd_atop",  "pd_dest_atop", "pd_xor"};
   return order;
 }
 
@@ -525,8 +526,8 @@ class Generator {
         line(depth, r + " = " + op.glsl + "(" + r + ", " + ok + ");");
         break;
       case ChainOp::Kind::ToLight:
-        line(depth, r + " = lf_to_light(" + r + ", " + ok + ", " + op.light + ", " + op.receiver +
-                        ");");
+        line(depth,
+             r + " = lf_to_light(" + r + ", " + ok + ", " + op.light + ", " + op.receiver + ");");
         break;
       case ChainOp::Kind::Blend: {
         std::string r1 = temp("r"), r2 = temp("r"), ok1 = temp("ok"), ok2 = temp("ok");
@@ -849,8 +850,8 @@ class Generator {
     s << "  vec3 o = (r.origin - C) * F, d = r.dir * F;  // in the table frame\n";
     s << "  if (!(d.z < 0.0)) { ok = false; return r; }\n";
     s << "  vec2 sl = d.xy / -d.z, p = o.xy + sl * o.z;\n";
-    s << "  vec4 g = (vec4(p / " << glsl_float(t.half_width) << ", sl / "
-      << glsl_float(t.max_slope) << ") + 1.0) * 0.5 * vec4(N - 1);\n";
+    s << "  vec4 g = (vec4(p / " << glsl_float(t.half_width) << ", sl / " << glsl_float(t.max_slope)
+      << ") + 1.0) * 0.5 * vec4(N - 1);\n";
     s << "  if (!(all(greaterThanEqual(g, vec4(0.0))) && all(lessThanEqual(g, vec4(N - 1))))) {\n";
     s << "    ok = false;\n    return r;\n  }\n";
     s << "  ivec4 lo = min(ivec4(g), N - 2);\n";

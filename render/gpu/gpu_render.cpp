@@ -109,8 +109,7 @@ struct GpuRenderer::Impl {
       b.path = t.path.string();
       b.table = t.table.get();
       b.unit = unit++;
-      table_textures.push_back(
-          gpu::ArrayTexture::upload_table(b.path, *t.table, context->info()));
+      table_textures.push_back(gpu::ArrayTexture::upload_table(b.path, *t.table, context->info()));
       bytes_uploaded += table_textures.back().bytes_uploaded();
       table_bindings.push_back(b);
     }
@@ -134,7 +133,8 @@ struct GpuRenderer::Impl {
     detail::EvalContext cx{scene, needs, true};
     // The fast leaves come out in the same order whatever the shapes, so once a program exists its
     // own list serves to measure them; only the first frame generates a program just to find them.
-    if (!gl_program) program = gpu::generate_program(*scene, *scene->render, bindings, shapes, table_bindings);
+    if (!gl_program)
+      program = gpu::generate_program(*scene, *scene->render, bindings, shapes, table_bindings);
     std::vector<int> wanted = compute_fast_tables(cx, program);
     if (gl_program && wanted == shapes) return;
     shapes = wanted;

@@ -223,9 +223,9 @@ ArrayTexture ArrayTexture::upload_table(const std::string& name, const RayTable&
                             ", 32-bit float, " + describe_bytes(bytes);
   if (layers > device.max_array_layers || width > device.max_texture_size ||
       height > device.max_texture_size) {
-    throw Error("ray table " + name + ": its texture (" + sizes + ") exceeds what the GPU allows (" +
-                std::to_string(device.max_array_layers) + " layers of at most " +
-                std::to_string(device.max_texture_size) +
+    throw Error("ray table " + name + ": its texture (" + sizes +
+                ") exceeds what the GPU allows (" + std::to_string(device.max_array_layers) +
+                " layers of at most " + std::to_string(device.max_texture_size) +
                 " texels a side); build it with a lower --resolution");
   }
   if (const long long limit = memory_limit(device); limit > 0 && bytes > limit) {
@@ -240,11 +240,9 @@ ArrayTexture ArrayTexture::upload_table(const std::string& name, const RayTable&
   texture.layout_.layers = int(layers);
   check_gl("the GL calls before uploading a ray table");
   glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &texture.id_);
-  glTextureStorage3D(texture.id_, 1, GL_RGBA32F, GLsizei(width), GLsizei(height),
-                     GLsizei(layers));
+  glTextureStorage3D(texture.id_, 1, GL_RGBA32F, GLsizei(width), GLsizei(height), GLsizei(layers));
   if (const GLenum e = glGetError(); e == GL_OUT_OF_MEMORY) {
-    throw Error("ray table " + name + ": the GPU is out of memory for its texture (" + sizes +
-                ")");
+    throw Error("ray table " + name + ": the GPU is out of memory for its texture (" + sizes + ")");
   } else if (e != GL_NO_ERROR) {
     internal_error(__FILE__, __LINE__, gl_error_name(e) + " after glTextureStorage3D");
   }
