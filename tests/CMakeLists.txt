@@ -37,6 +37,13 @@ target_link_libraries(test_render PRIVATE
   lf_lang_private lf_analysis_private lf_cpu_private lf_glsl lf_glsl_private lf_gpu_private
   lf_base_private lf_test_support GTest::gtest_main lf_warnings)
 
+# Deformation and refocus shown on synthetic light fields with known answers: twists that undo
+# each other, synthetic-aperture focus sweeps, a disk aperture's convergence with its samples.
+add_executable(test_editing render/editing_test.cpp)
+target_include_directories(test_editing PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
+target_link_libraries(test_editing PRIVATE lf_render lf_analysis_private lf_test_support GTest::gtest_main lf_warnings)
+gtest_discover_tests(test_editing DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+
 # The calibration solver: links Ceres for the cost functors' Jacobian test, OpenCV to compare
 # with calibrateCamera.
 find_package(Ceres CONFIG REQUIRED)
