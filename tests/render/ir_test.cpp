@@ -294,9 +294,11 @@ TEST(IrFacts, CompositeFormsReadTheAlphaOfTheirOperator) {
 }
 
 TEST(IrFacts, BackendRefusals) {
-  EXPECT_STREQ(ir::op_facts(Op::WarpLut).cpu_refusal, "lut() warps are not supported yet");
-  EXPECT_STREQ(ir::op_facts(Op::WarpLut).gpu_refusal, "lut() warps are not supported yet");
-  EXPECT_STREQ(ir::op_facts(Op::WarpToLight).gpu_refusal, "to_light() warps are not supported yet");
+  // Every built-in warp renders on both backends; only GLSL is the GPU's alone.
+  for (Op op : {Op::WarpLut, Op::WarpToLight, Op::WarpBlend, Op::WarpTransform}) {
+    EXPECT_EQ(ir::op_facts(op).cpu_refusal, nullptr) << ir::op_name(op);
+    EXPECT_EQ(ir::op_facts(op).gpu_refusal, nullptr) << ir::op_name(op);
+  }
   EXPECT_EQ(ir::op_facts(Op::WarpGlsl).gpu_refusal, nullptr);
   EXPECT_NE(ir::op_facts(Op::WarpGlsl).cpu_refusal, nullptr);
   EXPECT_EQ(ir::op_facts(Op::WarpTwist).cpu_refusal, nullptr);
