@@ -28,7 +28,7 @@ add_executable(test_render
   render/lang_syntax_test.cpp render/lang_check_test.cpp render/lang_errors_test.cpp
   render/glsl_check_test.cpp render/ir_test.cpp
   render/eval_geometry_test.cpp render/eval_operators_test.cpp render/eval_pruning_test.cpp
-  render/eval_stability_test.cpp
+  render/eval_stability_test.cpp render/editing_lut_test.cpp
   render/gpu_platform_test.cpp render/gpu_render_test.cpp render/gpu_s3tc_test.cpp
   render/gpu_packed_test.cpp render/packed_reads_test.cpp
   render/e2e_cli_test.cpp render/e2e_hci_test.cpp)
@@ -36,6 +36,13 @@ target_link_libraries(test_render PRIVATE
   lf_render lf_readers lf_pack
   lf_lang_private lf_analysis_private lf_cpu_private lf_glsl lf_glsl_private lf_gpu_private
   lf_base_private lf_test_support GTest::gtest_main lf_warnings)
+
+# Deformation and refocus shown on synthetic light fields with known answers: twists that undo
+# each other, synthetic-aperture focus sweeps, a disk aperture's convergence with its samples.
+add_executable(test_editing render/editing_test.cpp)
+target_include_directories(test_editing PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
+target_link_libraries(test_editing PRIVATE lf_render lf_analysis_private lf_test_support GTest::gtest_main lf_warnings)
+gtest_discover_tests(test_editing DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 
 # The calibration solver: links Ceres for the cost functors' Jacobian test, OpenCV to compare
 # with calibrateCamera.
