@@ -31,12 +31,6 @@ figures::DataOptions small_data() {
   return o;
 }
 
-// Figures whose warps (lut(), to_light()) are still being written on main: skipped until they
-// land, then this list goes.
-bool awaiting_main(const FigureScene& f) {
-  return f.name == "fig1c" || f.name == "fig1d" || f.name == "fig4" || f.name == "fig8";
-}
-
 // Writes the figure's scene into a fresh folder with the data it loads; returns the scene file.
 std::filesystem::path prepare(const FigureScene& f) {
   const std::filesystem::path dir = scratch_dir();
@@ -149,15 +143,8 @@ TEST(Figures, EachFigureLoadsOnlyTheDataItNeeds) {
 
 class FigureRenders : public ::testing::TestWithParam<std::string> {};
 
-#define LF_SKIP_AWAITING_MAIN(f)                                                     \
-  do {                                                                               \
-    if (awaiting_main(f))                                                            \
-      GTEST_SKIP() << (f).stem << " needs lut()/to_light(), not on this branch yet"; \
-  } while (0)
-
 TEST_P(FigureRenders, OnBothBackendsAlike) {
   const FigureScene& f = figures::find_figure(GetParam());
-  LF_SKIP_AWAITING_MAIN(f);
   const std::filesystem::path scene = prepare(f);
   const Image gpu = render_file(scene, Backend::Gpu);
   const Image cpu = render_file(scene, Backend::Cpu);
@@ -178,7 +165,6 @@ INSTANTIATE_TEST_SUITE_P(Figures, FigureRenders,
                                            "fig5", "fig6", "fig7", "fig8"));
 
 TEST(Figures, Fig4HasABrightHighlightInTheUpperLeftOfTheBall) {
-  LF_SKIP_AWAITING_MAIN(figures::find_figure("fig4"));
   const std::filesystem::path scene = prepare(figures::find_figure("fig4"));
   const Image im = render_file(scene, Backend::Cpu);
   // The ball (radius 0.15 at 1 m) seen through a screen of half extent 0.3: a disk of radius
@@ -216,27 +202,40 @@ TEST(Figures, Fig4HasABrightHighlightInTheUpperLeftOfTheBall) {
   EXPECT_GE(psnr_rgba(crop(im, 0, 0, 8, kSize), crop(refracted, 0, 0, 8, kSize)), 60.0);
 }
 
-// Fraction of the wall's pixels (where the occluders do not cover it) in the penumbra: darkened
-// by the shadow, but less than the umbra.
+// The shadow on the wall, where the occluders do not cover it: each pixel's luminance over the
+// unshadowed wall's. The umbra is the wall under ambient light alone (0.3), the penumbra between
+// that and lit; `edges` sums the squared steps of the ratio between neighbouring wall pixels,
+// large for a hard outline, small for a soft one.
 struct ShadowStats {
   int umbra = 0, penumbra = 0;
+  double edges = 0.0;
 };
 ShadowStats shadow_stats(const Image& shadowed, const Image& lit, const Image& occluders) {
   ShadowStats s;
+  const int w = shadowed.width, h = shadowed.height;
+  std::vector<double> ratio(size_t(w) * size_t(h), -1.0);
   for (size_t i = 0; i < shadowed.pixels.size(); ++i) {
     if (occluders.pixels[i].a > 0.001f) continue;
-    const double ratio = luminance(shadowed.pixels[i]) / std::max(1e-6, luminance(lit.pixels[i]));
-    if (ratio < 0.33) {
-      ++s.umbra;  // ambient alone is 0.3
-    } else if (ratio < 0.95) {
+    ratio[i] = luminance(shadowed.pixels[i]) / std::max(1e-6, luminance(lit.pixels[i]));
+    if (ratio[i] < 0.33) {
+      ++s.umbra;
+    } else if (ratio[i] < 0.95) {
       ++s.penumbra;
+    }
+  }
+  for (int y = 0; y + 1 < h; ++y) {
+    for (int x = 0; x + 1 < w; ++x) {
+      const double r = ratio[size_t(y) * w + x], right = ratio[size_t(y) * w + x + 1],
+                   down = ratio[size_t(y + 1) * w + x];
+      if (r < 0.0) continue;
+      if (right >= 0.0) s.edges += (right - r) * (right - r);
+      if (down >= 0.0) s.edges += (down - r) * (down - r);
     }
   }
   return s;
 }
 
 TEST(Figures, Fig8SoftShadowHasAWiderPenumbraThanTheHardOne) {
-  LF_SKIP_AWAITING_MAIN(figures::find_figure("fig8"));
   const std::filesystem::path scene = prepare(figures::find_figure("fig8"));
   const Image soft = render_file(scene, Backend::Cpu);
   const Image hard = render_file(scene, Backend::Cpu, {"light_radius=0"});
@@ -253,13 +252,16 @@ TEST(Figures, Fig8SoftShadowHasAWiderPenumbraThanTheHardOne) {
   const Image occ =
       render_text_beside(scene, head + "render project((0, 0, 0), view, occluders)\n");
   const ShadowStats h = shadow_stats(hard, lit, occ), s = shadow_stats(soft, lit, occ);
-  std::cerr << "fig8: hard umbra " << h.umbra << " penumbra " << h.penumbra << " px; soft umbra "
-            << s.umbra << " penumbra " << s.penumbra << " px\n";
-  // The point light casts a shadow with an umbra and hardly any penumbra (the occluders' soft
-  // edges and the texel blend); 32 lights on a 12 cm disk spread it.
+  std::cerr << "fig8: hard umbra " << h.umbra << " penumbra " << h.penumbra << " px, edges "
+            << h.edges << "; soft umbra " << s.umbra << " penumbra " << s.penumbra << " px, edges "
+            << s.edges << "\n";
+  // The point light casts a shadow with an umbra and sharp outlines (its only partial pixels
+  // are the occluders' soft edges, thin legs and the texel blend); 32 lights on a disk of radius
+  // 7 cm spread it: less umbra, more penumbra, gentler steps.
   EXPECT_GT(h.umbra, 60);
-  EXPECT_GT(s.penumbra, 2 * h.penumbra + 40);
-  EXPECT_LT(s.umbra, h.umbra);
+  EXPECT_LT(s.umbra, h.umbra / 2);
+  EXPECT_GT(s.penumbra, h.penumbra + 150);
+  EXPECT_GT(h.edges, 2.0 * s.edges);
   // The occluders themselves are the same in both: only the wall is shadowed.
   int covered = 0;
   for (size_t i = 0; i < occ.pixels.size(); ++i) {
@@ -271,7 +273,6 @@ TEST(Figures, Fig8SoftShadowHasAWiderPenumbraThanTheHardOne) {
 }
 
 TEST(Figures, Fig1dShadowsTheWallTableAndFlower) {
-  LF_SKIP_AWAITING_MAIN(figures::find_figure("fig1d"));
   const std::filesystem::path scene = prepare(figures::find_figure("fig1d"));
   const Image shadowed = render_file(scene, Backend::Cpu);
   const Image lit = render_text_beside(
@@ -281,7 +282,7 @@ TEST(Figures, Fig1dShadowsTheWallTableAndFlower) {
       "lightfield table = load(\"data/table.lf\")\n"
       "lightfield background = load(\"data/background.lf\")\n"
       "render project((0, 0, 0), plane(center: (0, -0.05, -1), right: (0.38, 0, 0), up: (0, "
-      "0.38, 0)), (giraffe at translate(-0.12, 0, 0.05)) over (flower at translate(0.14, 0, "
+      "0.38, 0)), (giraffe at translate(-0.12, 0, 0.05)) over (flower at translate(0.16, 0, "
       "-0.3)) over table over background)\n");
   // Darker somewhere, never brighter: a shadow only takes light away.
   int darker = 0;

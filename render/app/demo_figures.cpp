@@ -162,13 +162,7 @@ void build_ball_table(const std::filesystem::path& file, bool reflect, const Dat
   t.max_angle_deg = o.lut_max_angle;
   t.position_resolution = o.lut_positions;
   t.slope_resolution = o.lut_slopes;
-#if LF_FIGURES_RAY_TABLES
   write_ray_table(file, build_sphere_table(t));
-#else
-  (void)file;
-  throw Error("figures: building " + file.filename().string() +
-              " needs lf::build_sphere_table, which this build lacks");
-#endif
 }
 
 }  // namespace
