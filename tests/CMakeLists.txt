@@ -115,8 +115,9 @@ add_dependencies(test_matting lfedit)
 gtest_discover_tests(test_matting DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 
 # The paper's figures as scenes (render/examples/, render/app/demo_figures.cpp): every figure on
-# both backends, and what each shows.
+# both backends, what each shows, and `lfedit demo OUTDIR --figure NAME`.
 add_executable(test_figures test_figures.cpp)
 target_link_libraries(test_figures PRIVATE
   lf_demo_figures lf_render lf_test_support GTest::gtest_main lf_warnings)
+add_dependencies(test_figures lfedit)
 gtest_discover_tests(test_figures DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")

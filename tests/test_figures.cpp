@@ -118,6 +118,37 @@ TEST(Figures, EveryExampleSceneIsEmbeddedAsWrittenAndChecks) {
   EXPECT_NE(bad.find("fig1a, fig1b"), std::string::npos) << bad;
 }
 
+TEST(Figures, OneCommandMakesAFigureAndItsSceneReRendersIt) {
+  // `lfedit demo OUT --figure fig4` from nothing: only the data fig4 loads, its scene, its
+  // picture; `lfedit render` of the scene written there gives the same picture.
+  const std::filesystem::path dir = scratch_dir();
+  auto r = run_lfedit("demo '" + dir.string() + "' --figure fig4 --size 48 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::set<std::string> data;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "figures" / "data")) {
+    data.insert(e.path().filename().string());
+  }
+  EXPECT_EQ(data, (std::set<std::string>{"background.lf", "env.lf", "refl.lut", "refr.lut"}));
+  EXPECT_FALSE(std::filesystem::exists(dir / "rig"));  // the pipeline's stages did not run
+  const auto scene = dir / "figures" / "fig4_refraction_highlight.lfs";
+  EXPECT_EQ(read_text(scene), figures::find_figure("fig4").text);
+  const Image demo = read_image(dir / "figures" / "fig4_refraction_highlight.png");
+  EXPECT_EQ(demo.width, 48);
+  r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "again.png").string() +
+                 "' --size 48x48 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::isinf(psnr_rgba(read_image(dir / "again.png"), demo)));
+  // The CPU backend makes the same picture, up to 8-bit rounding.
+  r = run_lfedit("demo '" + dir.string() + "' --figure fig4 --size 48 --cpu --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GE(psnr_rgba(read_image(dir / "figures" / "fig4_refraction_highlight.png"), demo), 45.0);
+  // A wrong name fails before anything is written, naming the figures there are.
+  r = run_lfedit("demo '" + (dir / "other").string() + "' --figure fig3");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no figure 'fig3'"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "other"));
+}
+
 TEST(Figures, EachFigureLoadsOnlyTheDataItNeeds) {
   using V = std::vector<std::string>;
   EXPECT_EQ(figures::datasets_of(figures::find_figure("fig4")),

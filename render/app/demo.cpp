@@ -223,16 +223,15 @@ int run_demo(const std::vector<std::string>& argv) {
   auto say_line = [&](const std::string& line) { say("%s", line.c_str()); };
   auto t_all = std::chrono::steady_clock::now();
   // The paper's figures: their data, scenes and pictures in OUTDIR/figures.
-  auto make_figures = [&](const std::vector<std::string>& names, int figure_size, bool keep_going) {
+  auto make_figures = [&](const std::vector<std::string>& names, int figure_size) {
     figures::FigureRunOptions fo;
-    fo.keep_going = keep_going;
     fo.size = figure_size;
     fo.backend = backend;
     fo.data.view_size = std::clamp(figure_size / 2, 16, 512);
     figures::make_figures(dir / "figures", names, fo, say_line);
   };
   if (!figure_names.empty()) {
-    make_figures(figure_names, size, false);
+    make_figures(figure_names, size);
     say("demo: figures done in %.1f s; the scenes and pictures are in %s/figures",
         seconds_since(t_all), dir.c_str());
     return 0;
@@ -336,7 +335,7 @@ int run_demo(const std::vector<std::string>& argv) {
   write_image(dir / "refocus_sweep.png", side_by_side(sweep));
 
   // 5. The paper's figures, at half the size so that the demo stays quick.
-  make_figures({"all"}, std::max(16, size / 2), true);
+  make_figures({"all"}, std::max(16, size / 2));
   say("demo: done in %.1f s; open %s/refocus_sweep.png and %s/composite.png", seconds_since(t_all),
       dir.c_str(), dir.c_str());
   return 0;

@@ -378,11 +378,14 @@ std::vector<FigureResult> make_figures(const std::filesystem::path& figures_dir,
                                        const FigureRunOptions& options,
                                        const std::function<void(const std::string&)>& say) {
   std::vector<const FigureScene*> chosen;
+  auto choose = [&](const FigureScene* f) {
+    if (std::find(chosen.begin(), chosen.end(), f) == chosen.end()) chosen.push_back(f);
+  };
   for (const std::string& n : names) {
     if (n == "all") {
-      for (const FigureScene& f : figure_scenes()) chosen.push_back(&f);
+      for (const FigureScene& f : figure_scenes()) choose(&f);
     } else {
-      chosen.push_back(&find_figure(n));
+      choose(&find_figure(n));
     }
   }
   std::filesystem::create_directories(figures_dir);
@@ -393,39 +396,34 @@ std::vector<FigureResult> make_figures(const std::filesystem::path& figures_dir,
   std::set<std::string> built;
   std::vector<FigureResult> results;
   for (const FigureScene* f : chosen) {
-    try {
-      // The data this scene loads, each file once per run.
-      for (const std::string& d : datasets_of(*f)) {
-        if (built.count(d) != 0) continue;
-        const auto t0 = std::chrono::steady_clock::now();
-        build_dataset(figures_dir / "data", d, options.data);
-        built.insert(d);
-        say("figures: data/" + d + " (" + fixed(seconds_since(t0), 2) + " s)");
-      }
-      FigureResult r;
-      r.figure = f;
-      r.scene = figures_dir / (f->stem + ".lfs");
-      write_file_atomic(r.scene, f->text);
+    // The data this scene loads, each file once per run.
+    for (const std::string& d : datasets_of(*f)) {
+      if (built.count(d) != 0) continue;
       const auto t0 = std::chrono::steady_clock::now();
-      std::vector<FigureVariant> renders = {{"", {}}};
-      for (const FigureVariant& v : figure_variants(*f)) renders.push_back(v);
-      for (const FigureVariant& v : renders) {
-        const Image im = render_scene_file(r.scene, ro, v.assignments);
-        r.pictures.push_back(figures_dir / (f->stem + v.suffix + ".png"));
-        write_image(r.pictures.back(), im);
-      }
-      r.seconds = seconds_since(t0);
-      std::string pictures;
-      for (const auto& p : r.pictures) {
-        pictures += (pictures.empty() ? "" : ", ") + p.filename().string();
-      }
-      say("figures: " + f->name + ": " + f->stem + ".lfs -> " + pictures + " (" +
-          fixed(r.seconds, 2) + " s): " + f->title);
-      results.push_back(std::move(r));
-    } catch (const Error& e) {
-      if (!options.keep_going) throw;
-      say("figures: " + f->name + " not made: " + e.what());
+      build_dataset(figures_dir / "data", d, options.data);
+      built.insert(d);
+      say("figures: data/" + d + " (" + fixed(seconds_since(t0), 2) + " s)");
     }
+    FigureResult r;
+    r.figure = f;
+    r.scene = figures_dir / (f->stem + ".lfs");
+    write_file_atomic(r.scene, f->text);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<FigureVariant> renders = {{"", {}}};
+    for (const FigureVariant& v : figure_variants(*f)) renders.push_back(v);
+    for (const FigureVariant& v : renders) {
+      const Image im = render_scene_file(r.scene, ro, v.assignments);
+      r.pictures.push_back(figures_dir / (f->stem + v.suffix + ".png"));
+      write_image(r.pictures.back(), im);
+    }
+    r.seconds = seconds_since(t0);
+    std::string pictures;
+    for (const auto& p : r.pictures) {
+      pictures += (pictures.empty() ? "" : ", ") + p.filename().string();
+    }
+    say("figures: " + f->name + ": " + f->stem + ".lfs -> " + pictures + " (" +
+        fixed(r.seconds, 2) + " s): " + f->title);
+    results.push_back(std::move(r));
   }
   return results;
 }

@@ -74,9 +74,6 @@ struct FigureRunOptions {
   int size = 256;  // square output, pixels
   Backend backend = Backend::Gpu;
   DataOptions data;
-  // Report a figure that cannot be made (its data or its render fails) through `say` and go on
-  // with the others, instead of throwing.
-  bool keep_going = false;
 };
 
 struct FigureResult {

@@ -496,6 +496,18 @@ TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
   // Measured 49.6 and 17.9 dB (96x96, GPU backend on llvmpipe).
   EXPECT_GE(focused, 47.0);
   EXPECT_LT(defocused, focused - 20.0);
+
+  // Then the paper's figures, at half the demo's size (test_figures tests what they show).
+  for (const char* stem :
+       {"fig1a_composite", "fig1b_selective_focus", "fig1c_glass_balls", "fig1d_soft_shadow",
+        "fig2_operators", "fig4_refraction_highlight", "fig5_twist", "fig6_pose", "fig7_multifocal",
+        "fig8_soft_shadows", "fig8_soft_shadows_hard"}) {
+    const auto png = dir / "figures" / (std::string(stem) + ".png");
+    ASSERT_TRUE(std::filesystem::exists(png)) << png;
+    EXPECT_EQ(read_image(png).width, 48) << png;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "figures" / "fig4_refraction_highlight.lfs"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "figures" / "data" / "refr.lut"));
 }
 
 }  // namespace
