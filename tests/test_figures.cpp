@@ -142,6 +142,14 @@ TEST(Figures, OneCommandMakesAFigureAndItsSceneReRendersIt) {
   r = run_lfedit("demo '" + dir.string() + "' --figure fig4 --size 48 --cpu --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_GE(psnr_rgba(read_image(dir / "figures" / "fig4_refraction_highlight.png"), demo), 45.0);
+  // The demo's usage names every figure.
+  r = run_lfedit("help demo");
+  for (const FigureScene& f : figures::figure_scenes()) {
+    EXPECT_TRUE(r.output.find(" " + f.name + " ") != std::string::npos ||
+                r.output.find(" " + f.name + "\n") != std::string::npos)
+        << f.name << "\n"
+        << r.output;
+  }
   // A wrong name fails before anything is written, naming the figures there are.
   r = run_lfedit("demo '" + (dir / "other").string() + "' --figure fig3");
   EXPECT_NE(r.exit_code, 0);

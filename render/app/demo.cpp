@@ -51,7 +51,13 @@ constexpr const char* kDemoUsage =
     "  array's shots of soft-edged spheres before a studio wall, and of the wall alone, matted\n"
     "  (matting/mattes) and ingested into spheres.lf with alpha; an opaque backdrop light\n"
     "  field; both packed, composited, twisted and refocused; writes the light fields, scenes\n"
-    "  and pictures (NxN, default 256) into OUTDIR.\n";
+    "  and pictures (NxN, default 256) into OUTDIR; then the paper's figures as scenes\n"
+    "  (OUTDIR/figures/figN_*.lfs, the data they load in OUTDIR/figures/data, their pictures\n"
+    "  at N/2 x N/2).\n"
+    "  --figure NAME   only figure NAME: builds the data it loads, writes its scene and renders\n"
+    "                  it at NxN (repeatable; all for every figure): fig1a fig1b fig1c fig1d\n"
+    "                  fig2 fig4 fig5 fig6 fig7 fig8\n"
+    "  --backend cpu   (or --cpu) render with the CPU reference instead of the GPU\n";
 
 // The demo's camera array: 9x9 cameras 2 cm apart looking at an ST plane 1 m away.
 CaptureOptions demo_capture(int resolution) {
