@@ -413,10 +413,13 @@ int run_bench(const std::vector<std::string>& argv) {
       if (rest[k] == "--hci") std::fputs(bench_pack_render(rest[k + 1]).c_str(), stdout);
     return rc;
   }
+  if (!argv.empty() && argv[0] == "lut")
+    return run_bench_lut(std::vector<std::string>(argv.begin() + 1, argv.end()));
   Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes"});
-  const std::string& what = args.need(0, "what to measure (render or pack)");
+  const std::string& what = args.need(0, "what to measure (render, pack or lut)");
   if (what != "render")
-    throw Error("bench: unknown benchmark '" + what + "'; available: render, pack, calib, matte");
+    throw Error("bench: unknown benchmark '" + what +
+                "'; available: render, pack, lut, calib, matte");
   BenchOptions options;
   options.quick = args.flag("--quick");
   options.csv = args.value("--csv").value_or("");

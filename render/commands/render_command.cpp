@@ -53,11 +53,16 @@ constexpr const char* kBenchUsage =
     "                           [--no-paper-sizes] [--quiet]\n"
     "       lfedit bench pack [--hci DIR] [--csv FILE] [--plot FILE.png] [--size N] [--quiet]\n"
     "       lfedit bench pack --make-capture OUT.lf [--grid 27x27] [--view-size 960x640]\n"
+    "       lfedit bench lut [--sizes N,N,NPOSxNSLOPE,...] [--size WxH] [--quiet]\n"
     "  render: ms per frame against PSNR on both backends side by side, and with --hci an\n"
     "          OpenCV shift-and-sum of the scene beside lfedit's refocus.\n"
     "  pack:   every block encoder's RGB/alpha PSNR against Mpix/s; with --hci also what\n"
     "          packing adds to a rendered refocus. --make-capture writes a synthetic opaque\n"
-    "          capture (views rendered as written) to time `lfedit pack` on.\n";
+    "          capture (views rendered as written) to time `lfedit pack` on.\n"
+    "  lut:    ray tables (lfedit lut sphere) against the direct trace through the sphere: per\n"
+    "          resolution the table's MB, build s, lookup ms and image PSNR (refraction, index\n"
+    "          1, reflection). --sizes: the resolutions (N for N,N; AxB for positions A, slopes\n"
+    "          B); --size: the image (default 256x256).\n";
 
 }  // namespace
 
@@ -146,7 +151,9 @@ std::vector<Command> render_commands() {
       {"info", run_info, "describe a light field or the GPU: info NAME.lf, info --gpu", kInfoUsage},
       {"render", run_render, "render a scene: render SCENE.lfs -o OUT.png --size WxH",
        kRenderUsage},
-      {"bench", run_bench, "measure error against run time: bench render|pack|calib|matte [...]",
+      {"lut", run_lut, "trace a ray table through a sphere: lut sphere --center ... -o T.lut",
+       kLutUsageText},
+      {"bench", run_bench, "measure error against run time: bench render|pack|lut|calib|matte",
        kBenchUsage},
   };
 }

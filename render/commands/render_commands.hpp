@@ -8,11 +8,21 @@
 
 namespace lf {
 
-// info, render, bench.
+// info, render, lut, bench.
 std::vector<Command> render_commands();
 
 int run_render(const std::vector<std::string>& args);  // render/commands/render_command.cpp
 int run_info(const std::vector<std::string>& args);    // render_command.cpp (light field + GPU)
 int run_bench(const std::vector<std::string>& args);   // bench.cpp
+int run_lut(const std::vector<std::string>& args);     // lut_command.cpp
+// `lfedit bench lut` (bench_lut.cpp): the table against the direct trace, resolution by
+// resolution; its usage is in the bench usage (render_command.cpp).
+int run_bench_lut(const std::vector<std::string>& args);
+extern const char* const kLutUsageText;  // lut_command.cpp
+
+// `lfedit lut sphere`'s default resolution (positions, slopes): chosen from `lfedit bench lut`
+// (README, "Ray tables").
+inline constexpr int kDefaultLutPositionResolution = 128;
+inline constexpr int kDefaultLutSlopeResolution = 12;
 
 }  // namespace lf

@@ -1,0 +1,291 @@
+// `lfedit bench lut`: ray tables against the direct trace through the sphere they sample.
+//
+// The scene: a synthetic light field of a checkered plane at z = -3 (its ST plane is the checker
+// itself, so every view holds the same texels and sampling it is exact up to the texels), seen
+// through the canonical pinhole past a glass sphere off the axis. The reference image traces
+// each pixel's ray through the sphere exactly (trace_sphere) and samples the background along
+// the ray that leaves it, or along the pixel's own ray where it misses: what
+// `project(warp(bg, lut(T)) over bg)` means. The table image does the same with
+// sample_ray_table. Per resolution: the table's size and build time, the lookup loop's time on
+// the CPU, and the PSNR of the table image against the reference (all pixels, and the sphere's
+// pixels only), the median angle between the table's and the trace's outgoing rays, the
+// index-1 table against the background seen directly, and a mirror sphere's table against its
+// trace.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+#include "args.hpp"
+#include "lf/error.hpp"
+#include "lf/image.hpp"
+#include "lf/raytable.hpp"
+#include "lf/synthetic.hpp"
+#include "parallel.hpp"
+#include "render_commands.hpp"
+
+namespace lf {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::string fmt(double v, int precision) {
+  if (std::isnan(v)) return "-";
+  if (std::isinf(v)) return "inf";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << v;
+  return s.str();
+}
+
+struct Resolution {
+  int positions, slopes;
+};
+
+// "8,12,32x16": N is N positions and N slopes; AxB is A positions and B slopes.
+std::vector<Resolution> parse_sizes(const std::string& text) {
+  std::vector<Resolution> out;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    const size_t x = item.find('x');
+    Resolution r;
+    if (x == std::string::npos) {
+      r.positions = r.slopes = parse_positive_int(item, "--sizes");
+    } else {
+      r.positions = parse_positive_int(item.substr(0, x), "--sizes");
+      r.slopes = parse_positive_int(item.substr(x + 1), "--sizes");
+    }
+    out.push_back(r);
+  }
+  if (out.empty()) throw Error("--sizes: expected resolutions such as 8,16,32x16, got '" + text + "'");
+  return out;
+}
+
+// The bench's scene.
+const Vec3 kSphereCenter(0.15, 0.05, -1.5);
+constexpr double kSphereRadius = 0.3;
+constexpr double kIor = 1.5;
+
+std::shared_ptr<LightField> background() {
+  CaptureOptions cap;
+  // Two by two cameras 4 m apart: a UV rectangle of +-4 m, wide enough for the lines the sphere
+  // bends (they are read where they cross the planes, whatever their origin).
+  cap.rows = cap.cols = 2;
+  cap.spacing = 4.0;
+  cap.st_depth = 3.0;
+  cap.st_half_width = cap.st_half_height = 4.5;
+  cap.width = cap.height = 512;
+  cap.source = "synthetic:bench-lut";
+  const SynthScene plane = synth_checker_plane(3.0, 4.5, 0.2);
+  Capture capture = render_capture(plane, cap);
+  return LightField::from_views(capture.info, std::move(capture.views));
+}
+
+// The pixel ray of the canonical pinhole (render/lang/LANGUAGE.md, "Projection").
+Ray pixel_ray(int x, int y, int w, int h) {
+  return Ray{Vec3(0.0), Vec3(2.0 * (x + 0.5) / w - 1.0, 1.0 - 2.0 * (y + 0.5) / h, -1.0)};
+}
+
+// One image by a per-ray map (`bend` replaces the ray and returns true on a hit; false leaves the
+// pixel's own ray), and the rays it produced. Returns the loop's milliseconds.
+template <typename Bend>
+double render_by(const LightField& bg, int w, int h, Bend bend, Image* image,
+                 std::vector<Ray>* rays, std::vector<char>* hits) {
+  *image = Image(w, h);
+  rays->assign(size_t(w) * size_t(h), Ray{});
+  hits->assign(size_t(w) * size_t(h), 0);
+  const auto t0 = Clock::now();
+  parallel_for(0, size_t(h), [&](size_t y) {
+    for (int x = 0; x < w; ++x) {
+      Ray r = pixel_ray(x, int(y), w, h);
+      const size_t p = y * size_t(w) + size_t(x);
+      (*hits)[p] = bend(r) ? 1 : 0;
+      (*rays)[p] = r;
+      image->at(x, int(y)) = bg.sample(r);
+    }
+  });
+  return seconds_since(t0) * 1000.0;
+}
+
+// PSNR over the pixels where `mask` is set (the sphere's), as psnr_srgb computes it.
+double masked_psnr(const Image& a, const Image& b, const std::vector<char>& mask) {
+  size_t n = 0;
+  for (char m : mask) n += m != 0;
+  if (n == 0) return NAN;
+  Image ma(int(n), 1), mb(int(n), 1);
+  size_t k = 0;
+  for (size_t p = 0; p < mask.size(); ++p)
+    if (mask[p]) {
+      ma.pixels[k] = a.pixels[p];
+      mb.pixels[k] = b.pixels[p];
+      ++k;
+    }
+  return psnr_srgb(ma, mb);
+}
+
+// The median angle in degrees between the two ray sets' directions where both hit.
+double median_angle_deg(const std::vector<Ray>& a, const std::vector<char>& ha,
+                        const std::vector<Ray>& b, const std::vector<char>& hb) {
+  std::vector<double> angles;
+  for (size_t p = 0; p < a.size(); ++p) {
+    if (!ha[p] || !hb[p]) continue;
+    const double c = glm::dot(glm::normalize(a[p].dir), glm::normalize(b[p].dir));
+    angles.push_back(std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979323846);
+  }
+  return median(angles);
+}
+
+struct Reference {
+  Image image;
+  std::vector<Ray> rays;
+  std::vector<char> hits;
+  double ms = 0.0;
+};
+
+Reference trace_reference(const LightField& bg, int w, int h, double ior, bool reflect) {
+  Reference r;
+  const Sphere sphere{kSphereCenter, kSphereRadius};
+  r.ms = render_by(
+      bg, w, h,
+      [&](Ray& ray) {
+        const std::optional<Ray> out = trace_sphere(sphere, ior, reflect, ray);
+        if (out) ray = *out;
+        return out.has_value();
+      },
+      &r.image, &r.rays, &r.hits);
+  return r;
+}
+
+struct Row {
+  Resolution res{};
+  double mb = 0, build_s = 0, lookup_ms = 0, psnr = 0, psnr_sphere = 0, angle_deg = 0,
+         identity_psnr = 0, reflect_psnr = 0, reflect_angle_deg = 0;
+};
+
+}  // namespace
+
+int run_bench_lut(const std::vector<std::string>& argv) {
+  const Args args(argv, {"--sizes", "--size"}, {});
+  if (!args.positional().empty())
+    throw Error("bench lut: unexpected argument '" + args.positional()[0] + "'");
+  int w = 256, h = 256;
+  if (const auto s = args.value("--size")) parse_size(*s, "--size", &w, &h);
+  const std::vector<Resolution> sizes = parse_sizes(
+      args.value("--sizes").value_or("8,12,16,24,32,48,64x16,64x24,32x48,16x64"));
+  const bool quiet = args.flag("--quiet");
+  // Every resolution checked before the work starts.
+  for (const Resolution& r : sizes) {
+    SphereTableOptions o;
+    o.sphere = Sphere{kSphereCenter, kSphereRadius};
+    o.position_resolution = r.positions;
+    o.slope_resolution = r.slopes;
+    o.check();
+  }
+
+  const std::shared_ptr<LightField> bg = background();
+  const Reference refraction = trace_reference(*bg, w, h, kIor, false);
+  const Reference direct = trace_reference(*bg, w, h, 1.0, false);  // index 1: no bending
+  const Reference mirror = trace_reference(*bg, w, h, 1.0, true);
+  // The background seen along the pixel rays themselves, what an index-1 sphere must give.
+  Reference plain;
+  plain.ms = render_by(
+      *bg, w, h, [](Ray&) { return false; }, &plain.image, &plain.rays, &plain.hits);
+  size_t sphere_pixels = 0;
+  for (char c : refraction.hits) sphere_pixels += c != 0;
+
+  Progress progress("tables", sizes.size() * 3, quiet);
+  std::vector<Row> rows;
+  for (const Resolution& res : sizes) {
+    Row row;
+    row.res = res;
+    auto table_for = [&](double ior, bool reflect, double* build_s) {
+      SphereTableOptions o;
+      o.sphere = Sphere{kSphereCenter, kSphereRadius};
+      o.ior = ior;
+      o.reflect = reflect;
+      o.position_resolution = res.positions;
+      o.slope_resolution = res.slopes;
+      const auto t0 = Clock::now();
+      RayTable t = build_sphere_table(o);
+      if (build_s) *build_s = seconds_since(t0);
+      progress.advance();
+      return t;
+    };
+    auto lookup = [&](const RayTable& t, Reference* out, int repeats) {
+      std::vector<double> ms;
+      for (int k = 0; k < repeats; ++k)
+        ms.push_back(render_by(
+            *bg, w, h, [&](Ray& ray) { return sample_ray_table(t, ray); }, &out->image,
+            &out->rays, &out->hits));
+      out->ms = median(ms);
+    };
+    {
+      const RayTable t = table_for(kIor, false, &row.build_s);
+      row.mb = double(kRayTableHeaderBytes + t.payload_bytes()) / 1e6;
+      Reference img;
+      lookup(t, &img, 5);
+      row.lookup_ms = img.ms;
+      row.psnr = psnr_srgb(img.image, refraction.image);
+      row.psnr_sphere = masked_psnr(img.image, refraction.image, refraction.hits);
+      row.angle_deg = median_angle_deg(img.rays, img.hits, refraction.rays, refraction.hits);
+    }
+    {
+      const RayTable t = table_for(1.0, false, nullptr);
+      Reference img;
+      lookup(t, &img, 1);
+      row.identity_psnr = psnr_srgb(img.image, plain.image);
+    }
+    {
+      const RayTable t = table_for(1.0, true, nullptr);
+      Reference img;
+      lookup(t, &img, 1);
+      row.reflect_psnr = psnr_srgb(img.image, mirror.image);
+      row.reflect_angle_deg = median_angle_deg(img.rays, img.hits, mirror.rays, mirror.hits);
+    }
+    rows.push_back(row);
+  }
+  progress.finish();
+
+  std::ostringstream t;
+  t << "lfedit bench lut: " << worker_count() << " CPU threads; " << w << "x" << h
+    << " canonical pinhole; a checkered plane at z = -3 (2x2 views of 512x512, 8-bit) seen past "
+       "a sphere at (0.15, 0.05, -1.5), radius 0.3 ("
+    << sphere_pixels << " of its pixels); tables facing the eye, max angle 30 degrees\n";
+  t << "reference: the exact trace per pixel (" << fmt(refraction.ms, 1)
+    << " ms for the image, index 1.5); PSNR of the table image against it; index 1 against the "
+       "background seen directly (exact trace of index 1 against it: "
+    << fmt(psnr_srgb(direct.image, plain.image), 2) << " dB)\n\n";
+  t << std::right << std::setw(10) << "nodes" << std::setw(10) << "MB" << std::setw(9) << "build s"
+    << std::setw(11) << "lookup ms" << std::setw(11) << "refr dB" << std::setw(12) << "sphere dB"
+    << std::setw(11) << "refr deg" << std::setw(11) << "ior1 dB" << std::setw(11) << "mirror dB"
+    << std::setw(12) << "mirror deg\n";
+  for (const Row& r : rows) {
+    const std::string name = std::to_string(r.res.positions) + "," + std::to_string(r.res.slopes);
+    t << std::setw(10) << name << std::setw(10) << fmt(r.mb, 1) << std::setw(9)
+      << fmt(r.build_s, 2) << std::setw(11) << fmt(r.lookup_ms, 1) << std::setw(11)
+      << fmt(r.psnr, 2) << std::setw(12) << fmt(r.psnr_sphere, 2) << std::setw(11)
+      << fmt(r.angle_deg, 4) << std::setw(11) << fmt(r.identity_psnr, 2) << std::setw(11)
+      << fmt(r.reflect_psnr, 2) << std::setw(11) << fmt(r.reflect_angle_deg, 4) << "\n";
+  }
+  t << "\nnodes: positions,slopes per axis. refr/sphere dB: the index-1.5 table image against "
+       "the trace, over all pixels / the sphere's; deg: median angle between the table's and "
+       "the trace's outgoing rays over the sphere's pixels; lookup ms: the lookup loop (table "
+       "+ background sample per pixel) on the CPU, median of 5.\n";
+  std::fputs(t.str().c_str(), stdout);
+  return 0;
+}
+
+}  // namespace lf
