@@ -106,3 +106,10 @@ target_link_libraries(test_matting PRIVATE
   nlohmann_json::nlohmann_json GTest::gtest_main lf_warnings)
 add_dependencies(test_matting lfedit)
 gtest_discover_tests(test_matting DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+
+# Ray tables (render/lut/): the sphere trace against Snell's law, the table against the trace,
+# the .lut file and its refusals, `lfedit lut sphere`.
+add_executable(test_lut render/lut_test.cpp)
+target_link_libraries(test_lut PRIVATE lf_lut lf_test_support GTest::gtest_main lf_warnings)
+add_dependencies(test_lut lfedit)
+gtest_discover_tests(test_lut DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")

@@ -70,7 +70,8 @@ std::vector<Resolution> parse_sizes(const std::string& text) {
     }
     out.push_back(r);
   }
-  if (out.empty()) throw Error("--sizes: expected resolutions such as 8,16,32x16, got '" + text + "'");
+  if (out.empty())
+    throw Error("--sizes: expected resolutions such as 8,16,32x16, got '" + text + "'");
   return out;
 }
 
@@ -183,8 +184,8 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     throw Error("bench lut: unexpected argument '" + args.positional()[0] + "'");
   int w = 256, h = 256;
   if (const auto s = args.value("--size")) parse_size(*s, "--size", &w, &h);
-  const std::vector<Resolution> sizes = parse_sizes(
-      args.value("--sizes").value_or("8,12,16,24,32,48,64x16,64x24,32x48,16x64"));
+  const std::vector<Resolution> sizes =
+      parse_sizes(args.value("--sizes").value_or("8,12,16,24,32,48,64x16,64x24,32x48,16x64"));
   const bool quiet = args.flag("--quiet");
   // Every resolution checked before the work starts.
   for (const Resolution& r : sizes) {
@@ -228,8 +229,8 @@ int run_bench_lut(const std::vector<std::string>& argv) {
       std::vector<double> ms;
       for (int k = 0; k < repeats; ++k)
         ms.push_back(render_by(
-            *bg, w, h, [&](Ray& ray) { return sample_ray_table(t, ray); }, &out->image,
-            &out->rays, &out->hits));
+            *bg, w, h, [&](Ray& ray) { return sample_ray_table(t, ray); }, &out->image, &out->rays,
+            &out->hits));
       out->ms = median(ms);
     };
     {
@@ -274,11 +275,11 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     << std::setw(12) << "mirror deg\n";
   for (const Row& r : rows) {
     const std::string name = std::to_string(r.res.positions) + "," + std::to_string(r.res.slopes);
-    t << std::setw(10) << name << std::setw(10) << fmt(r.mb, 1) << std::setw(9)
-      << fmt(r.build_s, 2) << std::setw(11) << fmt(r.lookup_ms, 1) << std::setw(11)
-      << fmt(r.psnr, 2) << std::setw(12) << fmt(r.psnr_sphere, 2) << std::setw(11)
-      << fmt(r.angle_deg, 4) << std::setw(11) << fmt(r.identity_psnr, 2) << std::setw(11)
-      << fmt(r.reflect_psnr, 2) << std::setw(11) << fmt(r.reflect_angle_deg, 4) << "\n";
+    t << std::setw(10) << name << std::setw(10) << fmt(r.mb, 1) << std::setw(9) << fmt(r.build_s, 2)
+      << std::setw(11) << fmt(r.lookup_ms, 1) << std::setw(11) << fmt(r.psnr, 2) << std::setw(12)
+      << fmt(r.psnr_sphere, 2) << std::setw(11) << fmt(r.angle_deg, 4) << std::setw(11)
+      << fmt(r.identity_psnr, 2) << std::setw(11) << fmt(r.reflect_psnr, 2) << std::setw(11)
+      << fmt(r.reflect_angle_deg, 4) << "\n";
   }
   t << "\nnodes: positions,slopes per axis. refr/sphere dB: the index-1.5 table image against "
        "the trace, over all pixels / the sphere's; deg: median angle between the table's and "

@@ -25,8 +25,7 @@ Vec3 parse_vec3(const std::string& text, const std::string& option) {
     if ((c < 2) != (comma != std::string::npos))
       throw Error(option + ": expected X,Y,Z (three numbers separated by commas), got '" + text +
                   "'");
-    const std::string part =
-        text.substr(start, c < 2 ? comma - start : std::string::npos);
+    const std::string part = text.substr(start, c < 2 ? comma - start : std::string::npos);
     v[c] = parse_number(part, option);
     start = comma + 1;
   }
@@ -69,9 +68,9 @@ const char* const kLutUsageText =
     "  -o FILE.lut        the table, written atomically\n";
 
 int run_lut(const std::vector<std::string>& argv) {
-  const Args args(argv,
-                  {"--center", "--radius", "--ior", "--resolution", "--max-angle", "--toward", "-o"},
-                  {"--reflect"});
+  const Args args(
+      argv, {"--center", "--radius", "--ior", "--resolution", "--max-angle", "--toward", "-o"},
+      {"--reflect"});
   const std::string& what = args.need(0, "what to build the table of (sphere)");
   if (what != "sphere") throw Error("lut: unknown table '" + what + "'; available: sphere");
   if (args.positional().size() > 1)
@@ -107,8 +106,8 @@ int run_lut(const std::vector<std::string>& argv) {
 
   const bool quiet = args.flag("--quiet");
   const auto t0 = std::chrono::steady_clock::now();
-  const size_t total = size_t(o.position_resolution) * o.position_resolution *
-                       o.slope_resolution * o.slope_resolution;
+  const size_t total = size_t(o.position_resolution) * o.position_resolution * o.slope_resolution *
+                       o.slope_resolution;
   Progress progress("nodes", total, quiet);
   size_t shown = 0;
   // build_sphere_table calls back under its own lock, with the count growing.
@@ -135,8 +134,8 @@ int run_lut(const std::vector<std::string>& argv) {
     s << "refraction (index " << o.ior << ")";
   s << " through the sphere at " << vec_text(o.sphere.center) << ", radius " << o.sphere.radius
     << "\n";
-  s << "  plane A: through the centre, normal z = " << vec_text(table.axis_z) << " (x = "
-    << vec_text(table.axis_x) << ", y = " << vec_text(table.axis_y) << "), half width "
+  s << "  plane A: through the centre, normal z = " << vec_text(table.axis_z)
+    << " (x = " << vec_text(table.axis_x) << ", y = " << vec_text(table.axis_y) << "), half width "
     << table.half_width << " m\n";
   s << "  plane B: 1 m further along -z, slopes within +-" << table.max_slope << " ("
     << o.max_angle_deg << " degrees)\n";
@@ -144,8 +143,8 @@ int run_lut(const std::vector<std::string>& argv) {
     << table.nsy << " slopes = " << table.node_count() << " nodes\n";
   s << "  file: " << std::fixed << std::setprecision(2) << bytes / 1e6 << " MB; hits "
     << std::setprecision(1) << 100.0 * double(hits) / double(table.node_count())
-    << "% of the nodes; built in " << std::setprecision(2) << build_s << " s on "
-    << worker_count() << " threads\n";
+    << "% of the nodes; built in " << std::setprecision(2) << build_s << " s on " << worker_count()
+    << " threads\n";
   std::cout << s.str() << std::flush;
   return 0;
 }

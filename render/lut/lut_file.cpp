@@ -267,14 +267,14 @@ RayTable read_ray_table(const fs::path& file, bool header_only) {
   if (payload != uint64_t(t.payload_bytes()))
     fail("payload bytes", kOffPayload,
          "is " + std::to_string(payload) + ", expected 32 x " + std::to_string(t.nx) + " x " +
-             std::to_string(t.ny) + " x " + std::to_string(t.nsx) + " x " +
-             std::to_string(t.nsy) + " = " + std::to_string(t.payload_bytes()));
+             std::to_string(t.ny) + " x " + std::to_string(t.nsx) + " x " + std::to_string(t.nsy) +
+             " = " + std::to_string(t.payload_bytes()));
   if (file_size - kRayTableHeaderBytes != payload)
     throw Error(file.string() + ": the payload is " +
                 std::to_string(file_size - kRayTableHeaderBytes) + " bytes but the header says " +
-                std::to_string(payload) + (file_size - kRayTableHeaderBytes < payload
-                                               ? " (the file is truncated)"
-                                               : " (extra bytes after the nodes)"));
+                std::to_string(payload) +
+                (file_size - kRayTableHeaderBytes < payload ? " (the file is truncated)"
+                                                            : " (extra bytes after the nodes)"));
   if (header_only) return t;
 
   t.nodes.resize(t.node_count() * kRayTableFloatsPerNode);
@@ -297,8 +297,8 @@ RayTable read_ray_table(const fs::path& file, bool header_only) {
     const size_t j = (n / (size_t(t.nsx) * size_t(t.nsy))) % size_t(t.ny);
     const size_t i = n / (size_t(t.nsx) * size_t(t.nsy) * size_t(t.ny));
     auto node_fail = [&](int f, const std::string& what) {
-      throw Error(file.string() + ": node (" + std::to_string(i) + ", " + std::to_string(j) +
-                  ", " + std::to_string(k) + ", " + std::to_string(l) + ") at byte " +
+      throw Error(file.string() + ": node (" + std::to_string(i) + ", " + std::to_string(j) + ", " +
+                  std::to_string(k) + ", " + std::to_string(l) + ") at byte " +
                   std::to_string(kRayTableHeaderBytes + 4 * (n * kRayTableFloatsPerNode + f)) +
                   ": " + what);
     };

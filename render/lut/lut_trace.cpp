@@ -99,8 +99,8 @@ void SphereTableOptions::check() const {
   if (!res_ok(position_resolution) || !res_ok(slope_resolution))
     throw Error("--resolution must be within [2, 4096] on each axis, got " +
                 std::to_string(position_resolution) + "," + std::to_string(slope_resolution));
-  const double nodes = double(position_resolution) * position_resolution * slope_resolution *
-                       slope_resolution;
+  const double nodes =
+      double(position_resolution) * position_resolution * slope_resolution * slope_resolution;
   const double bytes = nodes * kRayTableFloatsPerNode * sizeof(float);
   if (bytes > kMaxRayTableBytes)
     throw Error("--resolution " + std::to_string(position_resolution) + "," +
@@ -111,8 +111,9 @@ void SphereTableOptions::check() const {
   if (!finite(toward)) throw Error("--toward must be finite");
   const Vec3 z = toward - sphere.center;
   if (!(glm::length(z) > 1e-12 * std::max(1.0, glm::length(sphere.center))))
-    throw Error("--toward must differ from the centre (the table's z axis points from the "
-                "centre toward it)");
+    throw Error(
+        "--toward must differ from the centre (the table's z axis points from the "
+        "centre toward it)");
 }
 
 RayTable build_sphere_table(const SphereTableOptions& options,
