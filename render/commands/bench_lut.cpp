@@ -11,6 +11,8 @@
 // pixels only), the median angle between the table's and the trace's outgoing rays, the
 // index-1 table against the background seen directly, and a mirror sphere's table against its
 // trace.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +24,7 @@
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/raytable.hpp"
+#include "lf/render.hpp"
 #include "lf/synthetic.hpp"
 #include "parallel.hpp"
 #include "render_commands.hpp"
@@ -100,8 +103,8 @@ Ray pixel_ray(int x, int y, int w, int h) {
   return Ray{Vec3(0.0), Vec3(2.0 * (x + 0.5) / w - 1.0, 1.0 - 2.0 * (y + 0.5) / h, -1.0)};
 }
 
-// One image by a per-ray map (`bend` replaces the ray and returns true on a hit; false leaves the
-// pixel's own ray), and the rays it produced. Returns the loop's milliseconds.
+// One image of `warp(bg, F) over bg` by a per-ray map F (`bend` replaces the ray and returns true
+// on a hit; false: F gives no ray), and the rays it produced. Returns the loop's milliseconds.
 template <typename Bend>
 double render_by(const LightField& bg, int w, int h, Bend bend, Image* image,
                  std::vector<Ray>* rays, std::vector<char>* hits) {
@@ -111,11 +114,21 @@ double render_by(const LightField& bg, int w, int h, Bend bend, Image* image,
   const auto t0 = Clock::now();
   parallel_for(0, size_t(h), [&](size_t y) {
     for (int x = 0; x < w; ++x) {
-      Ray r = pixel_ray(x, int(y), w, h);
+      const Ray pixel = pixel_ray(x, int(y), w, h);
+      Ray r = pixel;
       const size_t p = y * size_t(w) + size_t(x);
-      (*hits)[p] = bend(r) ? 1 : 0;
+      const bool hit = bend(r);
+      (*hits)[p] = hit ? 1 : 0;
       (*rays)[p] = r;
-      image->at(x, int(y)) = bg.sample(r);
+      // warp(bg, F) over bg: where the bent ray leaves the light field (clear), or misses, the
+      // background along the pixel's own ray shows.
+      const Rgba behind = bg.sample(pixel);
+      if (!hit) {
+        image->at(x, int(y)) = behind;
+        continue;
+      }
+      const Rgba front = bg.sample(r);
+      image->at(x, int(y)) = front + behind * (1.0f - front.a);
     }
   });
   return seconds_since(t0) * 1000.0;
@@ -174,7 +187,65 @@ struct Row {
   Resolution res{};
   double mb = 0, build_s = 0, lookup_ms = 0, psnr = 0, psnr_sphere = 0, angle_deg = 0,
          identity_psnr = 0, reflect_psnr = 0, reflect_angle_deg = 0;
+  double cpu_ms = NAN, cpu_psnr = NAN, gpu_ms = NAN, gpu_psnr = NAN;
 };
+
+// A folder of this process's own for the tables the renderer reads, removed at the end.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const auto stamp = Clock::now().time_since_epoch().count();
+    path_ = std::filesystem::temp_directory_path() /
+            ("lfedit-bench-lut-" + std::to_string(::getpid()) + "-" + std::to_string(stamp));
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+constexpr const char* kBgPath = "/lfedit-bench/bg.lf";
+
+// `project(warp(bg, lut(T)) over bg)` through the renderer: the median of `repeats` frames after
+// a warm-up one (start-up, the table's and views' reading, not counted), and the last image.
+double time_render(const std::filesystem::path& table, const LightFieldMap& lfs, Backend backend,
+                   int w, int h, int repeats, Image* image) {
+  const std::string text = std::string("lightfield bg = load(\"") + kBgPath +
+                           "\")\nrender project(warp(bg, lut(\"" + table.string() +
+                           "\")) over bg)\n";
+  RenderOptions ro;
+  ro.width = w;
+  ro.height = h;
+  ro.quiet = true;
+  ro.backend = backend;
+  const Scene scene = parse_scene_text(text, "/lfedit-bench/bench-lut.lfs");
+  SceneNeeds needs = analyze_scene(scene, ro, &lfs);
+  load_needed_views(needs, true);
+  std::vector<double> ms;
+  if (backend == Backend::Cpu) {
+    *image = render_cpu(scene, needs, ro);  // warm-up
+    for (int k = 0; k < repeats; ++k) {
+      RenderStats st;
+      *image = render_cpu(scene, needs, ro, &st);
+      ms.push_back(st.seconds * 1000.0);
+    }
+  } else {
+    RenderStats st;
+    GpuRenderer gpu(scene, needs, ro, &st);
+    *image = gpu.draw(&st);  // warm-up
+    st.draw_ms.clear();
+    for (int k = 0; k < repeats; ++k) *image = gpu.draw(&st);
+    ms = st.draw_ms;
+  }
+  return median(ms);
+}
 
 }  // namespace
 
@@ -184,8 +255,8 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     throw Error("bench lut: unexpected argument '" + args.positional()[0] + "'");
   int w = 256, h = 256;
   if (const auto s = args.value("--size")) parse_size(*s, "--size", &w, &h);
-  const std::vector<Resolution> sizes =
-      parse_sizes(args.value("--sizes").value_or("8,12,16,24,32,48,64x16,64x24,32x48,16x64"));
+  const std::vector<Resolution> sizes = parse_sizes(args.value("--sizes").value_or(
+      "8,12,16,24,32,48,64x16,16x64,96x8,96x10,96x12,128x12,160x16"));
   const bool quiet = args.flag("--quiet");
   // Every resolution checked before the work starts.
   for (const Resolution& r : sizes) {
@@ -197,6 +268,9 @@ int run_bench_lut(const std::vector<std::string>& argv) {
   }
 
   const std::shared_ptr<LightField> bg = background();
+  const LightFieldMap lfs{{kBgPath, bg}};
+  const ScratchDir scratch;
+  std::string gpu_note;  // why the GPU columns are empty, when they are
   const Reference refraction = trace_reference(*bg, w, h, kIor, false);
   const Reference direct = trace_reference(*bg, w, h, 1.0, false);  // index 1: no bending
   const Reference mirror = trace_reference(*bg, w, h, 1.0, true);
@@ -242,6 +316,21 @@ int run_bench_lut(const std::vector<std::string>& argv) {
       row.psnr = psnr_srgb(img.image, refraction.image);
       row.psnr_sphere = masked_psnr(img.image, refraction.image, refraction.hits);
       row.angle_deg = median_angle_deg(img.rays, img.hits, refraction.rays, refraction.hits);
+      // The same table through the renderer, on both backends.
+      const std::filesystem::path file = scratch.path() / "t.lut";
+      write_ray_table(file, t);
+      Image rendered;
+      row.cpu_ms = time_render(file, lfs, Backend::Cpu, w, h, 3, &rendered);
+      row.cpu_psnr = psnr_srgb(rendered, refraction.image);
+      if (gpu_note.empty()) {
+        try {
+          row.gpu_ms = time_render(file, lfs, Backend::Gpu, w, h, 5, &rendered);
+          row.gpu_psnr = psnr_srgb(rendered, refraction.image);
+        } catch (const Error& e) {
+          gpu_note = e.what();
+        }
+      }
+      std::filesystem::remove(file);
     }
     {
       const RayTable t = table_for(1.0, false, nullptr);
@@ -272,19 +361,26 @@ int run_bench_lut(const std::vector<std::string>& argv) {
   t << std::right << std::setw(10) << "nodes" << std::setw(10) << "MB" << std::setw(9) << "build s"
     << std::setw(11) << "lookup ms" << std::setw(11) << "refr dB" << std::setw(12) << "sphere dB"
     << std::setw(11) << "refr deg" << std::setw(11) << "ior1 dB" << std::setw(11) << "mirror dB"
-    << std::setw(12) << "mirror deg\n";
+    << std::setw(11) << "mirror deg" << std::setw(10) << "cpu ms" << std::setw(9) << "cpu dB"
+    << std::setw(10) << "gpu ms" << std::setw(9) << "gpu dB\n";
   for (const Row& r : rows) {
     const std::string name = std::to_string(r.res.positions) + "," + std::to_string(r.res.slopes);
     t << std::setw(10) << name << std::setw(10) << fmt(r.mb, 1) << std::setw(9) << fmt(r.build_s, 2)
       << std::setw(11) << fmt(r.lookup_ms, 1) << std::setw(11) << fmt(r.psnr, 2) << std::setw(12)
       << fmt(r.psnr_sphere, 2) << std::setw(11) << fmt(r.angle_deg, 4) << std::setw(11)
       << fmt(r.identity_psnr, 2) << std::setw(11) << fmt(r.reflect_psnr, 2) << std::setw(11)
-      << fmt(r.reflect_angle_deg, 4) << "\n";
+      << fmt(r.reflect_angle_deg, 4) << std::setw(10) << fmt(r.cpu_ms, 1) << std::setw(9)
+      << fmt(r.cpu_psnr, 2) << std::setw(10) << fmt(r.gpu_ms, 1) << std::setw(9)
+      << fmt(r.gpu_psnr, 2) << "\n";
   }
   t << "\nnodes: positions,slopes per axis. refr/sphere dB: the index-1.5 table image against "
        "the trace, over all pixels / the sphere's; deg: median angle between the table's and "
        "the trace's outgoing rays over the sphere's pixels; lookup ms: the lookup loop (table "
-       "+ background sample per pixel) on the CPU, median of 5.\n";
+       "+ background sample per pixel) on the CPU, median of 5; cpu/gpu: lfedit's renderer "
+       "drawing project(warp(bg, lut(T)) over bg), ms per frame (median of 3 / 5 after a "
+       "warm-up; start-up and reading the table not counted) and PSNR against the trace.\n";
+  if (!gpu_note.empty()) t << "GPU: none (" << gpu_note << ")\n";
+  t << gpu_description() << "\n";
   std::fputs(t.str().c_str(), stdout);
   return 0;
 }

@@ -59,7 +59,7 @@ const char* const kLutUsageText =
     "  --radius R         its radius (> 0)\n"
     "  --ior N            its index of refraction (> 0; not needed with --reflect)\n"
     "  --reflect          a mirror sphere: the ray reflected at the first surface\n"
-    "  --resolution N     nodes per axis, positions and slopes alike (2 .. 4096; default 128,12);\n"
+    "  --resolution N     nodes per axis, positions and slopes alike (2 .. 4096; default 96,10);\n"
     "                     NPOS,NSLOPE sets them apart\n"
     "  --max-angle DEG    rays up to this angle from the table's axis on each axis are covered\n"
     "                     (0 < DEG <= 80; default 30)\n"

@@ -22,7 +22,7 @@ extern const char* const kLutUsageText;  // lut_command.cpp
 
 // `lfedit lut sphere`'s default resolution (positions, slopes): chosen from `lfedit bench lut`
 // (README, "Ray tables").
-inline constexpr int kDefaultLutPositionResolution = 128;
-inline constexpr int kDefaultLutSlopeResolution = 12;
+inline constexpr int kDefaultLutPositionResolution = 96;
+inline constexpr int kDefaultLutSlopeResolution = 10;
 
 }  // namespace lf

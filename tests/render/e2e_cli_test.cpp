@@ -158,7 +158,8 @@ TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
   EXPECT_NE(r.output.find("unsupported output format '.jpg2'"), std::string::npos) << r.output;
 }
 
-const char* kCommands[] = {"ingest", "pack", "info", "render", "demo", "bench", "calib", "matte"};
+const char* kCommands[] = {"ingest", "pack",  "info",  "render", "lut",
+                           "demo",   "bench", "calib", "matte"};
 
 TEST(Cli, HelpListsEveryCommandAndEachCommandsUsage) {
   auto top = run_lfedit("--help");
