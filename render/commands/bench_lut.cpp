@@ -264,7 +264,11 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     o.sphere = Sphere{kSphereCenter, kSphereRadius};
     o.position_resolution = r.positions;
     o.slope_resolution = r.slopes;
-    o.check();
+    try {
+      o.check();
+    } catch (const Error& e) {
+      throw Error(std::string("--sizes: ") + e.what());
+    }
   }
 
   const std::shared_ptr<LightField> bg = background();

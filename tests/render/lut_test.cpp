@@ -845,5 +845,16 @@ TEST(LutCommand, BadOptionsAreNamedAndNothingIsWritten) {
   EXPECT_EQ(files, 0) << "no output and no temporary";
 }
 
+TEST(LutCommand, BenchRunsAndReportsEveryResolution) {
+  const CommandResult r = run_lfedit("bench lut --sizes 6,20x6 --size 48x48 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\n       6,6 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\n      20,6 "), std::string::npos) << r.output;
+  const CommandResult bad = run_lfedit("bench lut --sizes 1 --quiet");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--sizes: --resolution must be within [2, 4096]"), std::string::npos)
+      << bad.output;
+}
+
 }  // namespace
 }  // namespace lf::test
