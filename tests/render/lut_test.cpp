@@ -331,7 +331,15 @@ TEST(LutTable, EveryLineMeetingTheSphereWithinTheAngleIsInside) {
   // The geometric property: the line's crossing of plane A lies within half_width, for lines
   // anywhere up to the radius and at the largest slopes.
   double worst = 0.0;
-  for (const Ray& r : table_rays(t, 20000, 1.0, 1.0, 23)) {
+  std::vector<Ray> lines = table_rays(t, 20000, 1.0, 1.0, 23);
+  // And the extreme ones: at the largest slope on x, touching the sphere where px is largest.
+  for (double sx : {-t.max_slope, t.max_slope})
+    for (double sy : {-t.max_slope, 0.0, t.max_slope}) {
+      const Vec3 dir = sx * t.axis_x + sy * t.axis_y - t.axis_z;
+      const Vec3 h = t.sphere.radius * glm::normalize(t.axis_x + sx * t.axis_z);
+      lines.push_back(Ray{t.center + (1.0 - 1e-12) * h + 2.0 * dir, dir});
+    }
+  for (const Ray& r : lines) {
     const Vec3 o = r.origin - t.center;
     const double dz = glm::dot(r.dir, t.axis_z);
     const double sx = glm::dot(r.dir, t.axis_x) / -dz, sy = glm::dot(r.dir, t.axis_y) / -dz;
@@ -339,8 +347,14 @@ TEST(LutTable, EveryLineMeetingTheSphereWithinTheAngleIsInside) {
                  py = glm::dot(o, t.axis_y) + sy * glm::dot(o, t.axis_z);
     worst = std::max({worst, std::abs(px) / t.half_width, std::abs(py) / t.half_width});
   }
-  EXPECT_LE(worst, 1.0);
-  EXPECT_GT(worst, 0.8) << "the planes are not much larger than needed";
+  // Per axis the bound is radius sqrt(1 + max_slope^2) (px = h.x + sx h.z for the closest point
+  // h, and (1, 0, sx) is orthogonal to the direction); half_width, radius sqrt(1 + 2 s^2), bounds
+  // the distance from the centre and so covers both axes with room to spare.
+  const double s2 = t.max_slope * t.max_slope, tight = std::sqrt((1.0 + s2) / (1.0 + 2.0 * s2));
+  std::printf("  farthest crossing of plane A: %.4f half widths (per-axis bound %.4f)\n", worst,
+              tight);
+  EXPECT_LE(worst, tight + 1e-12);
+  EXPECT_GT(worst, tight - 1e-9) << "the extreme lines reach the bound";
   // And the lookup finds a hit for every line well inside the silhouette.
   int misses = 0;
   for (const Ray& r : table_rays(t, 5000, 0.8, 1.0, 29)) {
