@@ -140,7 +140,8 @@ int run_lut(const std::vector<std::string>& argv) {
   s << "  plane B: 1 m further along -z, slopes within +-" << table.max_slope << " ("
     << o.max_angle_deg << " degrees)\n";
   s << "  resolution: " << table.nx << " x " << table.ny << " positions, " << table.nsx << " x "
-    << table.nsy << " slopes = " << table.node_count() << " nodes\n";
+    << table.nsy << " slopes = " << table.node_count() << " nodes (on the GPU: " << table.nx
+    << " layers of " << 2 * table.nsx << "x" << table.ny * table.nsy << " RGBA32F texels)\n";
   s << "  file: " << std::fixed << std::setprecision(2) << bytes / 1e6 << " MB; hits "
     << std::setprecision(1) << 100.0 * double(hits) / double(table.node_count())
     << "% of the nodes; built in " << std::setprecision(2) << build_s << " s on " << worker_count()
