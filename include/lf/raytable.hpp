@@ -101,14 +101,19 @@ bool sample_ray_table(const RayTable& table, Ray& ray);
 // the line misses the sphere or only grazes it. The result's direction is a unit vector.
 std::optional<Ray> trace_sphere(const Sphere& sphere, double ior, bool reflect, const Ray& ray);
 
+// The default resolution (positions, slopes), chosen from `lfedit bench lut` (README, "Ray
+// tables"): the position axes decide the silhouette, which dominates the error.
+inline constexpr int kDefaultLutPositionResolution = 96;
+inline constexpr int kDefaultLutSlopeResolution = 10;
+
 struct SphereTableOptions {
   Sphere sphere;
   double ior = 1.5;
   bool reflect = false;
-  Vec3 toward{0.0};              // the table's z axis points from the sphere's centre toward here
-  double max_angle_deg = 30.0;   // rays up to this angle from -z (on each axis) are covered
-  int position_resolution = 32;  // nx = ny
-  int slope_resolution = 32;     // nsx = nsy
+  Vec3 toward{0.0};             // the table's z axis points from the sphere's centre toward here
+  double max_angle_deg = 30.0;  // rays up to this angle from -z (on each axis) are covered
+  int position_resolution = kDefaultLutPositionResolution;  // nx = ny
+  int slope_resolution = kDefaultLutSlopeResolution;        // nsx = nsy
   // Throws lf::Error naming the option (`--radius`, `--ior`, `--resolution`, ...) when bad.
   void check() const;
 };

@@ -20,9 +20,4 @@ int run_lut(const std::vector<std::string>& args);     // lut_command.cpp
 int run_bench_lut(const std::vector<std::string>& args);
 extern const char* const kLutUsageText;  // lut_command.cpp
 
-// `lfedit lut sphere`'s default resolution (positions, slopes): chosen from `lfedit bench lut`
-// (README, "Ray tables").
-inline constexpr int kDefaultLutPositionResolution = 96;
-inline constexpr int kDefaultLutSlopeResolution = 10;
-
 }  // namespace lf
