@@ -241,6 +241,29 @@ TEST(Figures, Fig4HasABrightHighlightInTheUpperLeftOfTheBall) {
   EXPECT_GE(psnr_rgba(crop(im, 0, 0, 8, kSize), crop(refracted, 0, 0, 8, kSize)), 60.0);
 }
 
+TEST(Figures, Fig4TablesAreWhatTheCommandsInItsCommentMake) {
+  // The scene's comment gives the `lfedit lut sphere` commands for its tables: they write, byte
+  // for byte, what the demo builds at its default resolution.
+  const FigureScene& f = figures::find_figure("fig4");
+  const std::filesystem::path dir = scratch_dir();
+  int commands = 0;
+  for (size_t at = f.text.find("#   lfedit lut sphere "); at != std::string::npos;
+       at = f.text.find("#   lfedit lut sphere ", at + 1)) {
+    std::string args = f.text.substr(at + 11, f.text.find('\n', at) - at - 11);
+    const size_t out = args.find("-o data/");
+    ASSERT_NE(out, std::string::npos) << args;
+    const std::string name = args.substr(out + 8);
+    args = args.substr(0, out) + "-o '" + (dir / "cli" / name).string() + "' --quiet";
+    std::filesystem::create_directories(dir / "cli");
+    const auto r = run_lfedit(args);
+    ASSERT_EQ(r.exit_code, 0) << args << "\n" << r.output;
+    figures::build_dataset(dir / "demo", name, figures::DataOptions{});
+    EXPECT_EQ(read_text(dir / "cli" / name), read_text(dir / "demo" / name)) << name;
+    ++commands;
+  }
+  EXPECT_EQ(commands, 2);
+}
+
 // The shadow on the wall, where the occluders do not cover it: each pixel's luminance over the
 // unshadowed wall's. The umbra is the wall under ambient light alone (0.3), the penumbra between
 // that and lit; `edges` sums the squared steps of the ratio between neighbouring wall pixels,

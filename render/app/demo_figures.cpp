@@ -156,7 +156,7 @@ void build_ball_table(const std::filesystem::path& file, bool reflect, const Dat
   SphereTableOptions t;
   t.sphere.center = kBallCenter;
   t.sphere.radius = kBallRadius;
-  t.ior = kBallIor;
+  t.ior = reflect ? 1.0 : kBallIor;  // a mirror has no index; 1.0 as `lfedit lut sphere` says
   t.reflect = reflect;
   t.toward = Vec3(0.0);  // the viewer's side
   t.max_angle_deg = o.lut_max_angle;
