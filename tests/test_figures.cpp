@@ -62,6 +62,14 @@ Image render_text_beside(const std::filesystem::path& scene, const std::string& 
   return render_file(file, backend);
 }
 
+// The scene's declarations (everything before its `render`), to render something else from the
+// same light fields, instances and params.
+std::string declarations_of(const FigureScene& f) {
+  const size_t at = f.text.rfind("\nrender ");
+  EXPECT_NE(at, std::string::npos) << f.stem;
+  return f.text.substr(0, at + 1);
+}
+
 double luminance(const Rgba& p) { return 0.2126 * p.r + 0.7152 * p.g + 0.0722 * p.b; }
 
 double luminance_stddev(const Image& im) {
@@ -232,10 +240,9 @@ TEST(Figures, Fig4HasABrightHighlightInTheUpperLeftOfTheBall) {
   EXPECT_LT(by, c);
   // Without the reflection the ball is the wall refracted: no such highlight.
   const Image refracted = render_text_beside(
-      scene,
-      "lightfield bg = load(\"data/background.lf\")\n"
-      "render project((0, 0, 0), plane(center: (0, 0, -1), right: (0.3, 0, 0), up: (0, 0.3, 0)),"
-      " warp(bg, lut(\"data/refr.lut\")) over bg)\n");
+      scene, declarations_of(figures::find_figure("fig4")) +
+                 "render project((0, 0, 0), plane(center: (0, 0, -1), right: (0.3, 0, 0), up: "
+                 "(0, 0.3, 0)), warp(bg, lut(\"data/refr.lut\")) over bg)\n");
   EXPECT_LT(luminance(refracted.at(bx, by)), best - 0.2);
   // Outside the ball both are the wall.
   EXPECT_GE(psnr_rgba(crop(im, 0, 0, 8, kSize), crop(refracted, 0, 0, 8, kSize)), 60.0);
@@ -302,11 +309,7 @@ TEST(Figures, Fig8SoftShadowHasAWiderPenumbraThanTheHardOne) {
   const Image soft = render_file(scene, Backend::Cpu);
   const Image hard = render_file(scene, Backend::Cpu, {"light_radius=0"});
   const std::string head =
-      "lightfield giraffe = load(\"data/giraffe.lf\")\n"
-      "lightfield flower = load(\"data/flower.lf\")\n"
-      "lightfield background = load(\"data/background.lf\")\n"
-      "lightfield occluders = (flower at translate(0.12, -0.02, 0.15)) over (giraffe at "
-      "translate(-0.12, 0, 0))\n"
+      declarations_of(figures::find_figure("fig8")) +
       "plane view = plane(center: (0, 0, -1), right: (0.4, 0, 0), up: (0, 0.4, 0))\n";
   const Image lit = render_text_beside(scene, head +
                                                   "render project((0, 0, 0), view, occluders "
@@ -338,14 +341,9 @@ TEST(Figures, Fig1dShadowsTheWallTableAndFlower) {
   const std::filesystem::path scene = prepare(figures::find_figure("fig1d"));
   const Image shadowed = render_file(scene, Backend::Cpu);
   const Image lit = render_text_beside(
-      scene,
-      "lightfield giraffe = load(\"data/giraffe.lf\")\n"
-      "lightfield flower = load(\"data/flower.lf\")\n"
-      "lightfield table = load(\"data/table.lf\")\n"
-      "lightfield background = load(\"data/background.lf\")\n"
-      "render project((0, 0, 0), plane(center: (0, -0.05, -1), right: (0.38, 0, 0), up: (0, "
-      "0.38, 0)), (giraffe at translate(-0.12, 0, 0.05)) over (flower at translate(0.16, 0, "
-      "-0.3)) over table over background)\n");
+      scene, declarations_of(figures::find_figure("fig1d")) +
+                 "render project((0, 0, 0), plane(center: (0, -0.05, -1), right: (0.38, 0, 0), "
+                 "up: (0, 0.38, 0)), occluder over flower_behind over table over background)\n");
   // Darker somewhere, never brighter: a shadow only takes light away.
   int darker = 0;
   for (size_t i = 0; i < lit.pixels.size(); ++i) {
