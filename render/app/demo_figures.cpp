@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <numbers>
 #include <set>
 
@@ -104,7 +103,7 @@ struct GridCapture {
 };
 
 LightFieldInfo grid_info(const GridCapture& g) {
-  // render_capture's UV rectangle and view positions, with one camera's worth of texels.
+  // render_capture's UV rectangle and view positions (its 1x1 views cost nothing).
   CaptureOptions c;
   c.rows = g.rows;
   c.cols = g.cols;
@@ -319,6 +318,7 @@ void build_dataset(const std::filesystem::path& data_dir, const std::string& nam
     g.st = synth_table().planes[0].rect;
     g.width = 2 * n;
     g.height = n;
+    g.alpha = AlphaMode::Opaque;  // the ST rectangle is the table top: every texel is on it
     g.source = "synthetic:table";
     write_grid_capture(out, synth_table(), g);
   } else if (name == "background.lf") {
