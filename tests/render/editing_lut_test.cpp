@@ -91,13 +91,13 @@ Image render_with(const std::string& text, const LightFieldMap& lfs, Backend bac
 
 class Refraction : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    bg_ = new std::shared_ptr<LightField>(background());
-    dir_ = new std::filesystem::path(scratch_dir());
-  }
-  static void TearDownTestSuite() {
-    delete bg_;
+  static void SetUpTestSuite() { bg_ = new std::shared_ptr<LightField>(background()); }
+  static void TearDownTestSuite() { delete bg_; }
+  // Each test's own folder (CTest runs the tests of a suite side by side).
+  void SetUp() override { dir_ = new std::filesystem::path(scratch_dir()); }
+  void TearDown() override {
     delete dir_;
+    dir_ = nullptr;
   }
 
   // The sphere off the axis, its table at the default resolution.
