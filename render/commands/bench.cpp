@@ -108,28 +108,6 @@ std::string csv_field(const std::string& v) {
   return q + "\"";
 }
 
-// A temporary folder of this process's own (two benchmarks at once do not share one), removed
-// with everything in it when the run ends, by error or not.
-class TempDir {
- public:
-  explicit TempDir(const std::string& what) {
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = std::filesystem::temp_directory_path() /
-            ("lfedit-" + what + "-" + std::to_string(::getpid()) + "-" + std::to_string(stamp));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
 std::string fmt(double v, int precision) {
   if (std::isnan(v)) return "-";
   if (std::isinf(v)) return "inf";

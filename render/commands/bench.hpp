@@ -1,7 +1,11 @@
-// `lfedit bench render`: rendering time against error on both backends. Private to the render
-// commands; not part of the public API.
+// `lfedit bench render`: rendering time against error on both backends, and what the render
+// commands' benchmarks share. Private to the render commands; not part of the public API.
 #pragma once
 
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
 #include <string>
 
 namespace lf {
@@ -14,6 +18,29 @@ struct BenchOptions {
   bool paper_sizes = true;       // also the paper's light field sizes
   std::string hci;               // an HCI cotton folder, for the OpenCV shift-and-sum peer
 };
+
+// A temporary folder of this process's own (two benchmarks at once do not share one), removed
+// with everything in it when the run ends, by error or not.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& what) {
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    path_ = std::filesystem::temp_directory_path() /
+            ("lfedit-" + what + "-" + std::to_string(::getpid()) + "-" + std::to_string(stamp));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 // `lfedit bench render`: rendering time against error on both backends; returns the table.
 std::string bench_render(const BenchOptions& options);
 

@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "args.hpp"
+#include "bench.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/raytable.hpp"
@@ -190,27 +191,6 @@ struct Row {
   double cpu_ms = NAN, cpu_psnr = NAN, gpu_ms = NAN, gpu_psnr = NAN;
 };
 
-// A folder of this process's own for the tables the renderer reads, removed at the end.
-class ScratchDir {
- public:
-  ScratchDir() {
-    const auto stamp = Clock::now().time_since_epoch().count();
-    path_ = std::filesystem::temp_directory_path() /
-            ("lfedit-bench-lut-" + std::to_string(::getpid()) + "-" + std::to_string(stamp));
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
 constexpr const char* kBgPath = "/lfedit-bench/bg.lf";
 
 // `project(warp(bg, lut(T)) over bg)` through the renderer: the median of `repeats` frames after
@@ -273,8 +253,8 @@ int run_bench_lut(const std::vector<std::string>& argv) {
 
   const std::shared_ptr<LightField> bg = background();
   const LightFieldMap lfs{{kBgPath, bg}};
-  const ScratchDir scratch;
-  std::string gpu_note;  // why the GPU columns are empty, when they are
+  const TempDir scratch("bench-lut");  // the tables the renderer reads
+  std::string gpu_note;                // why the GPU columns are empty, when they are
   const Reference refraction = trace_reference(*bg, w, h, kIor, false);
   const Reference direct = trace_reference(*bg, w, h, 1.0, false);  // index 1: no bending
   const Reference mirror = trace_reference(*bg, w, h, 1.0, true);

@@ -77,18 +77,6 @@ constexpr const char* kScreen =
     "(0, 0, 0), plane(center: (0, 0, -1), right: (0.45, 0, 0), "
     "up: (0, 0.45, 0))";
 
-Image render_with(const std::string& text, const LightFieldMap& lfs, Backend backend, int size) {
-  RenderOptions o;
-  o.width = o.height = size;
-  o.quiet = true;
-  o.backend = backend;
-  RenderStats stats;
-  Image im = render_scene_text(text, "/mem/editing.lfs", lfs, o, &stats);
-  EXPECT_EQ(stats.nonfinite_fixed, 0);
-  EXPECT_TRUE(all_finite(im));
-  return im;
-}
-
 class Refraction : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { bg_ = new std::shared_ptr<LightField>(background()); }
@@ -140,8 +128,8 @@ TEST_F(Refraction, MatchesATracedSphereOnBothBackends) {
   const int size = 96;
   const std::string text = scene(table(1.5));
   const Image ref = reference(1.5, size);
-  const Image cpu = render_with(text, lfs(), Backend::Cpu, size);
-  const Image gpu = render_with(text, lfs(), Backend::Gpu, size);
+  const Image cpu = render_backend(text, lfs(), Backend::Cpu, size);
+  const Image gpu = render_backend(text, lfs(), Backend::Gpu, size);
   const double p_cpu = psnr_rgba(cpu, ref), p_gpu = psnr_rgba(gpu, ref);
   std::printf("refraction at the default resolution: CPU %.2f dB, GPU %.2f dB against the trace\n",
               p_cpu, p_gpu);
@@ -149,7 +137,7 @@ TEST_F(Refraction, MatchesATracedSphereOnBothBackends) {
   EXPECT_GE(p_gpu, 30.0);
   EXPECT_GE(psnr_rgba(gpu, cpu), 45.0);
   // The sphere does bend the picture: the direct view is far from the refracted one.
-  const Image direct = render_with(
+  const Image direct = render_backend(
       "lightfield bg = load(\"/mem/bg.lf\")\nrender project(" + std::string(kScreen) + ", bg)\n",
       lfs(), Backend::Cpu, size);
   EXPECT_LT(psnr_rgba(direct, ref), 25.0);
@@ -157,12 +145,12 @@ TEST_F(Refraction, MatchesATracedSphereOnBothBackends) {
 
 TEST_F(Refraction, IndexOneIsTheDirectImage) {
   const int size = 96;
-  const Image direct = render_with(
+  const Image direct = render_backend(
       "lightfield bg = load(\"/mem/bg.lf\")\nrender project(" + std::string(kScreen) + ", bg)\n",
       lfs(), Backend::Cpu, size);
   const std::string text = scene(table(1.0));
-  const Image cpu = render_with(text, lfs(), Backend::Cpu, size);
-  const Image gpu = render_with(text, lfs(), Backend::Gpu, size);
+  const Image cpu = render_backend(text, lfs(), Backend::Cpu, size);
+  const Image gpu = render_backend(text, lfs(), Backend::Gpu, size);
   std::printf("index 1.0: CPU %.2f dB, GPU %.2f dB against the direct image\n",
               psnr_rgba(cpu, direct), psnr_rgba(gpu, direct));
   EXPECT_GE(psnr_rgba(cpu, direct), 40.0);
@@ -173,8 +161,8 @@ TEST_F(Refraction, IndexOnePointFiveInvertsTheBackground) {
   // Along the row through the sphere's centre, the blue ramp (blue grows with X on the
   // background) rises in the direct view and falls through the ball: the image is inverted.
   const int size = 96;
-  const Image cpu = render_with(scene(table(1.5)), lfs(), Backend::Cpu, size);
-  const Image direct = render_with(scene(table(1.0)), lfs(), Backend::Cpu, size);
+  const Image cpu = render_backend(scene(table(1.5)), lfs(), Backend::Cpu, size);
+  const Image direct = render_backend(scene(table(1.0)), lfs(), Backend::Cpu, size);
   // The sphere's centre seen from the eye, in pixels.
   const double cx = (kX / -kZ / 0.45 + 1.0) * 0.5 * size, cy = (1.0 - kY / -kZ / 0.45) * 0.5 * size;
   const double rad = (kR / -kZ) / 0.45 * 0.5 * size;
@@ -219,10 +207,10 @@ TEST_F(Refraction, ReflectionTableAddsAHighlightWhereTheSphereIs) {
       std::string(kScreen) + ", apply(add, warp(bg, lut(\"" + table(1.5) +
       "\")), warp(env at rotate(axis: (0, 1, 0), degrees: 180), lut(\"" + refl + "\"))) over bg)\n";
   const int size = 64;
-  const Image cpu = render_with(text, m, Backend::Cpu, size);
-  const Image gpu = render_with(text, m, Backend::Gpu, size);
+  const Image cpu = render_backend(text, m, Backend::Cpu, size);
+  const Image gpu = render_backend(text, m, Backend::Gpu, size);
   EXPECT_GE(psnr_rgba(gpu, cpu), 45.0);
-  const Image refr = render_with(scene(table(1.5)), lfs(), Backend::Cpu, size);
+  const Image refr = render_backend(scene(table(1.5)), lfs(), Backend::Cpu, size);
   // Brighter than the refraction alone somewhere on the sphere, never outside it.
   int brighter = 0, outside = 0;
   const double cx = (kX / -kZ / 0.45 + 1.0) * 0.5 * size, cy = (1.0 - kY / -kZ / 0.45) * 0.5 * size;
@@ -247,15 +235,16 @@ TEST_F(Refraction, BadTablesAreReportedAtTheLut) {
     std::string bytes((std::istreambuf_iterator<char>(in)), {});
     std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
-  std::string e = error_of([&] { render_with(scene(cut), lfs(), Backend::Cpu, 8); });
-  EXPECT_NE(e.find("editing.lfs:2:"), std::string::npos) << e;
+  std::string e = error_of([&] { render_backend(scene(cut), lfs(), Backend::Cpu, 8); });
+  EXPECT_NE(e.find("scene.lfs:2:"), std::string::npos) << e;
   EXPECT_NE(e.find("cut.lut"), std::string::npos) << e;
-  e = error_of([&] { render_with(scene((*dir_ / "none.lut").string()), lfs(), Backend::Cpu, 8); });
+  e = error_of(
+      [&] { render_backend(scene((*dir_ / "none.lut").string()), lfs(), Backend::Cpu, 8); });
   EXPECT_NE(e.find("none.lut"), std::string::npos) << e;
 }
 
 TEST_F(Refraction, ExplainListsTheTableAndReadsNothingElse) {
-  Scene s = parse_scene_text(scene(table(1.5)), "/mem/editing.lfs");
+  Scene s = parse_scene_text(scene(table(1.5)), "/mem/scene.lfs");
   RenderOptions o;
   o.backend = Backend::Cpu;
   LightFieldMap m = lfs();
@@ -311,8 +300,8 @@ TEST_F(Shadows, HardShadowMatchesTheAnalyticOutline) {
   const Vec3 light(0.6, 0.8, 0.5);
   const std::string text = scene("(0.6, 0.8, 0.5)", false);
   const int size = 128;
-  const Image cpu = render_with(text, *lfs_, Backend::Cpu, size);
-  const Image gpu = render_with(text, *lfs_, Backend::Gpu, size);
+  const Image cpu = render_backend(text, *lfs_, Backend::Cpu, size);
+  const Image gpu = render_backend(text, *lfs_, Backend::Gpu, size);
   EXPECT_GE(psnr_rgba(gpu, cpu), 45.0);
   const Rect screen = Rect::from_center(Vec3(0, 0, -1), Vec3(0.4, 0, 0), Vec3(0, 0.4, 0));
   for (const Image* im : {&cpu, &gpu}) {
@@ -343,7 +332,7 @@ TEST_F(Shadows, SoftShadowPenumbraGrowsWithTheLight) {
     const std::string lens = "disk(center: (0.6, 0.8, 0.5), right: (" + e + ", 0, 0), up: (0, " +
                              e + ", 0), samples: 48)";
     const std::string text = scene(lens, true);
-    const Image cpu = render_with(text, *lfs_, Backend::Cpu, size);
+    const Image cpu = render_backend(text, *lfs_, Backend::Cpu, size);
     int penumbra = 0, umbra = 0;
     for (const auto& p : cpu.pixels) {
       penumbra += p.a > 0.05f && p.a < 0.95f;
@@ -354,7 +343,7 @@ TEST_F(Shadows, SoftShadowPenumbraGrowsWithTheLight) {
     EXPECT_GT(penumbra, last_penumbra);
     last_penumbra = penumbra;
     if (extent == 0.15) {
-      const Image gpu = render_with(text, *lfs_, Backend::Gpu, size);
+      const Image gpu = render_backend(text, *lfs_, Backend::Gpu, size);
       EXPECT_GE(psnr_rgba(gpu, cpu), 45.0);
     }
   }
@@ -366,7 +355,7 @@ TEST_F(Shadows, ReceiverGivesOnlyItsPlane) {
   Scene s = parse_scene_text(
       "lightfield wall = load(\"/mem/wall.lf\")\nlightfield card = load(\"/mem/card.lf\")\n"
       "render project(warp(card, to_light(light: (0, 1, 0), receiver: wall)))\n",
-      "/mem/editing.lfs");
+      "/mem/scene.lfs");
   RenderOptions o;
   o.backend = Backend::Cpu;
   SceneNeeds needs = analyze_scene(s, o, lfs_);
@@ -377,9 +366,9 @@ TEST_F(Shadows, ReceiverGivesOnlyItsPlane) {
     parse_scene_text(
         "lightfield wall = load(\"/mem/wall.lf\")\nlightfield card = load(\"/mem/card.lf\")\n"
         "render project(warp(card, to_light(light: (0, 1, 0), receiver: card over wall)))\n",
-        "/mem/editing.lfs");
+        "/mem/scene.lfs");
   });
-  EXPECT_NE(e.find("editing.lfs:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("scene.lfs:3:"), std::string::npos) << e;
   EXPECT_NE(e.find("receiver needs a loaded light field"), std::string::npos) << e;
 }
 

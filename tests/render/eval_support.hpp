@@ -71,6 +71,22 @@ inline Image render_text(const std::string& text, const LightFieldMap& lfs, int 
   return im;
 }
 
+// Renders scene text over light fields in memory on either backend, size x size, asserting that
+// no pixel had to be cleared for being non-finite.
+inline Image render_backend(const std::string& text, const LightFieldMap& lfs, Backend backend,
+                            int size = 32, int max_layers = 0) {
+  RenderOptions o;
+  o.width = o.height = size;
+  o.quiet = true;
+  o.backend = backend;
+  o.max_layers = max_layers;
+  RenderStats stats;
+  Image im = render_scene_text(text, "/mem/scene.lfs", lfs, o, &stats);
+  EXPECT_EQ(stats.nonfinite_fixed, 0);
+  EXPECT_TRUE(all_finite(im));
+  return im;
+}
+
 // The pinhole through the ST plane from the centre of the array.
 inline const char* kPinhole =
     "project((0, 0, 0), plane(center: (0, 0, -1), right: (0.5, 0, 0), up: (0, 0.5, 0)), ";

@@ -9,19 +9,6 @@
 namespace lf::test {
 namespace {
 
-Image render_backend(const std::string& text, const LightFieldMap& lfs, Backend backend,
-                     int size = 32, int max_layers = 0) {
-  RenderOptions o;
-  o.width = o.height = size;
-  o.quiet = true;
-  o.backend = backend;
-  o.max_layers = max_layers;
-  RenderStats stats;
-  Image im = render_scene_text(text, "/mem/gpu.lfs", lfs, o, &stats);
-  EXPECT_EQ(stats.nonfinite_fixed, 0);
-  return im;
-}
-
 // The same capture stored as 8-bit sRGB (as real light fields are) and as float.
 std::shared_ptr<LightField> srgb_lightfield(const SynthScene& scene, int grid, int res) {
   CaptureOptions c;
@@ -239,7 +226,7 @@ TEST(GpuBackend, RefusesALensDependingOnASumVariableAtItsPlace) {
       "samples: 4)) project(j, plane(center: (0,0,-1), right: (0.5,0,0), up: (0,0.5,0)), S)\n";
   const std::string e = error_of([&] { render_backend(text, lfs, Backend::Gpu, 8); });
   // The inner sum's lens, `disk(` at line 2, column 38.
-  EXPECT_NE(e.find("/mem/gpu.lfs:2:38: error: the GPU backend needs lenses that do not depend on "
+  EXPECT_NE(e.find("/mem/scene.lfs:2:38: error: the GPU backend needs lenses that do not depend on "
                    "an enclosing sum's variable"),
             std::string::npos)
       << e;
