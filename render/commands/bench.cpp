@@ -37,6 +37,20 @@
 
 namespace lf {
 
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::string fmt(double v, int precision) {
+  if (std::isnan(v)) return "-";
+  if (std::isinf(v)) return "inf";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << v;
+  return s.str();
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -54,11 +68,6 @@ std::string plane_text(double z, double half) {
   s << std::setprecision(17) << "plane(center: (0, 0, " << -z << "), right: (" << half
     << ", 0, 0), up: (0, " << half << ", 0))";
   return s.str();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 // Times a scene on one backend: the median of `repeats` frames after a warm-up frame, on either
@@ -106,14 +115,6 @@ std::string csv_field(const std::string& v) {
   std::string q = "\"";
   for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
-}
-
-std::string fmt(double v, int precision) {
-  if (std::isnan(v)) return "-";
-  if (std::isinf(v)) return "inf";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(precision) << v;
-  return s.str();
 }
 
 struct LfSize {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace lf {
 
@@ -18,6 +19,11 @@ struct BenchOptions {
   bool paper_sizes = true;       // also the paper's light field sizes
   std::string hci;               // an HCI cotton folder, for the OpenCV shift-and-sum peer
 };
+
+// The middle value (the upper of the two middle ones for an even count); NaN for none.
+double median(std::vector<double> v);
+// A table cell: fixed-point with `precision` digits, "-" for NaN (not measured), "inf".
+std::string fmt(double v, int precision);
 
 // A temporary folder of this process's own (two benchmarks at once do not share one), removed
 // with everything in it when the run ends, by error or not.
