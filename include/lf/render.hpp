@@ -38,6 +38,11 @@ struct RenderOptions {
   // GPU: the most light field samples one draw call may take (pixels x lens samples); larger
   // frames are split into passes and tiles so that no draw runs long enough to trip a watchdog.
   long long max_samples_per_draw = 1LL << 26;
+  // GPU: frames whose eyes all sit on the light field's camera plane (a refocus through cameras,
+  // a disk on the camera plane, a pinhole at or between cameras) are drawn as a list of texture
+  // taps, one per camera per lens sample (the direct path, render/gpu/gpu_direct.hpp); false
+  // draws every frame with the general program (tests compare the two).
+  bool direct_path = true;
   // Throws lf::Error naming the first bad field.
   void check() const;
 };
@@ -102,6 +107,9 @@ struct RenderStats {
   double context_ms = 0.0, upload_ms = 0.0, compile_ms = 0.0;
   std::vector<double> draw_ms;
   int passes = 0;  // draw calls per frame (lens passes x output tiles)
+  // GPU: texture taps per pixel of the last frame where the direct path drew it; 0 where the
+  // general program did.
+  long long taps_per_pixel = 0;
 };
 
 // Renders the scene's render expression on the CPU. `needs` must come from analyze_scene and

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -15,6 +16,7 @@
 #include "glsl_check.hpp"
 #include "glsl_gen.hpp"
 #include "gpu_context.hpp"
+#include "gpu_direct.hpp"
 #include "gpu_texture.hpp"
 #include "lf/error.hpp"
 #include "lf/render.hpp"
@@ -61,11 +63,19 @@ struct GpuRenderer::Impl {
   std::unique_ptr<gpu::RenderTarget> target;
   long long bytes_uploaded = 0;
   int passes = 0;
+  // The direct path (gpu_direct.hpp): its plan when the render expression has its shape, its two
+  // programs (affine, projective; compiled when first needed) and the uniform buffer of taps.
+  std::optional<gpu::DirectPlan> direct;
+  std::map<std::string, unsigned> direct_programs;  // by source; the last frames' chunks
+  std::vector<unsigned> direct_frame_programs;      // the current frame's chunks, in order
+  int direct_texture = -1;         // index into textures of the light field it reads
+  long long direct_taps_last = 0;  // taps per pixel of the last direct frame (0: general)
 
   ~Impl() {
     if (!context) return;
     context->make_current();
     for (const auto& [key, p] : program_cache) glDeleteProgram(p);
+    for (const auto& [key, p] : direct_programs) glDeleteProgram(p);
     if (!lens_buffers.empty()) glDeleteBuffers(GLsizei(lens_buffers.size()), lens_buffers.data());
     if (!fast_buffers.empty()) glDeleteBuffers(GLsizei(fast_buffers.size()), fast_buffers.data());
     target.reset();
@@ -116,10 +126,112 @@ struct GpuRenderer::Impl {
     if (stats) stats->upload_ms = ms_since(t0);
 
     // The program: user functions checked on their own (errors at their scene place), the whole
-    // program by glslang, then by the driver.
+    // program by glslang, then by the driver. Where the direct path draws the first frame, its
+    // program is the one compiled; the general one waits for a frame that needs it.
     t0 = Clock::now();
-    build_program();
+    detail::EvalContext cx{scene, needs, true};
+    if (options.direct_path) {
+      direct = gpu::plan_direct(cx, *scene->render);
+      if (direct && !bindings[size_t(direct->lightfield)].lf) direct.reset();
+    }
+    std::optional<gpu::DirectFrame> first;
+    if (direct) first = direct_frame(cx);
+    if (first)
+      direct_compile(*first);
+    else
+      build_program();
     if (stats) stats->compile_ms = ms_since(t0);
+  }
+
+  std::optional<gpu::DirectFrame> direct_frame(const detail::EvalContext& cx) {
+    const auto& b = bindings[size_t(direct->lightfield)];
+    return gpu::direct_taps(cx, *direct, *b.lf, b.layout);
+  }
+
+  // The chunks' programs of a frame (kDirectMaxTaps taps a program, fewer where
+  // max_samples_per_draw asks), compiled unless an earlier frame had the same; the programs no
+  // chunk of this frame uses are dropped once there are many.
+  void direct_compile(const gpu::DirectFrame& frame) {
+    const auto& b = bindings[size_t(direct->lightfield)];
+    const size_t per = direct_taps_per_draw();
+    std::set<unsigned> used;
+    direct_frame_programs.clear();
+    for (size_t begin = 0; begin < frame.taps.size(); begin += per) {
+      const size_t end = std::min(frame.taps.size(), begin + per);
+      const std::string source = gpu::direct_program_source(frame, begin, end, b.layout, b.unit);
+      unsigned& p = direct_programs[source];
+      if (!p) {
+        std::string log;
+        p = gpu::compile_program(gpu::fullscreen_vertex_shader(), source, &log);
+        if (!p)
+          internal_error(
+              __FILE__, __LINE__,
+              "the GL driver refused the direct path's program:\n" + log + "\n" + numbered(source));
+      }
+      direct_frame_programs.push_back(p);
+      used.insert(p);
+    }
+    if (direct_programs.size() > 64)
+      for (auto it = direct_programs.begin(); it != direct_programs.end();) {
+        if (used.count(it->second)) {
+          ++it;
+        } else {
+          glDeleteProgram(it->second);
+          it = direct_programs.erase(it);
+        }
+      }
+    int t = 0;
+    for (size_t i = 0; i < bindings.size(); ++i) {
+      if (!bindings[i].lf) continue;
+      if (int(i) == direct->lightfield) direct_texture = t;
+      ++t;
+    }
+    gpu::check_gl("compiling the direct path's programs");
+  }
+
+  // The output tile side and the taps one draw may take under max_samples_per_draw.
+  int direct_tile() const {
+    const long long budget = std::max(1LL, options.max_samples_per_draw);
+    int tile = std::max(options.width, options.height);
+    while (tile > 64 && (long long)tile * tile > budget) tile /= 2;
+    return tile;
+  }
+  size_t direct_taps_per_draw() const {
+    const int tile = direct_tile();
+    const long long tile_pixels =
+        (long long)std::min(tile, options.width) * std::min(tile, options.height);
+    return size_t(std::clamp<long long>(std::max(1LL, options.max_samples_per_draw) / tile_pixels,
+                                        1, gpu::kDirectMaxTaps));
+  }
+
+  // Draws a frame from its list of taps: one draw per chunk per output tile, added by blending.
+  void draw_direct(const gpu::DirectFrame& frame, int w, int h) {
+    direct_compile(frame);
+    const auto& b = bindings[size_t(direct->lightfield)];
+    glActiveTexture(GLenum(GL_TEXTURE0 + b.unit));
+    glBindTexture(GL_TEXTURE_2D_ARRAY, textures[size_t(direct_texture)].id());
+    const int tile = direct_tile();
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE);
+    glEnable(GL_SCISSOR_TEST);
+    passes = 0;
+    for (unsigned p : direct_frame_programs) {
+      glUseProgram(p);
+      GLint size_loc = glGetUniformLocation(p, "u_size");
+      if (size_loc >= 0) glUniform2f(size_loc, float(w), float(h));
+      for (int y0 = 0; y0 < h; y0 += tile)
+        for (int x0 = 0; x0 < w; x0 += tile) {
+          const int th = std::min(tile, h - y0), tw = std::min(tile, w - x0);
+          glScissor(x0, h - y0 - th, tw, th);
+          gpu::draw_fullscreen();
+          ++passes;
+        }
+    }
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_BLEND);
+    gpu::check_gl("drawing the direct path");
+    direct_taps_last = (long long)frame.taps.size();
   }
 
   std::vector<detail::LensSample> samples_of(const detail::EvalContext& cx,
@@ -288,9 +400,22 @@ struct GpuRenderer::Impl {
 
   Image draw(RenderStats* stats) {
     context->make_current();
+    const int w = options.width, h = options.height;
+    if (direct) {
+      auto t0 = Clock::now();
+      detail::EvalContext cx{scene, needs, true};
+      if (auto frame = direct_frame(cx)) {
+        if (!target || target->width() != w || target->height() != h)
+          target = std::make_unique<gpu::RenderTarget>(w, h);
+        target->bind();
+        target->clear();
+        draw_direct(*frame, w, h);
+        return finish_frame(t0, stats);
+      }
+    }
+    direct_taps_last = 0;
     build_program();  // params may have moved an eye off a camera plane
     auto t0 = Clock::now();
-    const int w = options.width, h = options.height;
     if (!target || target->width() != w || target->height() != h)
       target = std::make_unique<gpu::RenderTarget>(w, h);
     target->bind();
@@ -358,6 +483,13 @@ struct GpuRenderer::Impl {
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_BLEND);
     gpu::check_gl("drawing");
+    return finish_frame(t0, stats);
+  }
+
+  // Reads the frame back, clears what is not finite, and fills the frame's stats.
+  Image finish_frame(Clock::time_point t0, RenderStats* stats) {
+    const long long per_pixel = std::max(1LL, needs->lens_samples_per_pixel);
+    const int w = options.width, h = options.height;
     Image out = target->read();
     double ms = ms_since(t0);
     long long fixed = 0;
@@ -373,6 +505,7 @@ struct GpuRenderer::Impl {
       stats->seconds = ms / 1000.0;
       stats->rays = (long long)w * h * per_pixel;
       stats->nonfinite_fixed += fixed;
+      stats->taps_per_pixel = direct_taps_last;
     }
     return out;
   }
@@ -436,8 +569,15 @@ std::string GpuRenderer::explain() const {
   s << "  bytes uploaded: " << gpu::describe_bytes(m.bytes_uploaded) << "\n";
   s << "  operators compiled in:";
   for (const auto& op : m.program.operators) s << " " << op;
-  s << "\n  shader: " << m.program.source.size() << " characters, "
-    << std::count(m.program.source.begin(), m.program.source.end(), '\n') << " lines\n";
+  if (m.program.source.empty()) {
+    s << "\n  general program: not compiled (no frame has needed it)\n";
+  } else {
+    s << "\n  shader: " << m.program.source.size() << " characters, "
+      << std::count(m.program.source.begin(), m.program.source.end(), '\n') << " lines\n";
+  }
+  if (m.direct_taps_last)
+    s << "  direct path: " << m.direct_taps_last
+      << " texture taps per pixel (eyes on the camera plane: one tap per camera per sample)\n";
   if (m.passes) s << "  draw calls per frame: " << m.passes << "\n";
   return s.str();
 }

@@ -235,7 +235,8 @@ TEST(GpuBackend, RefusesALensDependingOnASumVariableAtItsPlace) {
 }
 
 // Renders on the GPU with at most `budget` samples a draw; the draw calls of the frame in
-// `passes`.
+// `passes`. The general program's passes: the direct path splits its own way
+// (gpu_direct_test.cpp).
 Image render_split(const std::string& text, const LightFieldMap& lfs, int size, long long budget,
                    int* passes) {
   RenderOptions o;
@@ -243,6 +244,7 @@ Image render_split(const std::string& text, const LightFieldMap& lfs, int size, 
   o.quiet = true;
   o.backend = Backend::Gpu;
   o.max_samples_per_draw = budget;
+  o.direct_path = false;
   RenderStats stats;
   Image im = render_scene_text(text, "/mem/split.lfs", lfs, o, &stats);
   *passes = stats.passes;
