@@ -21,8 +21,10 @@
 namespace lf {
 
 // Texel formats of a light field texture. Colour of the 8-bit and BC formats is sRGB-encoded
-// premultiplied, alpha linear; Rgba32F holds linear premultiplied floats.
-enum class TextureFormat { Bc1Srgb, Bc3Srgb, Rgba8Srgb, Rgba32F };
+// premultiplied, alpha linear; Rgba32F holds linear premultiplied floats, Rgba16 the same as
+// 16-bit unsigned normalised integers (only in GPU memory: the decoded form of 8-bit sRGB views
+// on a software rasterizer, which samples it faster than sRGB8; never in a file).
+enum class TextureFormat { Bc1Srgb, Bc3Srgb, Rgba8Srgb, Rgba32F, Rgba16 };
 
 // "bc1", "bc3", "rgba8", "rgba32f": the name lightfield.json and the command line use.
 const char* format_name(TextureFormat f);

@@ -63,6 +63,7 @@ uint32_t dfd_model(TextureFormat f) {
     case TextureFormat::Rgba8Srgb:
       return kModelRgbsda;
     case TextureFormat::Rgba32F:
+    case TextureFormat::Rgba16:
       break;  // not written to KTX2 files
   }
   internal_error(__FILE__, __LINE__, "unknown texture format");
@@ -83,6 +84,7 @@ std::vector<DfdSample> dfd_samples(TextureFormat f) {
               {16, 7, kChannelBlue, 0, 255},
               {24, 7, kChannelAlpha | kQualifierLinear, 0, 255}};
     case TextureFormat::Rgba32F:
+    case TextureFormat::Rgba16:
       break;  // not written to KTX2 files
   }
   internal_error(__FILE__, __LINE__, "unknown texture format");
@@ -352,6 +354,7 @@ int vk_format(TextureFormat f) {
     case TextureFormat::Rgba8Srgb:
       return 43;  // VK_FORMAT_R8G8B8A8_SRGB
     case TextureFormat::Rgba32F:
+    case TextureFormat::Rgba16:
       break;  // not written to KTX2 files
   }
   internal_error(__FILE__, __LINE__, "unknown texture format");

@@ -24,6 +24,7 @@ constexpr FormatFacts kFormats[] = {
     {TextureFormat::Bc3Srgb, "bc3", 4, 16, true},
     {TextureFormat::Rgba8Srgb, "rgba8", 1, 4, true},
     {TextureFormat::Rgba32F, "rgba32f", 1, 16, false},
+    {TextureFormat::Rgba16, "rgba16", 1, 8, false},
 };
 
 const FormatFacts& facts(TextureFormat f) {

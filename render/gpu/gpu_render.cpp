@@ -110,6 +110,7 @@ struct GpuRenderer::Impl {
         b.layout =
             gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
         textures.push_back(gpu::ArrayTexture::upload(name, *need.lf, b.layout, context->info()));
+        b.layout = textures.back().layout();  // the same places, in the format it chose
       }
       bytes_uploaded += textures.back().bytes_uploaded();
     }
@@ -554,6 +555,8 @@ std::string GpuRenderer::explain() const {
       << b.layout.layers << " layers of " << b.layout.layer_width << "x" << b.layout.layer_height
       << (b.lf->packed()
               ? std::string(" (packed ") + format_name(b.layout.format) + ", uploaded as stored)"
+          : b.layout.format == TextureFormat::Rgba16
+              ? std::string(" (rgba16: 8-bit sRGB decoded for a software rasterizer)")
               : std::string());
     if (b.layout.slots_per_layer() > 1)
       s << " (" << b.layout.tiles_x << "x" << b.layout.tiles_y << " tiles, gutter "

@@ -6,15 +6,32 @@
 #include <GL/glcorearb.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstring>
 #include <utility>
 
 #include "gpu_context.hpp"
 #include "lf/error.hpp"
+#include "lf/image.hpp"
 
 namespace lf::gpu {
 
 namespace {
+
+// 8-bit codes as 16-bit unsigned normalised integers: colour decoded from sRGB (LightField's
+// table), alpha as it is (code * 257).
+std::array<uint16_t, 256> srgb8_to_unorm16() {
+  std::array<uint16_t, 256> t{};
+  const float* linear = srgb8_to_linear_table();
+  for (int c = 0; c < 256; ++c) t[size_t(c)] = uint16_t(std::lround(double(linear[c]) * 65535.0));
+  return t;
+}
+std::array<uint16_t, 256> unorm8_to_16() {
+  std::array<uint16_t, 256> t{};
+  for (int c = 0; c < 256; ++c) t[size_t(c)] = uint16_t(c * 257);
+  return t;
+}
 
 // Bilinear within a layer, no mipmaps, edges clamped: how every light field texture is sampled.
 void set_view_sampling(GLuint id) {
@@ -174,7 +191,8 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
       texture.format_ = GL_SRGB8_ALPHA8;
       break;
     case TextureFormat::Rgba32F:
-      internal_error(__FILE__, __LINE__, "a packed RGBA32F texture");
+    case TextureFormat::Rgba16:
+      internal_error(__FILE__, __LINE__, "a packed RGBA32F or RGBA16 texture");
   }
   const long long bytes = p.bytes();
   if (const long long limit = memory_limit(device); limit > 0 && bytes > limit)
@@ -275,12 +293,18 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
            "ArrayTexture::upload: inconsistent layout sizes");
 
   const bool srgb8 = info.color_space == ColorSpace::Srgb;
+  // A software rasterizer samples 16-bit linear texels some 2.5 times faster than it decodes
+  // sRGB8 ones (llvmpipe, 81 taps at 512²): there the views go up decoded, 16 bits a channel,
+  // at twice the memory. The decoded values are within 7.7e-6 of LightField's.
+  const bool wide = srgb8 && device.software;
   ArrayTexture texture;
-  texture.format_ = srgb8 ? GL_SRGB8_ALPHA8 : GL_RGBA32F;
+  texture.format_ = wide ? GL_RGBA16 : srgb8 ? GL_SRGB8_ALPHA8 : GL_RGBA32F;
   texture.layout_ = layout;
-  texture.layout_.format = srgb8 ? TextureFormat::Rgba8Srgb : TextureFormat::Rgba32F;
+  texture.layout_.format = wide    ? TextureFormat::Rgba16
+                           : srgb8 ? TextureFormat::Rgba8Srgb
+                                   : TextureFormat::Rgba32F;
   const TextureLayout& L = texture.layout_;
-  const GLenum type = srgb8 ? GL_UNSIGNED_BYTE : GL_FLOAT;
+  const GLenum type = wide ? GL_UNSIGNED_SHORT : srgb8 ? GL_UNSIGNED_BYTE : GL_FLOAT;
 
   std::vector<bool> slot_used(size_t(L.layers) * size_t(L.slots_per_layer()), false);
   for (size_t v = 0; v < L.slot_of_view.size(); ++v) {
@@ -318,6 +342,7 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
   reset_unpack_state();
   std::vector<uint8_t> tile8;
   std::vector<float> tile32;
+  std::vector<uint16_t> tile16;
   const long long tile_bytes = (long long)L.tile_width * L.tile_height * block_bytes(L.format);
   for (size_t v = 0; v < L.slot_of_view.size(); ++v) {
     const int slot = L.slot_of_view[v];
@@ -332,6 +357,14 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
     } else {
       build_tile(t.linear.data(), L.view_width, L.view_height, L.gutter, &tile32);
       pixels = tile32.data();
+    }
+    if (wide) {
+      const auto* p8 = static_cast<const uint8_t*>(pixels);
+      const size_t n = size_t(tile_bytes / block_bytes(L.format)) * 4;
+      tile16.resize(n);
+      static const std::array<uint16_t, 256> colour = srgb8_to_unorm16(), alpha = unorm8_to_16();
+      for (size_t k = 0; k < n; ++k) tile16[k] = (k & 3) == 3 ? alpha[p8[k]] : colour[p8[k]];
+      pixels = tile16.data();
     }
     const TextureAddress a = address_of_slot(L, slot);
     glTextureSubImage3D(texture.id_, 0, a.tile.x, a.tile.y, a.layer, a.tile.width, a.tile.height, 1,

@@ -51,6 +51,7 @@ Expected expected_for(TextureFormat f) {
     case TextureFormat::Rgba8Srgb:
       return {43, 1, 1, 4, {0x00, 0x01, 0x02, 0x1F}, 8};
     case TextureFormat::Rgba32F:
+    case TextureFormat::Rgba16:
       break;  // never in a KTX2 file
   }
   return {};

@@ -301,12 +301,17 @@ TEST(Cli, ExplainOnTheGpuReportsDeviceUploadsOperatorsShaderAndDraws) {
   auto r = run_lfedit("render '" + scene.string() + "' -o '" + (dir / "out.png").string() +
                       "' --size 8x8 --explain --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // A pinhole at the centre camera of 3x3 views of 8x8 reads one view: 8 x 8 sRGB texels.
-  for (const char* part :
-       {"backend: gpu\ngpu:\n  GPU: ", "\n    reached via:  ",
-        "\n  texture of s: 1 of 9 views uploaded, 1 layers of 8x8, 256 B\n",
-        "\n  bytes uploaded: 256 B\n", "\n  operators compiled in: over project\n",
-        "\n  draw calls per frame: 1\n"})
+  // A pinhole at the centre camera of 3x3 views of 8x8 reads one view: 8 x 8 sRGB texels, 4
+  // bytes each (8 on a software rasterizer, decoded to 16 bits a channel).
+  const bool software = r.output.find("rgba16: 8-bit sRGB decoded") != std::string::npos;
+  for (const std::string& part :
+       {std::string("backend: gpu\ngpu:\n  GPU: "), std::string("\n    reached via:  "),
+        std::string("\n  texture of s: 1 of 9 views uploaded, 1 layers of 8x8") +
+            (software ? " (rgba16: 8-bit sRGB decoded for a software rasterizer), 512 B\n"
+                      : ", 256 B\n"),
+        std::string("\n  bytes uploaded: ") + (software ? "512 B\n" : "256 B\n"),
+        std::string("\n  operators compiled in: over project\n"),
+        std::string("\n  draw calls per frame: 1\n")})
     EXPECT_NE(r.output.find(part), std::string::npos) << part << " not in: " << r.output;
   const size_t shader = r.output.find("\n  shader: ");
   ASSERT_NE(shader, std::string::npos) << r.output;

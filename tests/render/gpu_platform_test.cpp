@@ -7,12 +7,14 @@
 #include <GL/glcorearb.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <set>
 #include <tuple>
 
 #include "gpu_context.hpp"
 #include "gpu_texture.hpp"
+#include "lf/image.hpp"
 #include "lf/render.hpp"
 #include "lf/synthetic.hpp"
 #include "test_support.hpp"
@@ -482,7 +484,10 @@ std::vector<T> texture_contents(const ArrayTexture& texture) {
   const TextureLayout& L = texture.layout();
   std::vector<T> out(size_t(L.layers) * L.layer_width * L.layer_height * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glGetTextureImage(texture.id(), 0, GL_RGBA, sizeof(T) == 1 ? GL_UNSIGNED_BYTE : GL_FLOAT,
+  glGetTextureImage(texture.id(), 0, GL_RGBA,
+                    sizeof(T) == 1   ? GL_UNSIGNED_BYTE
+                    : sizeof(T) == 2 ? GL_UNSIGNED_SHORT
+                                     : GL_FLOAT,
                     GLsizei(out.size() * sizeof(T)), out.data());
   gpu::check_gl("reading a texture back");
   return out;
@@ -517,6 +522,11 @@ void expect_tiles_hold_views(const LightField& lf, const ArrayTexture& texture,
             const size_t src = (size_t(y) * w + size_t(x)) * 4 + size_t(c);
             if constexpr (sizeof(T) == 1) {
               want = texels->srgb8[src];
+            } else if constexpr (sizeof(T) == 2) {
+              // RGBA16: colour decoded from sRGB, alpha widened (code * 257).
+              const uint8_t code = texels->srgb8[src];
+              want = c == 3 ? T(code * 257)
+                            : T(std::lround(double(srgb8_to_linear_table()[code]) * 65535.0));
             } else {
               want = texels->linear[src];
             }
@@ -540,7 +550,9 @@ TEST(GpuTexture, TiledSrgbUploadRoundTripsWithEdgeGutters) {
   const TextureLayout layout =
       gpu::plan_layout("pattern", 6, 5, 25, all_views(*lf), 4, context->info().max_texture_size, 2);
   ASSERT_GT(layout.slots_per_layer(), 1);
-  ArrayTexture texture = ArrayTexture::upload("pattern", *lf, layout, context->info());
+  gpu::DeviceInfo hardware = context->info();
+  hardware.software = false;  // a hardware GPU keeps sRGB8 (the next test: a software one)
+  ArrayTexture texture = ArrayTexture::upload("pattern", *lf, layout, hardware);
   EXPECT_EQ(texture.internal_format(), unsigned(GL_SRGB8_ALPHA8));
   EXPECT_EQ(texture.bytes(), layout.bytes());
   EXPECT_EQ(texture.bytes_uploaded(), 25LL * 10 * 9 * 4);
@@ -552,6 +564,21 @@ TEST(GpuTexture, TiledSrgbUploadRoundTripsWithEdgeGutters) {
   EXPECT_EQ(wrap, GL_CLAMP_TO_EDGE);
   EXPECT_EQ(layers, layout.layers);
   expect_tiles_hold_views(*lf, texture, texture_contents<uint8_t>(texture));
+}
+
+TEST(GpuTexture, SoftwareRasterizerGetsSrgbViewsDecodedToSixteenBits) {
+  LF_NEED_CONTEXT(context);
+  auto lf = patterned_lightfield(5, 5, 6, 5, ColorSpace::Srgb);
+  const TextureLayout layout =
+      gpu::plan_layout("pattern", 6, 5, 25, all_views(*lf), 4, context->info().max_texture_size, 2);
+  gpu::DeviceInfo software = context->info();
+  software.software = true;
+  ArrayTexture texture = ArrayTexture::upload("pattern", *lf, layout, software);
+  EXPECT_EQ(texture.internal_format(), unsigned(GL_RGBA16));
+  EXPECT_EQ(texture.layout().format, TextureFormat::Rgba16);
+  EXPECT_EQ(texture.bytes(), 2 * layout.bytes());
+  EXPECT_EQ(texture.bytes_uploaded(), 25LL * 10 * 9 * 8);
+  expect_tiles_hold_views(*lf, texture, texture_contents<uint16_t>(texture));
 }
 
 TEST(GpuTexture, FloatViewsOneLayerEachRoundTripExactly) {
@@ -651,6 +678,7 @@ TEST(GpuTexture, RefusesATextureLargerThanTheGpuMemory) {
   auto lf = patterned_lightfield(2, 2, 8, 8, ColorSpace::Srgb);
   const TextureLayout layout = gpu::plan_layout_for("huge", *lf, all_views(*lf), context->info());
   gpu::DeviceInfo small = context->info();
+  small.software = false;   // 8-bit texels (a software rasterizer's are twice the size)
   small.free_bytes = 1000;  // the texture needs 4 * 8 * 8 * 4 = 1024
   if (gpu::query_free_bytes() > 0) GTEST_SKIP() << "the driver reports live free memory";
   const std::string e = error_of([&] { ArrayTexture::upload("huge", *lf, layout, small); });
