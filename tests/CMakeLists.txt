@@ -44,6 +44,14 @@ target_include_directories(test_editing PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/rend
 target_link_libraries(test_editing PRIVATE lf_render lf_analysis_private lf_test_support GTest::gtest_main lf_warnings)
 gtest_discover_tests(test_editing DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 
+# The render benchmark's peers (render/commands/bench_taps.cpp): the OpenCV shift-and-sum's
+# homography against the renderer's rays, its image against render_cpu, the tap-limit program.
+add_executable(test_bench_shift render/bench_shift_test.cpp)
+target_link_libraries(test_bench_shift PRIVATE
+  lf_render_commands lf_render lf_analysis_private lf_test_support GTest::gtest_main lf_warnings)
+gtest_discover_tests(test_bench_shift DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+
 # The calibration solver: links Ceres for the cost functors' Jacobian test, OpenCV to compare
 # with calibrateCamera.
 find_package(Ceres CONFIG REQUIRED)

@@ -105,7 +105,10 @@ Timed time_scene(const std::string& text, const LightFieldMap& lfs, RenderOption
 struct Row {
   std::string lf, name;
   int samples = 0;
+  int taps = 0;  // texture taps per pixel the row needs (camera taps of non-zero weight)
   double cpu_ms = NAN, gpu_ms = NAN, cpu_psnr = NAN, gpu_psnr = NAN;
+  double limit_ms = NAN;            // the tap limit (GPU)
+  double cv_ms = NAN, cv_psnr = NAN;  // the OpenCV shift-and-sum, against lfedit's image
   std::string against;
 };
 
@@ -153,37 +156,88 @@ void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_s
   };
   const bool cpu = options.backend != "gpu", gpu = options.backend != "cpu";
 
+  // Beside lfedit, per row: the tap limit on the GPU and the OpenCV shift-and-sum, whose image
+  // is compared with lfedit's (the GPU's; the CPU's with --backend cpu).
+  ShiftAndSum shift_and_sum(lf);
+  auto peers = [&](Row& row, const std::string& text, const Image& lfedit_image, int repeats) {
+    const ShiftSumPlan plan = plan_shift_and_sum(text, lfs, out_size, out_size);
+    row.taps = int(plan.taps.size());
+    if (gpu) row.limit_ms = tap_limit_ms(plan, ro.max_layers, repeats);
+    Image cv_image;
+    row.cv_ms = shift_and_sum.time(plan, row.taps <= 100 ? 3 : 1, &cv_image);
+    row.cv_psnr = psnr_srgb(cv_image, lfedit_image);
+  };
+  // One row timed on both backends against `reference`, then its peers.
+  auto measure = [&](Row row, const std::string& text, const Image& reference, int cpu_repeats,
+                     int gpu_repeats, const char* startup_note) {
+    Image lfedit_image;
+    if (cpu) {
+      Timed t = run(text, Backend::Cpu, cpu_repeats);
+      row.cpu_ms = t.ms;
+      row.cpu_psnr = psnr_srgb(t.image, reference);
+      lfedit_image = std::move(t.image);
+    }
+    if (gpu) {
+      Timed t = run(text, Backend::Gpu, gpu_repeats);
+      row.gpu_ms = t.ms;
+      row.gpu_psnr = psnr_srgb(t.image, reference);
+      lfedit_image = std::move(t.image);
+      if (startup_note) {
+        std::ostringstream st;
+        st << name << ": context " << fmt(t.stats.context_ms, 1) << " ms, upload "
+           << fmt(t.stats.upload_ms, 1) << " ms, compile " << fmt(t.stats.compile_ms, 1) << " ms ("
+           << startup_note << ")";
+        *startup += st.str() + "\n";
+      }
+    }
+    peers(row, text, lfedit_image, gpu_repeats);
+    rows.push_back(row);
+  };
+  // The exact radiance of the rays from `eyes` (their mean) through `screen`; a ray that misses
+  // the ST rectangle is not in the light field and counts as transparent, as the renderers read.
+  auto exact_image = [&](const std::vector<Vec3>& eyes, const Rect& screen) {
+    Image exact(out_size, out_size);
+    const PlaneIntersector st(capture.info.st);
+    parallel_for(0, size_t(out_size), [&](size_t y) {
+      for (int x = 0; x < out_size; ++x) {
+        Rgba sum(0.0f);
+        for (const Vec3& eye : eyes) {
+          const Ray ray = detail::pixel_ray(eye, screen, x, int(y), out_size, out_size);
+          const auto hit = st(ray);
+          if (hit && inside_unit(hit->a, hit->b)) sum += truth.radiance(ray);
+        }
+        exact.at(x, int(y)) = sum / float(eyes.size());
+      }
+    });
+    return exact;
+  };
+  auto pinhole = [&](const Vec3& eye) {
+    std::ostringstream s;
+    s << std::setprecision(17) << decl << "render project((" << eye.x << ", " << eye.y << ", 0), "
+      << plane_text(1.0, 0.5) << ", L)\n";
+    return s.str();
+  };
+
   // Pinhole at the centre camera, against the exact radiance.
   {
     const Vec3 eye =
         capture.info.camera_position(capture.info.view_index(size.rows / 2, size.cols / 2));
-    std::ostringstream s;
-    s << std::setprecision(17) << decl << "render project((" << eye.x << ", " << eye.y << ", 0), "
-      << plane_text(1.0, 0.5) << ", L)\n";
-    Image exact(out_size, out_size);
-    parallel_for(0, size_t(out_size), [&](size_t y) {
-      for (int x = 0; x < out_size; ++x)
-        exact.at(x, int(y)) =
-            truth.radiance(detail::pixel_ray(eye, capture.info.st, x, int(y), out_size, out_size));
-    });
     Row row{name, "pinhole at a camera", 1};
     row.against = "exact";
-    if (cpu) {
-      Timed t = run(s.str(), Backend::Cpu, 5);
-      row.cpu_ms = t.ms;
-      row.cpu_psnr = psnr_srgb(t.image, exact);
-    }
-    if (gpu) {
-      Timed t = run(s.str(), Backend::Gpu, 10);
-      row.gpu_ms = t.ms;
-      row.gpu_psnr = psnr_srgb(t.image, exact);
-      std::ostringstream st;
-      st << name << ": context " << fmt(t.stats.context_ms, 1) << " ms, upload "
-         << fmt(t.stats.upload_ms, 1) << " ms, compile " << fmt(t.stats.compile_ms, 1)
-         << " ms (pinhole)";
-      *startup += st.str() + "\n";
-    }
-    rows.push_back(row);
+    measure(row, pinhole(eye), exact_image({eye}, capture.info.st), 5, 10, "pinhole");
+  }
+  // Pinhole at the midpoint of the four cameras around the array's centre: four taps a pixel.
+  {
+    const int r = std::max(0, size.rows / 2 - 1), c = std::max(0, size.cols / 2 - 1);
+    const int r1 = std::min(r + 1, size.rows - 1), c1 = std::min(c + 1, size.cols - 1);
+    const auto& info = capture.info;
+    const Vec3 eye = 0.25 * (info.camera_position(info.view_index(r, c)) +
+                             info.camera_position(info.view_index(r, c1)) +
+                             info.camera_position(info.view_index(r1, c)) +
+                             info.camera_position(info.view_index(r1, c1)));
+    Row row{name, "pinhole between cameras", 1};
+    row.against = "exact";
+    measure(row, pinhole(eye), exact_image({eye}, capture.info.st), 5, 10, nullptr);
   }
   // Refocus on the near sphere through a disk covering most of the array.
   const double focus = 0.8, radius = 0.06;
@@ -199,17 +253,23 @@ void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_s
   for (int n : {16, 64, 289}) {
     Row row{name, "refocus, disk aperture", n};
     row.against = std::to_string(ref_samples) + " samples";
-    if (cpu) {
-      Timed t = run(refocus(n), Backend::Cpu, n <= 16 ? 3 : 1);
-      row.cpu_ms = t.ms;
-      row.cpu_psnr = psnr_srgb(t.image, reference);
-    }
-    if (gpu) {
-      Timed t = run(refocus(n), Backend::Gpu, n <= 64 ? 5 : 3);
-      row.gpu_ms = t.ms;
-      row.gpu_psnr = psnr_srgb(t.image, reference);
-    }
-    rows.push_back(row);
+    measure(row, refocus(n), reference, n <= 16 ? 3 : 1, n <= 64 ? 5 : 3, nullptr);
+  }
+  // Refocus through every camera on the same focus plane, against the exact radiance of the
+  // same rays (the mean over the cameras of each one's exact pinhole image): what interpolation
+  // and 8-bit texels cost the synthetic aperture.
+  {
+    std::ostringstream s;
+    s << std::setprecision(17) << decl << "render sum(i in cameras(L)) project(i, "
+      << plane_text(focus, 0.5 * focus) << ", L)\n";
+    std::vector<Vec3> eyes;
+    for (int i = 0; i < capture.info.view_count(); ++i)
+      eyes.push_back(capture.info.camera_position(i));
+    const Rect screen =
+        Rect::from_center(Vec3(0, 0, -focus), Vec3(0.5 * focus, 0, 0), Vec3(0, 0.5 * focus, 0));
+    Row row{name, "refocus, every camera", capture.info.view_count()};
+    row.against = "exact";
+    measure(row, s.str(), exact_image(eyes, screen), 1, 3, nullptr);
   }
 }
 
@@ -282,6 +342,7 @@ std::string bench_opencv_peer(const BenchOptions& options) {
   s << "\nThe CPU peer: OpenCV warpAffine shift-and-sum of the 81 cotton views (" << w << "x" << h
     << ", float, " << worker_count() << " threads), disparity " << d << "\n";
   s << "  OpenCV shift-and-sum      " << fmt(cv_ms, 1) << " ms\n";
+  double gpu_ms = NAN;
   for (Backend b : {Backend::Cpu, Backend::Gpu}) {
     if ((b == Backend::Cpu && options.backend == "gpu") ||
         (b == Backend::Gpu && options.backend == "cpu"))
@@ -291,6 +352,14 @@ std::string bench_opencv_peer(const BenchOptions& options) {
     s << "  lfedit refocus (" << (b == Backend::Cpu ? "cpu" : "gpu") << ")      " << fmt(t.ms, 1)
       << " ms   OpenCV / lfedit = " << fmt(cv_ms / t.ms, 2) << "   same refocus: PSNR "
       << fmt(psnr_srgb(t.image, peer_image), 2) << " dB\n";
+    if (b == Backend::Gpu) gpu_ms = t.ms;
+  }
+  // The tap limit of the same refocus: a GL program doing only its 81 taps a pixel.
+  if (options.backend != "cpu") {
+    const ShiftSumPlan plan = plan_shift_and_sum(text.str(), none, w, h);
+    const double limit = tap_limit_ms(plan, 0, 5);
+    s << "  tap limit (gpu, " << plan.taps.size() << " taps)  " << fmt(limit, 1)
+      << " ms   lfedit gpu / limit = " << fmt(gpu_ms / limit, 2) << "\n";
   }
   return s.str();
 }
@@ -314,21 +383,34 @@ std::string bench_render(const BenchOptions& options) {
   t << "lfedit bench render: " << worker_count() << " CPU threads; output " << out_size << "x"
     << out_size << "; synthetic light fields with 8-bit sRGB texels\n\n";
   t << std::left << std::setw(14) << "light field" << std::setw(26) << "case" << std::right
-    << std::setw(8) << "samples" << std::setw(11) << "cpu ms" << std::setw(11) << "gpu ms"
-    << std::setw(10) << "cpu/gpu" << std::setw(10) << "cpu dB" << std::setw(10) << "gpu dB"
-    << "  against\n";
+    << std::setw(8) << "samples" << std::setw(6) << "taps" << std::setw(10) << "cpu ms"
+    << std::setw(10) << "gpu ms" << std::setw(9) << "cpu/gpu" << std::setw(10) << "limit ms"
+    << std::setw(10) << "gpu/limit" << std::setw(11) << "opencv ms" << std::setw(11)
+    << "opencv/gpu" << std::setw(8) << "cpu dB" << std::setw(8) << "gpu dB" << std::setw(8)
+    << "cv dB" << "  against\n";
   std::ostringstream csv;
-  csv << "lightfield,case,samples,cpu_ms,gpu_ms,cpu_over_gpu,cpu_psnr_db,gpu_psnr_db,against\n";
+  csv << "lightfield,case,samples,taps,cpu_ms,gpu_ms,cpu_over_gpu,limit_ms,gpu_over_limit,"
+         "opencv_ms,opencv_over_gpu,cpu_psnr_db,gpu_psnr_db,opencv_psnr_db,against\n";
   for (const auto& r : rows) {
-    double ratio = r.cpu_ms / r.gpu_ms;
+    const double ratio = r.cpu_ms / r.gpu_ms, over_limit = r.gpu_ms / r.limit_ms;
+    // OpenCV against the backend its image was compared with: the GPU, else the CPU.
+    const double cv_ratio = r.cv_ms / (std::isnan(r.gpu_ms) ? r.cpu_ms : r.gpu_ms);
     t << std::left << std::setw(14) << r.lf << std::setw(26) << r.name << std::right << std::setw(8)
-      << r.samples << std::setw(11) << fmt(r.cpu_ms, 1) << std::setw(11) << fmt(r.gpu_ms, 1)
-      << std::setw(10) << fmt(ratio, 2) << std::setw(10) << fmt(r.cpu_psnr, 2) << std::setw(10)
-      << fmt(r.gpu_psnr, 2) << "  " << r.against << "\n";
-    csv << csv_field(r.lf) << "," << csv_field(r.name) << "," << r.samples << "," << r.cpu_ms << ","
-        << r.gpu_ms << "," << ratio << "," << r.cpu_psnr << "," << r.gpu_psnr << ","
-        << csv_field(r.against) << "\n";
+      << r.samples << std::setw(6) << r.taps << std::setw(10) << fmt(r.cpu_ms, 1) << std::setw(10)
+      << fmt(r.gpu_ms, 1) << std::setw(9) << fmt(ratio, 2) << std::setw(10) << fmt(r.limit_ms, 1)
+      << std::setw(10) << fmt(over_limit, 2) << std::setw(11) << fmt(r.cv_ms, 1) << std::setw(11)
+      << fmt(cv_ratio, 2) << std::setw(8) << fmt(r.cpu_psnr, 2) << std::setw(8)
+      << fmt(r.gpu_psnr, 2) << std::setw(8) << fmt(r.cv_psnr, 2) << "  " << r.against << "\n";
+    csv << csv_field(r.lf) << "," << csv_field(r.name) << "," << r.samples << "," << r.taps << ","
+        << r.cpu_ms << "," << r.gpu_ms << "," << ratio << "," << r.limit_ms << "," << over_limit
+        << "," << r.cv_ms << "," << cv_ratio << "," << r.cpu_psnr << "," << r.gpu_psnr << ","
+        << r.cv_psnr << "," << csv_field(r.against) << "\n";
   }
+  t << "\ntaps: texture taps a pixel needs (a camera per sample on a camera, up to four between "
+       "them); limit: a GL program doing only those taps, same device, texture and target; "
+       "opencv: warpAffine/warpPerspective shift-and-sum of the same refocus, float, "
+    << worker_count() << " threads; cv dB: its PSNR against lfedit's "
+    << (options.backend != "cpu" ? "GPU" : "CPU") << " image\n";
   if (!startup.empty()) t << "\nGPU start-up (not in the draw times):\n" << startup;
   // The peer reads the real cotton views: with --quick only when --hci names them.
   if (!options.quick || !options.hci.empty()) t << bench_opencv_peer(options);

@@ -4,10 +4,17 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "lf/geometry.hpp"
+#include "lf/image.hpp"
+#include "lf/lightfield.hpp"
+#include "lf/render.hpp"
 
 namespace lf {
 
@@ -49,5 +56,82 @@ class TempDir {
 
 // `lfedit bench render`: rendering time against error on both backends; returns the table.
 std::string bench_render(const BenchOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// What a row would cost elsewhere (bench_taps.cpp): the OpenCV shift-and-sum a user would write
+// instead of lfedit, and the tap limit, a GL program that does only the texture taps a row needs.
+
+// A plane-to-plane homography, row-major 3x3: (u, v, 1) ~ H (x, y, 1).
+using Homography = std::array<double, 9>;
+
+// Where output pixel (x, y) (image coordinates, y down, pixel centres at integers) of a
+// width x height image seen from `eye` through `screen` meets the ST plane `st` of a light field
+// with views of view_width x view_height, in view pixel coordinates (OpenCV's convention: texel
+// (i, j) has its centre at (i, j), row 0 the view's top row). The ray is detail::pixel_ray's (the
+// eye through the screen point a = (x + 0.5) / width, b = 1 - (y + 0.5) / height); the ST point
+// (a, b) is view pixel (a * view_width - 0.5, (1 - b) * view_height - 0.5). A central
+// projection of one plane onto another, so a homography; affine when the screen is parallel to
+// the ST plane. Normalised so that H[8] = 1 where it is not 0.
+Homography view_homography(const Vec3& eye, const Rect& screen, int width, int height,
+                           const Rect& st, int view_width, int view_height);
+// H applied to (x, y); NaN where the point maps to infinity.
+std::array<double, 2> apply_homography(const Homography& h, double x, double y);
+// True when H's last row is (0, 0, 1) to within what moves a point of a width x height image by
+// less than 1e-9 of a texel: OpenCV's warpAffine then does the same warp.
+bool is_affine(const Homography& h, int width, int height);
+
+// One warp of the shift-and-sum: view `view` taken through `to_view`, weighted.
+struct ShiftSumTap {
+  int view = 0;
+  double weight = 0.0;  // the lens sample's weight times the camera's bilinear weight
+  Homography to_view;   // output pixel -> view pixel
+};
+
+// The shift-and-sum form of a scene `sum(i in LENS) project(i, SCREEN, L)` or
+// `project(EYE, SCREEN, L)` with every eye on L's UV plane: per lens sample (eval_lens of the
+// root sum's lens), the up to four cameras LightField::uv_taps gives its eye, each with its
+// homography. Taps of weight 0 are left out. lf::Error for a scene of another form.
+struct ShiftSumPlan {
+  std::shared_ptr<LightField> lf;  // its needed views loaded (load_needed_views)
+  std::vector<int> views;          // the views the renderer uploads (SceneNeeds), sorted
+  int width = 0, height = 0;       // of the output
+  int lens_samples = 0;
+  std::vector<ShiftSumTap> taps;  // in lens-sample order
+};
+ShiftSumPlan plan_shift_and_sum(const std::string& scene_text, const LightFieldMap& lfs, int width,
+                                int height);
+
+// The OpenCV shift-and-sum: per tap, cv::warpAffine (affine taps) or cv::warpPerspective of the
+// view (float linear premultiplied RGBA, INTER_LINEAR, BORDER_CONSTANT transparent) by the
+// tap's homography, added with its weight; cv::setNumThreads(worker_count()). The float views
+// are made once, when first needed, and kept.
+class ShiftAndSum {
+ public:
+  explicit ShiftAndSum(std::shared_ptr<LightField> lf);
+  ~ShiftAndSum();
+  ShiftAndSum(const ShiftAndSum&) = delete;
+  ShiftAndSum& operator=(const ShiftAndSum&) = delete;
+  // One frame.
+  Image render(const ShiftSumPlan& plan);
+  // The median of `repeats` frames after a warm-up frame, in ms; the last frame in *image.
+  double time(const ShiftSumPlan& plan, int repeats, Image* image);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The tap limit of a plan on the GPU: the plan's light field uploaded as GpuRenderer uploads it
+// (gpu::plan_layout_for of plan.views with ro.max_layers, gpu::ArrayTexture::upload), drawn into
+// a ro.width x ro.height gpu::RenderTarget by a fragment shader that only sums the plan's taps
+// (textureLod of the sampler2DArray at gl_FragCoord mapped by the tap's warp, layer and offset
+// from a uniform block, times its weight), timed as GpuRenderer::draw is (bind, clear, draw,
+// glFinish, read-back of the RGBA32F target): the median of `repeats` frames after a warm-up, in
+// ms. The warp is each tap's homography taken as affine at the image centre (exact for the
+// benchmark's screens, parallel to the ST plane). It makes a context of its own. The last
+// frame goes to *image when given: the plan's refocus, but with no test of the ST rectangle
+// (a tap outside it reads the view's clamped edge, not transparent).
+double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats,
+                    Image* image = nullptr);
 
 }  // namespace lf

@@ -1,0 +1,348 @@
+// What a render benchmark row would cost elsewhere: the OpenCV shift-and-sum a user would write
+// instead of lfedit (the homography of each lens sample's eye, from the light field's geometry),
+// and the tap limit, a GL program on the same device that does only the texture taps the row
+// needs, so that the renderer's distance from the device's physical limit shows.
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
+
+#include "bench.hpp"
+#include "field_program.hpp"
+#include "gpu_context.hpp"
+#include "gpu_texture.hpp"
+#include "ir.hpp"
+#include "lf/error.hpp"
+#include "lf/scene.hpp"
+#include "parallel.hpp"
+
+namespace lf {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Row-major 3x3 product a * b.
+Homography multiply(const Homography& a, const Homography& b) {
+  Homography c{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) c[size_t(3 * i + j)] += a[size_t(3 * i + k)] * b[size_t(3 * k + j)];
+  return c;
+}
+
+}  // namespace
+
+Homography view_homography(const Vec3& eye, const Rect& screen, int width, int height,
+                           const Rect& st, int view_width, int view_height) {
+  // The ray of screen point (a, b) is eye + t D with D = (screen.origin - eye) + a right + b up,
+  // linear in (a, b, 1). It meets the ST plane (normal n, origin S) at t = c / (n.D), c = n.(S -
+  // eye), so Q - S = e + c D / (n.D) with e = eye - S, and (n.D)(Q - S) = (n.D) e + c D is
+  // linear in (a, b, 1) too: the ST coordinates are its dot products with the duals of st's
+  // right and up (the rows of the inverse Gram matrix), divided by n.D.
+  const Vec3 n = st.normal();
+  const double rr = glm::dot(st.right, st.right), ru = glm::dot(st.right, st.up),
+               uu = glm::dot(st.up, st.up), det = rr * uu - ru * ru;
+  LF_CHECK(det > 0.0, "view_homography: a degenerate ST plane");
+  const Vec3 dual_right = (uu * st.right - ru * st.up) / det;
+  const Vec3 dual_up = (rr * st.up - ru * st.right) / det;
+  const Vec3 columns[3] = {screen.right, screen.up, screen.origin - eye};
+  const double c = glm::dot(n, st.origin - eye);
+  const Vec3 e = eye - st.origin;
+  Homography to_st{};  // (a, b, 1) -> (sa w, sb w, w)
+  for (int j = 0; j < 3; ++j) {
+    const double nd = glm::dot(n, columns[j]);
+    const Vec3 q = nd * e + c * columns[j];
+    to_st[size_t(j)] = glm::dot(dual_right, q);
+    to_st[size_t(3 + j)] = glm::dot(dual_up, q);
+    to_st[size_t(6 + j)] = nd;
+  }
+  // Output pixel -> screen (a, b): a = (x + 0.5) / width, b = 1 - (y + 0.5) / height.
+  const Homography from_pixel = {1.0 / width, 0.0, 0.5 / width, 0.0, -1.0 / height,
+                                 1.0 - 0.5 / height, 0.0, 0.0, 1.0};
+  // ST (a, b) -> view pixel: a * view_width - 0.5, (1 - b) * view_height - 0.5.
+  const Homography to_pixel = {double(view_width), 0.0, -0.5, 0.0, -double(view_height),
+                               view_height - 0.5, 0.0, 0.0, 1.0};
+  Homography h = multiply(to_pixel, multiply(to_st, from_pixel));
+  if (h[8] != 0.0) {
+    const double s = 1.0 / h[8];
+    for (double& v : h) v *= s;
+  }
+  return h;
+}
+
+std::array<double, 2> apply_homography(const Homography& h, double x, double y) {
+  const double w = h[6] * x + h[7] * y + h[8];
+  if (w == 0.0) return {NAN, NAN};
+  return {(h[0] * x + h[1] * y + h[2]) / w, (h[3] * x + h[4] * y + h[5]) / w};
+}
+
+bool is_affine(const Homography& h, int width, int height) {
+  return h[8] != 0.0 &&
+         std::abs(h[6]) * width + std::abs(h[7]) * height <= 1e-12 * std::abs(h[8]);
+}
+
+ShiftSumPlan plan_shift_and_sum(const std::string& scene_text, const LightFieldMap& lfs, int width,
+                                int height) {
+  Scene scene = parse_scene_text(scene_text, "/lfedit-bench/shift-and-sum.lfs");
+  RenderOptions ro;
+  ro.width = width;
+  ro.height = height;
+  ro.quiet = true;
+  SceneNeeds needs = analyze_scene(scene, ro, &lfs);
+  load_needed_views(needs, true);
+  detail::EvalContext cx{&scene, &needs, true};
+
+  const ir::Node& root = *scene.render;
+  std::vector<detail::LensSample> samples;
+  const ir::Node* project = &root;
+  if (root.op == ir::Op::Sum) {
+    samples = detail::eval_lens(cx, root.lens(), detail::Env{});
+    project = &root.body();
+  } else {
+    samples.push_back({Vec3(0.0), 1.0});
+  }
+  if (project->op != ir::Op::Project || project->field().op != ir::Op::Load)
+    throw Error("bench: the shift-and-sum takes `sum(i in LENS) project(i, SCREEN, L)` or "
+                "`project(EYE, SCREEN, L)` with L a loaded light field");
+  const int index = project->field().lightfield_index();
+  ShiftSumPlan plan;
+  plan.lf = needs.lightfields[size_t(index)].lf;
+  plan.views = needs.lightfields[size_t(index)].views;
+  plan.width = width;
+  plan.height = height;
+  plan.lens_samples = int(samples.size());
+  const LightFieldInfo& info = plan.lf->info();
+  const Rect& uv = info.uv;
+  const Vec3 normal = glm::normalize(uv.normal());
+  const int depth = root.op == ir::Op::Sum ? root.depth() : 0;
+  detail::Env env;
+  env.lens.assign(size_t(depth) + 1, Vec3(0.0));
+  for (const auto& sample : samples) {
+    env.lens[size_t(depth)] = sample.point;
+    const Vec3 eye = detail::eval_vec(cx, project->eye(), env);
+    const Rect screen = detail::eval_plane(cx, project->screen(), env);
+    const double extent = std::max(
+        {glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin), 1.0});
+    if (std::abs(glm::dot(eye - uv.origin, normal)) > 1e-9 * extent)
+      throw Error("bench: the shift-and-sum needs every eye on the light field's UV plane");
+    const auto hit = intersect_plane(Ray{eye, normal}, uv);
+    int views[4];
+    float weights[4];
+    const int n = hit ? plan.lf->uv_taps(hit->a, hit->b, views, weights) : 0;
+    const Homography h =
+        view_homography(eye, screen, width, height, info.st, info.width, info.height);
+    for (int k = 0; k < n; ++k)
+      if (weights[k] > 0.0f) plan.taps.push_back({views[k], sample.weight * weights[k], h});
+  }
+  return plan;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The OpenCV shift-and-sum
+
+struct ShiftAndSum::Impl {
+  std::shared_ptr<LightField> lf;
+  std::vector<cv::Mat> views;  // CV_32FC4, linear premultiplied; empty until needed
+
+  void make_views(const ShiftSumPlan& plan) {
+    views.resize(size_t(lf->info().view_count()));
+    std::set<int> wanted;
+    for (const auto& t : plan.taps)
+      if (views[size_t(t.view)].empty()) wanted.insert(t.view);
+    const std::vector<int> list(wanted.begin(), wanted.end());
+    parallel_for(0, list.size(), [&](size_t k) {
+      const Image im = lf->view_image(list[k]);
+      cv::Mat m(im.height, im.width, CV_32FC4);
+      std::memcpy(m.data, im.pixels.data(), im.pixels.size() * sizeof(Rgba));
+      views[size_t(list[k])] = m;
+    });
+  }
+
+  Image render(const ShiftSumPlan& plan) {
+    cv::setNumThreads(worker_count());
+    const cv::Size size(plan.width, plan.height);
+    cv::Mat acc(size, CV_32FC4, cv::Scalar::all(0.0)), warped;
+    for (const auto& t : plan.taps) {
+      const cv::Mat& src = views[size_t(t.view)];
+      const Homography& h = t.to_view;
+      const int flags = cv::INTER_LINEAR | cv::WARP_INVERSE_MAP;
+      if (is_affine(h, plan.width, plan.height)) {
+        const cv::Matx23d m(h[0], h[1], h[2], h[3], h[4], h[5]);
+        cv::warpAffine(src, warped, m, size, flags, cv::BORDER_CONSTANT, cv::Scalar::all(0.0));
+      } else {
+        const cv::Matx33d m(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8]);
+        cv::warpPerspective(src, warped, m, size, flags, cv::BORDER_CONSTANT,
+                            cv::Scalar::all(0.0));
+      }
+      cv::scaleAdd(warped, t.weight, acc, acc);
+    }
+    Image out(plan.width, plan.height);
+    std::memcpy(out.pixels.data(), acc.data, out.pixels.size() * sizeof(Rgba));
+    return out;
+  }
+};
+
+ShiftAndSum::ShiftAndSum(std::shared_ptr<LightField> lf) : impl_(std::make_unique<Impl>()) {
+  impl_->lf = std::move(lf);
+}
+
+ShiftAndSum::~ShiftAndSum() = default;
+
+Image ShiftAndSum::render(const ShiftSumPlan& plan) {
+  LF_CHECK(plan.lf == impl_->lf, "ShiftAndSum::render of another light field's plan");
+  impl_->make_views(plan);
+  return impl_->render(plan);
+}
+
+double ShiftAndSum::time(const ShiftSumPlan& plan, int repeats, Image* image) {
+  Image frame = render(plan);  // warm-up (and the float views, once)
+  std::vector<double> ms;
+  for (int k = 0; k < repeats; ++k) {
+    const auto t0 = Clock::now();
+    frame = impl_->render(plan);
+    ms.push_back(ms_since(t0));
+  }
+  if (image) *image = std::move(frame);
+  return median(ms);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tap limit
+
+namespace {
+
+const char* kTapShader = R"(#version 450 core
+// Only the taps: each is a layer, an offset and a weight (x: s offset, y: t offset, z: layer,
+// w: weight); every tap's coordinate is the same affine function of gl_FragCoord plus its offset.
+layout(std140, binding = 0) uniform Taps { vec4 u_tap[TAPS]; };
+layout(binding = 0) uniform sampler2DArray u_views;
+uniform vec2 u_ds;  // d(s)/d(gl_FragCoord)
+uniform vec2 u_dt;  // d(t)/d(gl_FragCoord)
+uniform int u_count;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec2 p = gl_FragCoord.xy;
+  vec2 st = vec2(dot(u_ds, p), dot(u_dt, p));
+  vec4 sum = vec4(0.0);
+  for (int k = 0; k < u_count; ++k) {
+    vec4 t = u_tap[k];
+    sum += t.w * textureLod(u_views, vec3(st + t.xy, t.z), 0.0);
+  }
+  o_color = sum;
+}
+)";
+
+}  // namespace
+
+double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image* image) {
+  LF_CHECK(!plan.taps.empty() && !plan.views.empty(), "tap_limit_ms of a plan without taps");
+  auto context = gpu::Context::create();
+  const LightField& lf = *plan.lf;
+  const std::string name = "bench";
+  const gpu::DeviceInfo& device = context->info();
+  const TextureLayout layout = gpu::plan_layout_for(name, lf, plan.views, device, max_layers);
+  gpu::ArrayTexture texture = gpu::ArrayTexture::upload(name, lf, layout, device);
+  const int w = plan.width, h = plan.height;
+  gpu::RenderTarget target(w, h);
+
+  // The taps in texture coordinates: view pixel (px, py) of a view whose texels start at (x0, y0)
+  // of its layer is s = (x0 + px + 0.5) / layer_width, t = (y0 + py + 0.5) / layer_height, and
+  // image pixel (x, y) is gl_FragCoord (x + 0.5, h - y - 0.5). The shared slope is the first
+  // tap's at the image centre; each tap's offset puts its centre where its homography does.
+  const double xc = 0.5 * (w - 1), yc = 0.5 * (h - 1), eps = 0.5;
+  auto jacobian = [&](const Homography& hm) {
+    const auto p0 = apply_homography(hm, xc - eps, yc), p1 = apply_homography(hm, xc + eps, yc);
+    const auto q0 = apply_homography(hm, xc, yc - eps), q1 = apply_homography(hm, xc, yc + eps);
+    return std::array<double, 4>{(p1[0] - p0[0]) / (2 * eps), (q1[0] - q0[0]) / (2 * eps),
+                                 (p1[1] - p0[1]) / (2 * eps), (q1[1] - q0[1]) / (2 * eps)};
+  };
+  const auto j = jacobian(plan.taps[0].to_view);
+  const double lw = layout.layer_width, lh = layout.layer_height;
+  const float ds[2] = {float(j[0] / lw), float(-j[1] / lw)};
+  const float dt[2] = {float(j[2] / lh), float(-j[3] / lh)};
+  const double fxc = xc + 0.5, fyc = h - yc - 0.5;
+  std::vector<float> taps;
+  for (const auto& t : plan.taps) {
+    const TextureAddress a = address_of_view(layout, t.view);
+    const auto pc = apply_homography(t.to_view, xc, yc);
+    const double s = (a.view.x + pc[0] + 0.5) / lw, tt = (a.view.y + pc[1] + 0.5) / lh;
+    taps.push_back(float(s - (ds[0] * fxc + ds[1] * fyc)));
+    taps.push_back(float(tt - (dt[0] * fxc + dt[1] * fyc)));
+    taps.push_back(float(a.layer));
+    taps.push_back(float(t.weight));
+  }
+
+  // As many taps to a draw as one uniform block holds; more go in further draws, added by
+  // blending (the benchmark's rows fit one).
+  GLint max_block = 0;
+  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &max_block);
+  const int tap_count = int(plan.taps.size());
+  const int per_draw = std::max(1, std::min(tap_count, int(max_block / 16)));
+  std::string source = kTapShader;
+  source.replace(source.find("TAPS"), 4, std::to_string(per_draw));
+  std::string log;
+  const unsigned program = gpu::compile_program(gpu::fullscreen_vertex_shader(), source, &log);
+  if (!program) internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
+  std::vector<GLuint> buffers(size_t((tap_count + per_draw - 1) / per_draw));
+  glGenBuffers(GLsizei(buffers.size()), buffers.data());
+  for (size_t b = 0; b < buffers.size(); ++b) {
+    std::vector<float> block(size_t(per_draw) * 4, 0.0f);
+    const size_t first = b * size_t(per_draw) * 4;
+    const size_t n = std::min(block.size(), taps.size() - first);
+    std::copy(taps.begin() + long(first), taps.begin() + long(first + n), block.begin());
+    glBindBuffer(GL_UNIFORM_BUFFER, buffers[b]);
+    glBufferData(GL_UNIFORM_BUFFER, GLsizeiptr(block.size() * sizeof(float)), block.data(),
+                 GL_STATIC_DRAW);
+  }
+  glUseProgram(program);
+  glUniform2f(glGetUniformLocation(program, "u_ds"), ds[0], ds[1]);
+  glUniform2f(glGetUniformLocation(program, "u_dt"), dt[0], dt[1]);
+  const GLint count_loc = glGetUniformLocation(program, "u_count");
+  gpu::check_gl("setting up the tap-limit program");
+
+  auto frame = [&] {
+    const auto t0 = Clock::now();
+    target.bind();
+    target.clear();
+    glUseProgram(program);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, texture.id());
+    if (buffers.size() > 1) {
+      glEnable(GL_BLEND);
+      glBlendEquation(GL_FUNC_ADD);
+      glBlendFunc(GL_ONE, GL_ONE);
+    }
+    for (size_t b = 0; b < buffers.size(); ++b) {
+      glBindBufferBase(GL_UNIFORM_BUFFER, 0, buffers[b]);
+      glUniform1i(count_loc, std::min(per_draw, tap_count - int(b) * per_draw));
+      gpu::draw_fullscreen();
+      glFinish();
+    }
+    glDisable(GL_BLEND);
+    gpu::check_gl("drawing the tap-limit program");
+    Image out = target.read();
+    const double ms = ms_since(t0);
+    if (image) *image = std::move(out);
+    return ms;
+  };
+  frame();  // warm-up
+  std::vector<double> ms;
+  for (int k = 0; k < repeats; ++k) ms.push_back(frame());
+  glDeleteBuffers(GLsizei(buffers.size()), buffers.data());
+  glDeleteProgram(program);
+  return median(ms);
+}
+
+}  // namespace lf
