@@ -107,7 +107,7 @@ struct Row {
   int samples = 0;
   int taps = 0;  // texture taps per pixel the row needs (camera taps of non-zero weight)
   double cpu_ms = NAN, gpu_ms = NAN, cpu_psnr = NAN, gpu_psnr = NAN;
-  double limit_ms = NAN;            // the tap limit (GPU)
+  double limit_ms = NAN;              // the tap limit (GPU)
   double cv_ms = NAN, cv_psnr = NAN;  // the OpenCV shift-and-sum, against lfedit's image
   std::string against;
 };
@@ -385,9 +385,9 @@ std::string bench_render(const BenchOptions& options) {
   t << std::left << std::setw(14) << "light field" << std::setw(26) << "case" << std::right
     << std::setw(8) << "samples" << std::setw(6) << "taps" << std::setw(10) << "cpu ms"
     << std::setw(10) << "gpu ms" << std::setw(9) << "cpu/gpu" << std::setw(10) << "limit ms"
-    << std::setw(10) << "gpu/limit" << std::setw(11) << "opencv ms" << std::setw(11)
-    << "opencv/gpu" << std::setw(8) << "cpu dB" << std::setw(8) << "gpu dB" << std::setw(8)
-    << "cv dB" << "  against\n";
+    << std::setw(10) << "gpu/limit" << std::setw(11) << "opencv ms" << std::setw(11) << "opencv/gpu"
+    << std::setw(8) << "cpu dB" << std::setw(8) << "gpu dB" << std::setw(8) << "cv dB"
+    << "  against\n";
   std::ostringstream csv;
   csv << "lightfield,case,samples,taps,cpu_ms,gpu_ms,cpu_over_gpu,limit_ms,gpu_over_limit,"
          "opencv_ms,opencv_over_gpu,cpu_psnr_db,gpu_psnr_db,opencv_psnr_db,against\n";

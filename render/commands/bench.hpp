@@ -131,7 +131,6 @@ class ShiftAndSum {
 // benchmark's screens, parallel to the ST plane). It makes a context of its own. The last
 // frame goes to *image when given: the plan's refocus, but with no test of the ST rectangle
 // (a tap outside it reads the view's clamped edge, not transparent).
-double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats,
-                    Image* image = nullptr);
+double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image* image = nullptr);
 
 }  // namespace lf

@@ -38,7 +38,8 @@ Homography multiply(const Homography& a, const Homography& b) {
   Homography c{};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) c[size_t(3 * i + j)] += a[size_t(3 * i + k)] * b[size_t(3 * k + j)];
+      for (int k = 0; k < 3; ++k)
+        c[size_t(3 * i + j)] += a[size_t(3 * i + k)] * b[size_t(3 * k + j)];
   return c;
 }
 
@@ -69,11 +70,11 @@ Homography view_homography(const Vec3& eye, const Rect& screen, int width, int h
     to_st[size_t(6 + j)] = nd;
   }
   // Output pixel -> screen (a, b): a = (x + 0.5) / width, b = 1 - (y + 0.5) / height.
-  const Homography from_pixel = {1.0 / width, 0.0, 0.5 / width, 0.0, -1.0 / height,
-                                 1.0 - 0.5 / height, 0.0, 0.0, 1.0};
+  const Homography from_pixel = {1.0 / width,        0.0, 0.5 / width, 0.0, -1.0 / height,
+                                 1.0 - 0.5 / height, 0.0, 0.0,         1.0};
   // ST (a, b) -> view pixel: a * view_width - 0.5, (1 - b) * view_height - 0.5.
   const Homography to_pixel = {double(view_width), 0.0, -0.5, 0.0, -double(view_height),
-                               view_height - 0.5, 0.0, 0.0, 1.0};
+                               view_height - 0.5,  0.0, 0.0,  1.0};
   Homography h = multiply(to_pixel, multiply(to_st, from_pixel));
   if (h[8] != 0.0) {
     const double s = 1.0 / h[8];
@@ -89,8 +90,7 @@ std::array<double, 2> apply_homography(const Homography& h, double x, double y) 
 }
 
 bool is_affine(const Homography& h, int width, int height) {
-  return h[8] != 0.0 &&
-         std::abs(h[6]) * width + std::abs(h[7]) * height <= 1e-12 * std::abs(h[8]);
+  return h[8] != 0.0 && std::abs(h[6]) * width + std::abs(h[7]) * height <= 1e-12 * std::abs(h[8]);
 }
 
 ShiftSumPlan plan_shift_and_sum(const std::string& scene_text, const LightFieldMap& lfs, int width,
@@ -114,8 +114,9 @@ ShiftSumPlan plan_shift_and_sum(const std::string& scene_text, const LightFieldM
     samples.push_back({Vec3(0.0), 1.0});
   }
   if (project->op != ir::Op::Project || project->field().op != ir::Op::Load)
-    throw Error("bench: the shift-and-sum takes `sum(i in LENS) project(i, SCREEN, L)` or "
-                "`project(EYE, SCREEN, L)` with L a loaded light field");
+    throw Error(
+        "bench: the shift-and-sum takes `sum(i in LENS) project(i, SCREEN, L)` or "
+        "`project(EYE, SCREEN, L)` with L a loaded light field");
   const int index = project->field().lightfield_index();
   ShiftSumPlan plan;
   plan.lf = needs.lightfields[size_t(index)].lf;
@@ -133,8 +134,8 @@ ShiftSumPlan plan_shift_and_sum(const std::string& scene_text, const LightFieldM
     env.lens[size_t(depth)] = sample.point;
     const Vec3 eye = detail::eval_vec(cx, project->eye(), env);
     const Rect screen = detail::eval_plane(cx, project->screen(), env);
-    const double extent = std::max(
-        {glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin), 1.0});
+    const double extent =
+        std::max({glm::length(uv.right), glm::length(uv.up), glm::length(eye - uv.origin), 1.0});
     if (std::abs(glm::dot(eye - uv.origin, normal)) > 1e-9 * extent)
       throw Error("bench: the shift-and-sum needs every eye on the light field's UV plane");
     const auto hit = intersect_plane(Ray{eye, normal}, uv);
@@ -183,8 +184,7 @@ struct ShiftAndSum::Impl {
         cv::warpAffine(src, warped, m, size, flags, cv::BORDER_CONSTANT, cv::Scalar::all(0.0));
       } else {
         const cv::Matx33d m(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8]);
-        cv::warpPerspective(src, warped, m, size, flags, cv::BORDER_CONSTANT,
-                            cv::Scalar::all(0.0));
+        cv::warpPerspective(src, warped, m, size, flags, cv::BORDER_CONSTANT, cv::Scalar::all(0.0));
       }
       cv::scaleAdd(warped, t.weight, acc, acc);
     }
@@ -294,7 +294,8 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
   source.replace(source.find("TAPS"), 4, std::to_string(per_draw));
   std::string log;
   const unsigned program = gpu::compile_program(gpu::fullscreen_vertex_shader(), source, &log);
-  if (!program) internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
+  if (!program)
+    internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
   std::vector<GLuint> buffers(size_t((tap_count + per_draw - 1) / per_draw));
   glGenBuffers(GLsizei(buffers.size()), buffers.data());
   for (size_t b = 0; b < buffers.size(); ++b) {

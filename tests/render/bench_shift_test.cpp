@@ -19,8 +19,8 @@ namespace {
 
 // The view texel pixel (x, y) of the output reads, the renderer's way: detail::pixel_ray, then
 // the ray's intersection with the ST plane, in view pixel coordinates (centres at integers).
-std::array<double, 2> texel_by_ray(const Vec3& eye, const Rect& screen, int w, int h, const Rect& st,
-                                   int vw, int vh, int x, int y) {
+std::array<double, 2> texel_by_ray(const Vec3& eye, const Rect& screen, int w, int h,
+                                   const Rect& st, int vw, int vh, int x, int y) {
   const auto hit = intersect_plane(detail::pixel_ray(eye, screen, x, y, w, h), st);
   EXPECT_TRUE(hit.has_value());
   if (!hit) return {NAN, NAN};
@@ -53,9 +53,9 @@ TEST(BenchShiftAndSum, HomographyMapsPixelsToTheTexelsOfTheRenderersRays) {
   const Vec3 on_camera(0.04, -0.08, 0.0), between(0.02, 0.06, 0.0);
   const Rect parallel = Rect::from_center(Vec3(0, 0, -0.8), Vec3(0.4, 0, 0), Vec3(0, 0.4, 0));
   const double yaw = 25.0 * M_PI / 180.0, pitch = 10.0 * M_PI / 180.0;
-  const Rect tilted = Rect::from_center(
-      Vec3(0.03, -0.02, -0.9), Vec3(0.4 * std::cos(yaw), 0.0, 0.4 * std::sin(yaw)),
-      Vec3(0.0, 0.4 * std::cos(pitch), 0.4 * std::sin(pitch)));
+  const Rect tilted = Rect::from_center(Vec3(0.03, -0.02, -0.9),
+                                        Vec3(0.4 * std::cos(yaw), 0.0, 0.4 * std::sin(yaw)),
+                                        Vec3(0.0, 0.4 * std::cos(pitch), 0.4 * std::sin(pitch)));
   for (const Vec3& eye : {on_camera, between}) {
     for (const Rect* s : {&st, &st_skew})
       for (const Rect* screen : {&parallel, &tilted}) {

@@ -371,7 +371,8 @@ TEST(Bench, QuickRenderPrintsRowsWithFiniteDecibelsAndTimes) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header,
-            "lightfield,case,samples,cpu_ms,gpu_ms,cpu_over_gpu,cpu_psnr_db,gpu_psnr_db,against");
+            "lightfield,case,samples,taps,cpu_ms,gpu_ms,cpu_over_gpu,limit_ms,gpu_over_limit,"
+            "opencv_ms,opencv_over_gpu,cpu_psnr_db,gpu_psnr_db,opencv_psnr_db,against");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) {
     // Fields, a quoted one holding commas ("refocus, disk aperture").
@@ -386,23 +387,25 @@ TEST(Bench, QuickRenderPrintsRowsWithFiniteDecibelsAndTimes) {
         f.back() += ch;
       }
     }
-    ASSERT_EQ(f.size(), 9u) << line;
+    ASSERT_EQ(f.size(), 15u) << line;
     ++rows;
-    for (int k : {3, 4, 5}) {
-      const double ms = std::strtod(f[size_t(k)].c_str(), nullptr);
-      EXPECT_TRUE(std::isfinite(ms) && ms > 0.0) << line;
-    }
-    for (int k : {6, 7}) {
-      const double db = std::strtod(f[size_t(k)].c_str(), nullptr);
-      EXPECT_TRUE(std::isfinite(db) && db > 20.0) << line;
-    }
+    auto number = [&](int k) { return std::strtod(f[size_t(k)].c_str(), nullptr); };
+    // Times and their ratios: cpu, gpu, cpu/gpu, tap limit, gpu/limit, OpenCV, OpenCV/gpu.
+    for (int k : {4, 5, 6, 7, 8, 9, 10})
+      EXPECT_TRUE(std::isfinite(number(k)) && number(k) > 0.0) << line;
+    for (int k : {11, 12}) EXPECT_TRUE(std::isfinite(number(k)) && number(k) > 20.0) << line;
     // Both backends agree on the error they make.
-    EXPECT_NEAR(std::strtod(f[6].c_str(), nullptr), std::strtod(f[7].c_str(), nullptr), 3.0)
-        << line;
+    EXPECT_NEAR(number(11), number(12), 3.0) << line;
+    // The OpenCV shift-and-sum computes the same refocus as lfedit.
+    EXPECT_GT(number(13), 40.0) << line;
+    // A tap per sample at least (four at most), with its sample count.
+    EXPECT_GE(number(3), number(2)) << line;
+    EXPECT_LE(number(3), 4 * number(2)) << line;
     // The printed table has the row too.
     EXPECT_NE(r.output.find(f[1]), std::string::npos) << line;
   }
-  EXPECT_EQ(rows, 4);  // the pinhole and three refocus rows
+  // Two pinholes (at a camera, between cameras), three disk refocus rows, every camera.
+  EXPECT_EQ(rows, 6);
 }
 
 TEST(Demo, CompositeMatchesTheSyntheticGroundTruth) {
