@@ -1,5 +1,5 @@
 # lf_render_commands: `info`, `render`, `lut` and `bench` (the OpenCV shift-and-sum is the
-# benchmark's CPU peer), for the program's table.
+# benchmark's CPU peer; its tap-limit program draws through lf_gpu), for the program's table.
 add_library(lf_render_commands render_command.cpp bench.cpp bench_taps.cpp lut_command.cpp
   bench_lut.cpp)
 target_include_directories(lf_render_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

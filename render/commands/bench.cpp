@@ -2,14 +2,21 @@
 //
 // For each light field size (the default 17x17 views of 512x512, and the paper's 12x5x512²,
 // 16x16x256², 32x32x256²) a synthetic capture of textured, soft-edged spheres and cards with
-// exact ground truth. Rows: a pinhole view at a camera (error: PSNR against the exact radiance
-// of the same rays, what interpolation and 8-bit storage cost) and disk-aperture refocusing
-// with 16, 64 and 289 samples (error: PSNR against a 1024-sample render of the same aperture,
-// what too few samples cost). Each row is timed on the CPU and the GPU in the same run, and
-// their ratio printed. A last table times the CPU peer a user would write instead of lfedit: an
-// OpenCV warpAffine shift-and-sum of the 81 HCI cotton views, beside lfedit's 81-camera refocus
-// of the same scene, with the PSNR of the one against the other. Every timing is the median of
-// several frames after a warm-up one; temporary files go to a folder of the process's own.
+// exact ground truth. Rows: a pinhole view at a camera and one at the midpoint of the four
+// cameras around the centre (error: PSNR against the exact radiance of the same rays, what
+// interpolation and 8-bit storage cost), disk-aperture refocusing with 16, 64 and 289 samples
+// (error: PSNR against a 1024-sample render of the same aperture, what too few samples cost),
+// and refocusing through every camera on the same focus plane (error: PSNR against the exact
+// radiance of the same rays, averaged over the cameras; rays that miss the ST rectangle count as
+// transparent, as the renderers read them). Each row is timed on the CPU and the GPU in the same
+// run, and their ratio printed; beside it (bench_taps.cpp) the texture taps a pixel needs, the
+// tap limit (a GL program doing only those taps, on the same device, texture and target, timed
+// as the renderer's draw is) and the OpenCV shift-and-sum of the same refocus (warpAffine or
+// warpPerspective per lens sample and camera), with the PSNR of its image against lfedit's. A
+// last table times the CPU peer on real data: an OpenCV warpAffine shift-and-sum of the 81 HCI
+// cotton views, beside lfedit's 81-camera refocus of the same scene, with the PSNR of the one
+// against the other and the tap limit of its 81 taps. Every timing is the median of several
+// frames after a warm-up one; temporary files go to a folder of the process's own.
 #include "bench.hpp"
 
 #include <unistd.h>
@@ -275,7 +282,8 @@ void bench_lightfield(const LfSize& size, const BenchOptions& options, int out_s
 
 // The CPU peer: an OpenCV shift-and-sum of the 81 cotton views (float, linear light), next to
 // lfedit's 81-camera refocus of the same scene. Both compute the same refocus, so the PSNR of
-// one against the other is printed too (colour; the peer has no alpha).
+// one against the other is printed too (colour; the peer has no alpha). Then the tap limit of
+// that refocus on the GPU (81 taps a pixel).
 std::string bench_opencv_peer(const BenchOptions& options) {
   const std::filesystem::path dir = options.hci;
   if (dir.empty() || !std::filesystem::exists(dir / "parameters.cfg"))
