@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -223,26 +224,33 @@ double ShiftAndSum::time(const ShiftSumPlan& plan, int repeats, Image* image) {
 
 namespace {
 
-const char* kTapShader = R"(#version 450 core
-// Only the taps: each is a layer, an offset and a weight (x: s offset, y: t offset, z: layer,
-// w: weight); every tap's coordinate is the same affine function of gl_FragCoord plus its offset.
-layout(std140, binding = 0) uniform Taps { vec4 u_tap[TAPS]; };
-layout(binding = 0) uniform sampler2DArray u_views;
-uniform vec2 u_ds;  // d(s)/d(gl_FragCoord)
-uniform vec2 u_dt;  // d(t)/d(gl_FragCoord)
-uniform int u_count;
-layout(location = 0) out vec4 o_color;
-void main() {
-  vec2 p = gl_FragCoord.xy;
-  vec2 st = vec2(dot(u_ds, p), dot(u_dt, p));
-  vec4 sum = vec4(0.0);
-  for (int k = 0; k < u_count; ++k) {
-    vec4 t = u_tap[k];
-    sum += t.w * textureLod(u_views, vec3(st + t.xy, t.z), 0.0);
-  }
-  o_color = sum;
+// The fragment shader summing `n` taps: each is an offset, a layer and a weight (x: s offset,
+// y: t offset, z: layer, w: weight), and every tap's coordinate is the same affine function of
+// gl_FragCoord plus its offset. The count is a constant and the loop takes four taps a turn (the
+// renderer's between-camera samples read four at once), so no loop overhead hides the taps.
+std::string tap_shader(int n) {
+  std::ostringstream s;
+  s << "#version 450 core\n"
+    << "layout(std140, binding = 0) uniform Taps { vec4 u_tap[" << n << "]; };\n"
+    << "layout(binding = 0) uniform sampler2DArray u_views;\n"
+    << "uniform vec2 u_ds;  // d(s)/d(gl_FragCoord)\n"
+    << "uniform vec2 u_dt;  // d(t)/d(gl_FragCoord)\n"
+    << "layout(location = 0) out vec4 o_color;\n"
+    << "vec4 tap(vec2 st, vec4 t) { return t.w * textureLod(u_views, vec3(st + t.xy, t.z), 0.0); "
+       "}\n"
+    << "void main() {\n"
+    << "  vec2 p = gl_FragCoord.xy;\n"
+    << "  vec2 st = vec2(dot(u_ds, p), dot(u_dt, p));\n"
+    << "  vec4 sum = vec4(0.0);\n";
+  const int groups = n / 4;
+  if (groups > 0)
+    s << "  for (int k = 0; k < " << 4 * groups << "; k += 4)\n"
+      << "    sum += tap(st, u_tap[k]) + tap(st, u_tap[k + 1]) + tap(st, u_tap[k + 2]) +\n"
+      << "           tap(st, u_tap[k + 3]);\n";
+  for (int k = 4 * groups; k < n; ++k) s << "  sum += tap(st, u_tap[" << k << "]);\n";
+  s << "  o_color = sum;\n}\n";
+  return s.str();
 }
-)";
 
 }  // namespace
 
@@ -290,34 +298,35 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
   glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &max_block);
   const int tap_count = int(plan.taps.size());
   const int per_draw = std::max(1, std::min(tap_count, int(max_block / 16)));
-  std::string source = kTapShader;
-  source.replace(source.find("TAPS"), 4, std::to_string(per_draw));
-  std::string log;
-  const unsigned program = gpu::compile_program(gpu::fullscreen_vertex_shader(), source, &log);
-  if (!program)
-    internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
   std::vector<GLuint> buffers(size_t((tap_count + per_draw - 1) / per_draw));
+  std::vector<unsigned> programs(buffers.size());  // one per draw, shared by equal counts
+  std::map<int, unsigned> by_count;
   glGenBuffers(GLsizei(buffers.size()), buffers.data());
   for (size_t b = 0; b < buffers.size(); ++b) {
-    std::vector<float> block(size_t(per_draw) * 4, 0.0f);
-    const size_t first = b * size_t(per_draw) * 4;
-    const size_t n = std::min(block.size(), taps.size() - first);
-    std::copy(taps.begin() + long(first), taps.begin() + long(first + n), block.begin());
+    const size_t first = b * size_t(per_draw);
+    const int n = int(std::min(size_t(per_draw), size_t(tap_count) - first));
     glBindBuffer(GL_UNIFORM_BUFFER, buffers[b]);
-    glBufferData(GL_UNIFORM_BUFFER, GLsizeiptr(block.size() * sizeof(float)), block.data(),
+    glBufferData(GL_UNIFORM_BUFFER, GLsizeiptr(size_t(n) * 4 * sizeof(float)), &taps[4 * first],
                  GL_STATIC_DRAW);
+    if (!by_count.count(n)) {
+      std::string log;
+      const unsigned program =
+          gpu::compile_program(gpu::fullscreen_vertex_shader(), tap_shader(n), &log);
+      if (!program)
+        internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
+      glUseProgram(program);
+      glUniform2f(glGetUniformLocation(program, "u_ds"), ds[0], ds[1]);
+      glUniform2f(glGetUniformLocation(program, "u_dt"), dt[0], dt[1]);
+      by_count[n] = program;
+    }
+    programs[b] = by_count[n];
   }
-  glUseProgram(program);
-  glUniform2f(glGetUniformLocation(program, "u_ds"), ds[0], ds[1]);
-  glUniform2f(glGetUniformLocation(program, "u_dt"), dt[0], dt[1]);
-  const GLint count_loc = glGetUniformLocation(program, "u_count");
   gpu::check_gl("setting up the tap-limit program");
 
   auto frame = [&] {
     const auto t0 = Clock::now();
     target.bind();
     target.clear();
-    glUseProgram(program);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D_ARRAY, texture.id());
     if (buffers.size() > 1) {
@@ -326,8 +335,8 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
       glBlendFunc(GL_ONE, GL_ONE);
     }
     for (size_t b = 0; b < buffers.size(); ++b) {
+      glUseProgram(programs[b]);
       glBindBufferBase(GL_UNIFORM_BUFFER, 0, buffers[b]);
-      glUniform1i(count_loc, std::min(per_draw, tap_count - int(b) * per_draw));
       gpu::draw_fullscreen();
       glFinish();
     }
@@ -342,7 +351,7 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
   std::vector<double> ms;
   for (int k = 0; k < repeats; ++k) ms.push_back(frame());
   glDeleteBuffers(GLsizei(buffers.size()), buffers.data());
-  glDeleteProgram(program);
+  for (const auto& [n, program] : by_count) glDeleteProgram(program);
   return median(ms);
 }
 
