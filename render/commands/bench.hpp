@@ -84,7 +84,8 @@ bool is_affine(const Homography& h, int width, int height);
 struct ShiftSumTap {
   int view = 0;
   double weight = 0.0;  // the lens sample's weight times the camera's bilinear weight
-  Homography to_view;   // output pixel -> view pixel
+  Homography to_view;   // output pixel -> view pixel (the same for every tap of a sample)
+  int sample = 0;       // the lens sample it belongs to
 };
 
 // The shift-and-sum form of a scene `sum(i in LENS) project(i, SCREEN, L)` or
@@ -122,15 +123,17 @@ class ShiftAndSum {
 };
 
 // The tap limit of a plan on the GPU: the plan's light field uploaded as GpuRenderer uploads it
-// (gpu::plan_layout_for of plan.views with ro.max_layers, gpu::ArrayTexture::upload), drawn into
-// a ro.width x ro.height gpu::RenderTarget by a fragment shader that only sums the plan's taps
-// (textureLod of the sampler2DArray at gl_FragCoord mapped by the tap's warp, layer and offset
-// from a uniform block, times its weight), timed as GpuRenderer::draw is (bind, clear, draw,
-// glFinish, read-back of the RGBA32F target): the median of `repeats` frames after a warm-up, in
-// ms. The warp is each tap's homography taken as affine at the image centre (exact for the
-// benchmark's screens, parallel to the ST plane). It makes a context of its own. The last
-// frame goes to *image when given: the plan's refocus, but with no test of the ST rectangle
-// (a tap outside it reads the view's clamped edge, not transparent).
+// (gpu::plan_layout_for of plan.views with max_layers, gpu::ArrayTexture::upload), drawn into a
+// plan.width x plan.height gpu::RenderTarget by a fragment shader that only sums the plan's
+// taps, and timed as GpuRenderer::draw is (bind, clear, draw, glFinish, read-back of the RGBA32F
+// target): the median of `repeats` frames after a warm-up, in ms. Per lens sample a uniform
+// block gives an offset, and per tap a layer and a weight (and the view's corner where views
+// share layers); a tap is textureLod of the sampler2DArray at gl_FragCoord mapped by the
+// sample's homography, taken as affine at the image centre (exact for the benchmark's screens,
+// parallel to the ST plane). The taps of one sample share their coordinate, as they do in the
+// light field: one ray meets the ST plane once. It makes a context of its own. The last frame
+// goes to *image when given: the plan's refocus, but with no test of the ST rectangle (a tap
+// outside it reads the view's clamped edge, not transparent).
 double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image* image = nullptr);
 
 }  // namespace lf

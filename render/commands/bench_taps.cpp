@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -146,7 +145,9 @@ ShiftSumPlan plan_shift_and_sum(const std::string& scene_text, const LightFieldM
     const Homography h =
         view_homography(eye, screen, width, height, info.st, info.width, info.height);
     for (int k = 0; k < n; ++k)
-      if (weights[k] > 0.0f) plan.taps.push_back({views[k], sample.weight * weights[k], h});
+      if (weights[k] > 0.0f)
+        plan.taps.push_back(
+            {views[k], sample.weight * weights[k], h, int(&sample - samples.data())});
   }
   return plan;
 }
@@ -224,30 +225,47 @@ double ShiftAndSum::time(const ShiftSumPlan& plan, int repeats, Image* image) {
 
 namespace {
 
-// The fragment shader summing `n` taps: each is an offset, a layer and a weight (x: s offset,
-// y: t offset, z: layer, w: weight), and every tap's coordinate is the same affine function of
-// gl_FragCoord plus its offset. The count is a constant and the loop takes four taps a turn (the
-// renderer's between-camera samples read four at once), so no loop overhead hides the taps.
-std::string tap_shader(int n) {
+// One lens sample of the tap-limit program: its taps (1, 2 or 4: bilinear over the cameras),
+// each a layer and a weight at the sample's coordinate (plus the view's corner in its layer where
+// views share layers). std140: five vec4.
+struct TapSample {
+  float offset[4] = {0, 0, 0, 0};  // xy: added to the coordinate of gl_FragCoord
+  float layer[4] = {0, 0, 0, 0};
+  float weight[4] = {0, 0, 0, 0};
+  float corner[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // per tap, in texture coordinates
+  int taps = 0;
+};
+
+// The fragment shader of one draw: its samples come in runs of equal tap counts (`runs`: count
+// of samples, taps each), each run a loop with a constant trip count and the taps written out.
+std::string tap_shader(const std::vector<std::pair<int, int>>& runs, int samples, bool corners) {
   std::ostringstream s;
   s << "#version 450 core\n"
-    << "layout(std140, binding = 0) uniform Taps { vec4 u_tap[" << n << "]; };\n"
+    << "struct Sample { vec4 offset; vec4 layer; vec4 weight; vec4 corner01; vec4 corner23; };\n"
+    << "layout(std140, binding = 0) uniform Samples { Sample u_s[" << samples << "]; };\n"
     << "layout(binding = 0) uniform sampler2DArray u_views;\n"
     << "uniform vec2 u_ds;  // d(s)/d(gl_FragCoord)\n"
     << "uniform vec2 u_dt;  // d(t)/d(gl_FragCoord)\n"
     << "layout(location = 0) out vec4 o_color;\n"
-    << "vec4 tap(vec2 st, vec4 t) { return t.w * textureLod(u_views, vec3(st + t.xy, t.z), 0.0); "
-       "}\n"
     << "void main() {\n"
     << "  vec2 p = gl_FragCoord.xy;\n"
     << "  vec2 st = vec2(dot(u_ds, p), dot(u_dt, p));\n"
     << "  vec4 sum = vec4(0.0);\n";
-  const int groups = n / 4;
-  if (groups > 0)
-    s << "  for (int k = 0; k < " << 4 * groups << "; k += 4)\n"
-      << "    sum += tap(st, u_tap[k]) + tap(st, u_tap[k + 1]) + tap(st, u_tap[k + 2]) +\n"
-      << "           tap(st, u_tap[k + 3]);\n";
-  for (int k = 4 * groups; k < n; ++k) s << "  sum += tap(st, u_tap[" << k << "]);\n";
+  const char* lane = "xyzw";
+  const char* corner[4] = {"corner01.xy", "corner01.zw", "corner23.xy", "corner23.zw"};
+  int begin = 0;
+  for (const auto& [count, taps] : runs) {
+    s << "  for (int k = " << begin << "; k < " << begin + count << "; ++k) {\n"
+      << "    vec2 xy = st + u_s[k].offset.xy;\n"
+      << "    vec4 l = u_s[k].layer, w = u_s[k].weight;\n";
+    for (int j = 0; j < taps; ++j) {
+      s << "    sum += w." << lane[j] << " * textureLod(u_views, vec3(xy";
+      if (corners) s << " + u_s[k]." << corner[j];
+      s << ", l." << lane[j] << "), 0.0);\n";
+    }
+    s << "  }\n";
+    begin += count;
+  }
   s << "  o_color = sum;\n}\n";
   return s.str();
 }
@@ -281,45 +299,68 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
   const float ds[2] = {float(j[0] / lw), float(-j[1] / lw)};
   const float dt[2] = {float(j[2] / lh), float(-j[3] / lh)};
   const double fxc = xc + 0.5, fyc = h - yc - 0.5;
-  std::vector<float> taps;
-  for (const auto& t : plan.taps) {
-    const TextureAddress a = address_of_view(layout, t.view);
-    const auto pc = apply_homography(t.to_view, xc, yc);
-    const double s = (a.view.x + pc[0] + 0.5) / lw, tt = (a.view.y + pc[1] + 0.5) / lh;
-    taps.push_back(float(s - (ds[0] * fxc + ds[1] * fyc)));
-    taps.push_back(float(tt - (dt[0] * fxc + dt[1] * fyc)));
-    taps.push_back(float(a.layer));
-    taps.push_back(float(t.weight));
+  // Whether views share layers (or sit at different corners): then each tap adds its corner.
+  bool corners = false;
+  for (int v : plan.views) {
+    const TextureAddress a = address_of_view(layout, v);
+    corners |= a.view.x != 0 || a.view.y != 0;
   }
+  std::vector<TapSample> samples;
+  for (size_t k = 0; k < plan.taps.size(); ++k) {
+    const ShiftSumTap& t = plan.taps[k];
+    if (k == 0 || t.sample != plan.taps[k - 1].sample) {
+      TapSample sample;
+      const auto pc = apply_homography(t.to_view, xc, yc);
+      sample.offset[0] = float((pc[0] + 0.5) / lw - (ds[0] * fxc + ds[1] * fyc));
+      sample.offset[1] = float((pc[1] + 0.5) / lh - (dt[0] * fxc + dt[1] * fyc));
+      samples.push_back(sample);
+    }
+    TapSample& sample = samples.back();
+    LF_CHECK(sample.taps < 4, "tap_limit_ms: more than four taps in a lens sample");
+    const TextureAddress a = address_of_view(layout, t.view);
+    sample.layer[sample.taps] = float(a.layer);
+    sample.weight[sample.taps] = float(t.weight);
+    sample.corner[2 * sample.taps] = float(a.view.x / lw);
+    sample.corner[2 * sample.taps + 1] = float(a.view.y / lh);
+    ++sample.taps;
+  }
+  // Samples of equal tap counts together, so that each run is one loop.
+  std::stable_sort(samples.begin(), samples.end(),
+                   [](const TapSample& x, const TapSample& y) { return x.taps < y.taps; });
 
-  // As many taps to a draw as one uniform block holds; more go in further draws, added by
+  // As many samples to a draw as one uniform block holds; more go in further draws, added by
   // blending (the benchmark's rows fit one).
   GLint max_block = 0;
   glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &max_block);
-  const int tap_count = int(plan.taps.size());
-  const int per_draw = std::max(1, std::min(tap_count, int(max_block / 16)));
-  std::vector<GLuint> buffers(size_t((tap_count + per_draw - 1) / per_draw));
-  std::vector<unsigned> programs(buffers.size());  // one per draw, shared by equal counts
-  std::map<int, unsigned> by_count;
+  const size_t per_draw =
+      std::max<size_t>(1, std::min(samples.size(), size_t(max_block) / (20 * sizeof(float))));
+  std::vector<GLuint> buffers((samples.size() + per_draw - 1) / per_draw);
+  std::vector<unsigned> programs(buffers.size());
   glGenBuffers(GLsizei(buffers.size()), buffers.data());
   for (size_t b = 0; b < buffers.size(); ++b) {
-    const size_t first = b * size_t(per_draw);
-    const int n = int(std::min(size_t(per_draw), size_t(tap_count) - first));
-    glBindBuffer(GL_UNIFORM_BUFFER, buffers[b]);
-    glBufferData(GL_UNIFORM_BUFFER, GLsizeiptr(size_t(n) * 4 * sizeof(float)), &taps[4 * first],
-                 GL_STATIC_DRAW);
-    if (!by_count.count(n)) {
-      std::string log;
-      const unsigned program =
-          gpu::compile_program(gpu::fullscreen_vertex_shader(), tap_shader(n), &log);
-      if (!program)
-        internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
-      glUseProgram(program);
-      glUniform2f(glGetUniformLocation(program, "u_ds"), ds[0], ds[1]);
-      glUniform2f(glGetUniformLocation(program, "u_dt"), dt[0], dt[1]);
-      by_count[n] = program;
+    const size_t first = b * per_draw, n = std::min(per_draw, samples.size() - first);
+    std::vector<float> block;
+    std::vector<std::pair<int, int>> runs;
+    for (size_t k = first; k < first + n; ++k) {
+      const TapSample& sample = samples[k];
+      block.insert(block.end(), sample.offset, sample.offset + 4);
+      block.insert(block.end(), sample.layer, sample.layer + 4);
+      block.insert(block.end(), sample.weight, sample.weight + 4);
+      block.insert(block.end(), sample.corner, sample.corner + 8);
+      if (runs.empty() || runs.back().second != sample.taps) runs.push_back({0, sample.taps});
+      ++runs.back().first;
     }
-    programs[b] = by_count[n];
+    glBindBuffer(GL_UNIFORM_BUFFER, buffers[b]);
+    glBufferData(GL_UNIFORM_BUFFER, GLsizeiptr(block.size() * sizeof(float)), block.data(),
+                 GL_STATIC_DRAW);
+    std::string log;
+    programs[b] = gpu::compile_program(gpu::fullscreen_vertex_shader(),
+                                       tap_shader(runs, int(n), corners), &log);
+    if (!programs[b])
+      internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
+    glUseProgram(programs[b]);
+    glUniform2f(glGetUniformLocation(programs[b], "u_ds"), ds[0], ds[1]);
+    glUniform2f(glGetUniformLocation(programs[b], "u_dt"), dt[0], dt[1]);
   }
   gpu::check_gl("setting up the tap-limit program");
 
@@ -351,7 +392,7 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
   std::vector<double> ms;
   for (int k = 0; k < repeats; ++k) ms.push_back(frame());
   glDeleteBuffers(GLsizei(buffers.size()), buffers.data());
-  for (const auto& [n, program] : by_count) glDeleteProgram(program);
+  for (unsigned program : programs) glDeleteProgram(program);
   return median(ms);
 }
 

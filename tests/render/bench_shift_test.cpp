@@ -169,9 +169,16 @@ TEST_F(BenchShiftScenes, TapLimitProgramDoesTheRowsTaps) {
   EXPECT_TRUE(std::isfinite(ms) && ms > 0.0) << ms;
   // Its taps are the refocus's own (every ray of this scene meets the ST rectangle, where the
   // program's missing test of it changes nothing): the same image as the CPU renderer's.
-  const double db = psnr_srgb(taps, cpu_render(disk_scene(), size));
+  const Image cpu = cpu_render(disk_scene(), size);
+  const double db = psnr_srgb(taps, cpu);
   std::printf("tap-limit program against render_cpu: %.2f dB, %.2f ms\n", db, ms);
   EXPECT_GT(db, 40.0);
+  // With at most 4 layers the views share layers, in tiles: each tap adds its view's corner.
+  Image tiled;
+  tap_limit_ms(plan, 4, 1, &tiled);
+  const double tiled_db = psnr_srgb(tiled, cpu);
+  std::printf("tiled: %.2f dB\n", tiled_db);
+  EXPECT_GT(tiled_db, 40.0);
 }
 
 }  // namespace
