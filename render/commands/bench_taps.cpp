@@ -16,7 +16,9 @@
 
 #include "bench.hpp"
 #include "field_program.hpp"
+#include "glsl_gen.hpp"
 #include "gpu_context.hpp"
+#include "gpu_direct.hpp"
 #include "gpu_texture.hpp"
 #include "ir.hpp"
 #include "lf/error.hpp"
@@ -227,44 +229,41 @@ namespace {
 
 // One lens sample of the tap-limit program: its taps (1, 2 or 4: bilinear over the cameras),
 // each a layer and a weight at the sample's coordinate (plus the view's corner in its layer where
-// views share layers). std140: five vec4.
+// views share layers).
 struct TapSample {
-  float offset[4] = {0, 0, 0, 0};  // xy: added to the coordinate of gl_FragCoord
+  float offset[2] = {0, 0};  // added to the coordinate of gl_FragCoord
   float layer[4] = {0, 0, 0, 0};
   float weight[4] = {0, 0, 0, 0};
   float corner[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // per tap, in texture coordinates
   int taps = 0;
 };
 
-// The fragment shader of one draw: its samples come in runs of equal tap counts (`runs`: count
-// of samples, taps each), each run a loop with a constant trip count and the taps written out.
-std::string tap_shader(const std::vector<std::pair<int, int>>& runs, int samples, bool corners) {
+// The fragment shader of one draw: samples [begin, end), every number a constant (the form the
+// renderer's direct path takes, gpu_direct.hpp: on llvmpipe a loop over a uniform block costs
+// more than the taps it reads), so nothing but the taps and their sum is left to time.
+std::string tap_shader(const std::vector<TapSample>& samples, size_t begin, size_t end,
+                       bool corners, const float ds[2], const float dt[2]) {
+  auto vec2_of = [](float x, float y) {
+    return "vec2(" + gpu::glsl_float(x) + ", " + gpu::glsl_float(y) + ")";
+  };
   std::ostringstream s;
   s << "#version 450 core\n"
-    << "struct Sample { vec4 offset; vec4 layer; vec4 weight; vec4 corner01; vec4 corner23; };\n"
-    << "layout(std140, binding = 0) uniform Samples { Sample u_s[" << samples << "]; };\n"
     << "layout(binding = 0) uniform sampler2DArray u_views;\n"
-    << "uniform vec2 u_ds;  // d(s)/d(gl_FragCoord)\n"
-    << "uniform vec2 u_dt;  // d(t)/d(gl_FragCoord)\n"
     << "layout(location = 0) out vec4 o_color;\n"
     << "void main() {\n"
     << "  vec2 p = gl_FragCoord.xy;\n"
-    << "  vec2 st = vec2(dot(u_ds, p), dot(u_dt, p));\n"
+    << "  vec2 st = vec2(dot(" << vec2_of(ds[0], ds[1]) << ", p), dot(" << vec2_of(dt[0], dt[1])
+    << ", p));\n"
     << "  vec4 sum = vec4(0.0);\n";
-  const char* lane = "xyzw";
-  const char* corner[4] = {"corner01.xy", "corner01.zw", "corner23.xy", "corner23.zw"};
-  int begin = 0;
-  for (const auto& [count, taps] : runs) {
-    s << "  for (int k = " << begin << "; k < " << begin + count << "; ++k) {\n"
-      << "    vec2 xy = st + u_s[k].offset.xy;\n"
-      << "    vec4 l = u_s[k].layer, w = u_s[k].weight;\n";
-    for (int j = 0; j < taps; ++j) {
-      s << "    sum += w." << lane[j] << " * textureLod(u_views, vec3(xy";
-      if (corners) s << " + u_s[k]." << corner[j];
-      s << ", l." << lane[j] << "), 0.0);\n";
+  for (size_t k = begin; k < end; ++k) {
+    const TapSample& t = samples[k];
+    s << "  {\n    vec2 xy = st + " << vec2_of(t.offset[0], t.offset[1]) << ";\n";
+    for (int j = 0; j < t.taps; ++j) {
+      s << "    sum += " << gpu::glsl_float(t.weight[j]) << " * textureLod(u_views, vec3(xy";
+      if (corners) s << " + " << vec2_of(t.corner[2 * j], t.corner[2 * j + 1]);
+      s << ", " << gpu::glsl_float(t.layer[j]) << "), 0.0);\n";
     }
     s << "  }\n";
-    begin += count;
   }
   s << "  o_color = sum;\n}\n";
   return s.str();
@@ -324,43 +323,21 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
     sample.corner[2 * sample.taps + 1] = float(a.view.y / lh);
     ++sample.taps;
   }
-  // Samples of equal tap counts together, so that each run is one loop.
-  std::stable_sort(samples.begin(), samples.end(),
-                   [](const TapSample& x, const TapSample& y) { return x.taps < y.taps; });
-
-  // As many samples to a draw as one uniform block holds; more go in further draws, added by
-  // blending (the benchmark's rows fit one).
-  GLint max_block = 0;
-  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &max_block);
-  const size_t per_draw =
-      std::max<size_t>(1, std::min(samples.size(), size_t(max_block) / (20 * sizeof(float))));
-  std::vector<GLuint> buffers((samples.size() + per_draw - 1) / per_draw);
-  std::vector<unsigned> programs(buffers.size());
-  glGenBuffers(GLsizei(buffers.size()), buffers.data());
-  for (size_t b = 0; b < buffers.size(); ++b) {
-    const size_t first = b * per_draw, n = std::min(per_draw, samples.size() - first);
-    std::vector<float> block;
-    std::vector<std::pair<int, int>> runs;
-    for (size_t k = first; k < first + n; ++k) {
-      const TapSample& sample = samples[k];
-      block.insert(block.end(), sample.offset, sample.offset + 4);
-      block.insert(block.end(), sample.layer, sample.layer + 4);
-      block.insert(block.end(), sample.weight, sample.weight + 4);
-      block.insert(block.end(), sample.corner, sample.corner + 8);
-      if (runs.empty() || runs.back().second != sample.taps) runs.push_back({0, sample.taps});
-      ++runs.back().first;
-    }
-    glBindBuffer(GL_UNIFORM_BUFFER, buffers[b]);
-    glBufferData(GL_UNIFORM_BUFFER, GLsizeiptr(block.size() * sizeof(float)), block.data(),
-                 GL_STATIC_DRAW);
+  // At most gpu::kDirectMaxTaps taps a program, as the renderer's direct path draws them; more go
+  // in further draws, added by blending.
+  std::vector<unsigned> programs;
+  for (size_t first = 0; first < samples.size();) {
+    size_t last = first;
+    int taps = 0;
+    while (last < samples.size() &&
+           (last == first || taps + samples[last].taps <= gpu::kDirectMaxTaps))
+      taps += samples[last++].taps;
     std::string log;
-    programs[b] = gpu::compile_program(gpu::fullscreen_vertex_shader(),
-                                       tap_shader(runs, int(n), corners), &log);
-    if (!programs[b])
+    programs.push_back(gpu::compile_program(
+        gpu::fullscreen_vertex_shader(), tap_shader(samples, first, last, corners, ds, dt), &log));
+    if (!programs.back())
       internal_error(__FILE__, __LINE__, "the tap-limit program does not compile:\n" + log);
-    glUseProgram(programs[b]);
-    glUniform2f(glGetUniformLocation(programs[b], "u_ds"), ds[0], ds[1]);
-    glUniform2f(glGetUniformLocation(programs[b], "u_dt"), dt[0], dt[1]);
+    first = last;
   }
   gpu::check_gl("setting up the tap-limit program");
 
@@ -370,16 +347,14 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
     target.clear();
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D_ARRAY, texture.id());
-    if (buffers.size() > 1) {
+    if (programs.size() > 1) {
       glEnable(GL_BLEND);
       glBlendEquation(GL_FUNC_ADD);
       glBlendFunc(GL_ONE, GL_ONE);
     }
-    for (size_t b = 0; b < buffers.size(); ++b) {
-      glUseProgram(programs[b]);
-      glBindBufferBase(GL_UNIFORM_BUFFER, 0, buffers[b]);
+    for (unsigned program : programs) {
+      glUseProgram(program);
       gpu::draw_fullscreen();
-      glFinish();
     }
     glDisable(GL_BLEND);
     gpu::check_gl("drawing the tap-limit program");
@@ -391,7 +366,6 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
   frame();  // warm-up
   std::vector<double> ms;
   for (int k = 0; k < repeats; ++k) ms.push_back(frame());
-  glDeleteBuffers(GLsizei(buffers.size()), buffers.data());
   for (unsigned program : programs) glDeleteProgram(program);
   return median(ms);
 }
