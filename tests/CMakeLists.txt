@@ -18,7 +18,7 @@ add_executable(test_ingest
   ingest/ktx2_test.cpp ingest/lightfield_test.cpp ingest/manifest_test.cpp ingest/pack_test.cpp
   ingest/parallel_test.cpp ingest/reader_guard_test.cpp ingest/readers_test.cpp
   ingest/rig_undistort_test.cpp ingest/synthetic_test.cpp
-  ingest/texture_layout_test.cpp)
+  ingest/texture_layout_test.cpp ingest/memory_budget_test.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 target_link_libraries(test_ingest PRIVATE
   opencv_core opencv_imgproc opencv_calib3d lf_readers lf_pack lf_texture lf_base_private lf_pack_private

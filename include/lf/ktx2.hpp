@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -60,6 +61,31 @@ struct Ktx2Texture {
 void write_ktx2(const std::filesystem::path& file, const Ktx2Texture& tex);
 // The bytes write_ktx2 writes.
 std::string encode_ktx2(const Ktx2Texture& tex);
+
+// A KTX 2.0 file written layer by layer, so that a texture never sits in memory whole: the
+// constructor checks `tex` as write_ktx2 does (its `data` must be empty: the layers come later)
+// and writes everything before the level data to a temporary file beside `file`; write_layers()
+// appends layers in order; finish() checks that all tex.layers were written and renames the
+// file into place. The bytes are exactly write_ktx2's for the same texture with all its data.
+// Destroyed before finish() (an error on the way), the temporary file is removed and `file` is
+// as it was. lf::Error "FILE: cannot write: why" for the file system's errors.
+class Ktx2Writer {
+ public:
+  Ktx2Writer(const std::filesystem::path& file, const Ktx2Texture& tex);
+  ~Ktx2Writer();
+  Ktx2Writer(const Ktx2Writer&) = delete;
+  Ktx2Writer& operator=(const Ktx2Writer&) = delete;
+  // `count` layers (count * layer_bytes() bytes at `data`), following those written so far.
+  void write_layers(const uint8_t* data, int count);
+  void finish();
+  int layers_written() const { return layers_written_; }
+  uint64_t bytes_written() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int layers_written_ = 0;
+};
 
 // A KTX 2.0 file opened for reading layers one at a time, with seeks: opening reads and checks
 // everything before the level data (header, index, level index, DFD, key/value data: bytes

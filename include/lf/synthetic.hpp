@@ -8,6 +8,7 @@
 // analytic radiance, so sampling a view at a pixel centre reproduces it exactly.
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -84,6 +85,20 @@ struct Capture {
 // the files write_lightfield makes: Straight for sRGB (PNG), Premultiplied for linear (EXR).
 // The views in memory are premultiplied either way. Bad options throw lf::Error.
 Capture render_capture(const SynthScene& scene, const CaptureOptions& options);
+
+// View `i` of a capture laid out as `info` says (its camera position, ST rectangle and view
+// size), rendered as render_capture renders it: one ray per pixel from the camera through the
+// pixel's centre on ST. The same pixels as render_capture's view i for the same options.
+Image render_capture_view(const SynthScene& scene, const LightFieldInfo& info, int i);
+
+// Writes the capture render_capture(scene, options) describes as a NAME.lf folder at `dir`
+// (write_lightfield), each view rendered as it is written on a worker: a few views in memory
+// at a time, whatever the capture's size (32x32 views of 1024x1024 is 16 GiB as float). With
+// `opaque` the manifest says Opaque and a view with any alpha below 1 is an lf::Error naming
+// it; otherwise the files' alpha convention. Returns the info written.
+LightFieldInfo write_synthetic_capture(const std::filesystem::path& dir, const SynthScene& scene,
+                                       const CaptureOptions& options, bool opaque,
+                                       bool quiet = true);
 
 // Ready-made scenes used by the demo and the tests.
 SynthScene synth_checker_plane(double depth, double half_extent, double period);

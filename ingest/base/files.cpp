@@ -1,10 +1,15 @@
 // Atomic-write names and small checks shared by the ingest libraries.
 #include "files.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+
+#include "lf/error.hpp"
 
 namespace lf::detail {
 
@@ -32,6 +37,45 @@ std::filesystem::path temp_sibling(const std::filesystem::path& target, bool kee
     name += tag;
   }
   return t.parent_path() / name;
+}
+
+AtomicFile::AtomicFile(const std::filesystem::path& target)
+    : target_(target), tmp_(temp_sibling(target, /*keep_extension=*/true)) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(target_.string() + ": cannot create: " + std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() {
+  if (committed_) return;
+  if (fd_ >= 0) ::close(fd_);
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+}
+
+void AtomicFile::write(const void* data, size_t bytes) {
+  LF_CHECK(fd_ >= 0 && !committed_, "AtomicFile::write after commit");
+  const char* p = static_cast<const char*>(data);
+  size_t done = 0;
+  while (done < bytes) {
+    const ssize_t n = ::write(fd_, p + done, bytes - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw Error(target_.string() + ": cannot write: " + std::strerror(errno));
+    done += size_t(n);
+  }
+  written_ += bytes;
+}
+
+void AtomicFile::commit() {
+  LF_CHECK(fd_ >= 0 && !committed_, "AtomicFile::commit twice");
+  // fsync before the rename: after a crash the name holds the old or the whole new content.
+  if (::fsync(fd_) != 0) throw Error(target_.string() + ": cannot write: " + std::strerror(errno));
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) throw Error(target_.string() + ": cannot write: " + std::strerror(errno));
+  std::error_code ec;
+  std::filesystem::rename(tmp_, target_, ec);
+  if (ec) throw Error(target_.string() + ": cannot write: " + ec.message());
+  committed_ = true;
 }
 
 std::string first_nonfinite(const Image& image) {

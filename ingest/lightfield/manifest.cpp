@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "files.hpp"
 #include "lf/error.hpp"
 #include "lf/lightfield.hpp"
+#include "memory_budget.hpp"
 #include "parallel.hpp"
 
 namespace lf {
@@ -475,6 +477,17 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
       throw Error(where + ": cannot create the folder " + parent.string() + ": " + ec.message());
   }
 
+  // Views in flight: one per worker, and no more than the memory budget holds. A view costs its
+  // float image (16 bytes a texel), the file's decoding on the way in (up to 16 bytes a texel
+  // for a float file) and the 8-bit encoding on the way out (4): 36 bytes a texel. Refused
+  // before anything is written when one view does not fit.
+  const uint64_t view_bytes = uint64_t(info.width) * uint64_t(info.height) * 36;
+  check_memory("writing " + where, view_bytes,
+               "one view of " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                   " in flight, as float and as its files' texels",
+               "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
+  const int in_flight = items_in_flight(view_bytes, worker_count());
+
   const fs::path tmp = detail::temp_sibling(target, /*keep_extension=*/false);
   auto remove_tmp = [&] {
     std::error_code ignored;
@@ -483,15 +496,26 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
   try {
     fs::create_directories(tmp / "views");
     Progress progress(target.filename().string() + " views", info.views.size(), quiet);
-    parallel_for(0, info.views.size(), [&](size_t i) {
-      const Image image = make_view(int(i));
-      if (image.width != info.width || image.height != info.height) {
-        throw Error(where + ": " + view_label(info, i) + " is " + std::to_string(image.width) +
-                    "x" + std::to_string(image.height) + " but the light field's views are " +
-                    std::to_string(info.width) + "x" + std::to_string(info.height));
+    // `in_flight` workers, each taking the next view until none is left (or one failed).
+    std::atomic<size_t> next{0};
+    std::atomic<bool> failed{false};
+    parallel_for(0, size_t(in_flight), [&](size_t) {
+      try {
+        for (size_t i = next++; i < info.views.size() && !failed; i = next++) {
+          const Image image = make_view(int(i));
+          if (image.width != info.width || image.height != info.height) {
+            throw Error(where + ": " + view_label(info, i) + " is " +
+                        std::to_string(image.width) + "x" + std::to_string(image.height) +
+                        " but the light field's views are " + std::to_string(info.width) + "x" +
+                        std::to_string(info.height));
+          }
+          write_image(tmp / info.views[i].file, image);
+          progress.advance();
+        }
+      } catch (...) {
+        failed = true;
+        throw;
       }
-      write_image(tmp / info.views[i].file, image);
-      progress.advance();
     });
     progress.finish();
     write_file_atomic(tmp / "lightfield.json", manifest_to_json(info));

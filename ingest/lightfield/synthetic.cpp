@@ -146,6 +146,46 @@ double SynthScene::depth(const Ray& ray) const {
   return hits.front().t * glm::length(ray.dir);
 }
 
+Image render_capture_view(const SynthScene& scene, const LightFieldInfo& info, int i) {
+  LF_CHECK(i >= 0 && i < info.view_count(), "render_capture_view: no such view");
+  const Vec3 eye = info.camera_position(i);
+  Image view(info.width, info.height);
+  // A parallel_for inside a worker (write_lightfield's) runs serially on it.
+  parallel_for(0, size_t(info.height), [&](size_t row) {
+    const int y = int(row);
+    for (int x = 0; x < info.width; ++x) {
+      const Vec3 target = info.st.at((x + 0.5) / info.width, 1.0 - (y + 0.5) / info.height);
+      view.at(x, y) = scene.radiance(Ray{eye, target - eye});
+    }
+  });
+  return view;
+}
+
+LightFieldInfo write_synthetic_capture(const std::filesystem::path& dir, const SynthScene& scene,
+                                       const CaptureOptions& options, bool opaque, bool quiet) {
+  // The geometry of the capture without its views: one texel each, then the real size.
+  CaptureOptions small = options;
+  small.width = small.height = 1;
+  LightFieldInfo info = render_capture(scene, small).info;
+  info.width = options.width;
+  info.height = options.height;
+  info.alpha = opaque ? AlphaMode::Opaque
+                      : (options.color_space == ColorSpace::Srgb ? AlphaMode::Straight
+                                                                 : AlphaMode::Premultiplied);
+  write_lightfield(
+      dir, info,
+      [&](int i) {
+        Image view = render_capture_view(scene, info, i);
+        if (opaque && !std::all_of(view.pixels.begin(), view.pixels.end(),
+                                   [](const Rgba& p) { return p.a == 1.0f; }))
+          throw Error(dir.string() + ": synthetic view " + std::to_string(i) +
+                      " has alpha below 1 but the capture was to be opaque");
+        return view;
+      },
+      quiet);
+  return read_manifest(dir / "lightfield.json");
+}
+
 Capture render_capture(const SynthScene& scene, const CaptureOptions& o) {
   auto bad = [](const std::string& what) { return Error("synthetic capture: " + what); };
   if (o.rows < 1 || o.cols < 1) throw bad("rows and cols must be at least 1");
@@ -188,17 +228,8 @@ Capture render_capture(const SynthScene& scene, const CaptureOptions& o) {
   // with the same expressions a reader would use (camera_position, st.at), so that sampling the
   // light field along that ray reproduces the pixel.
   cap.views.resize(info.views.size());
-  parallel_for(0, info.views.size(), [&](size_t i) {
-    const Vec3 eye = info.camera_position(int(i));
-    Image view(o.width, o.height);
-    for (int y = 0; y < o.height; ++y) {
-      for (int x = 0; x < o.width; ++x) {
-        const Vec3 target = info.st.at((x + 0.5) / o.width, 1.0 - (y + 0.5) / o.height);
-        view.at(x, y) = scene.radiance(Ray{eye, target - eye});
-      }
-    }
-    cap.views[i] = std::move(view);
-  });
+  parallel_for(0, info.views.size(),
+               [&](size_t i) { cap.views[i] = render_capture_view(scene, info, int(i)); });
 
   const bool opaque = std::all_of(cap.views.begin(), cap.views.end(), [](const Image& v) {
     return std::all_of(v.pixels.begin(), v.pixels.end(), [](const Rgba& p) { return p.a == 1.0f; });

@@ -10,11 +10,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "bench_pack.hpp"
 #include "files.hpp"
+#include "memory_budget.hpp"
 #include "lf/error.hpp"
 #include "lf/readers.hpp"
 #include "lf/synthetic.hpp"
@@ -362,18 +365,62 @@ std::string PackReport::summary() const {
 
 namespace {
 
+// Where pack_views sends the texture: begin() once its fields and the report's layout and
+// encoder are settled (before any layer is encoded; `fields.data` is empty), then layers() with
+// each batch of encoded layers in order, first to last.
+struct LayerSink {
+  std::function<void(const Ktx2Texture& fields, const PackReport& report)> begin;
+  std::function<void(int first, int count, const uint8_t* bytes)> layers;
+};
+
+// The memory a pack holds at once, per view in flight and at least, worked out before any view
+// is decoded: each view's texels (and their 8-bit copy for a float light field), and for each
+// layer its encoded bytes and, while its error is measured, its RGBA8 decoding.
+struct PackMemory {
+  uint64_t per_view = 0;  // a view's share of a batch
+  uint64_t minimum = 0;   // the smallest batch: one layer and its views
+};
+
+PackMemory pack_memory(const LightFieldInfo& in, const TextureLayout& L) {
+  const uint64_t texels = uint64_t(in.width) * uint64_t(in.height);
+  const uint64_t view = in.color_space == ColorSpace::Srgb ? texels * 4 : texels * (16 + 4);
+  const uint64_t layer = uint64_t(L.layer_bytes()) + uint64_t(L.layer_width) * L.layer_height * 4;
+  const uint64_t per_layer = uint64_t(std::max(1, L.slots_per_layer()));
+  return {view + (layer + per_layer - 1) / per_layer, view * per_layer + layer};
+}
+
 // Both entry points: `loader` set streams the views from their files (pack_lightfield), null
-// reads the views already loaded (pack_texture).
-Ktx2Texture pack_views(const LightField& lf, LightField* loader, const PackOptions& options,
-                       PackReport* report) {
+// reads the views already loaded (pack_texture). `whole_texture` is what the caller keeps in
+// memory besides (the in-memory texture of pack_texture), for the memory check.
+void pack_views(const LightField& lf, LightField* loader, const PackOptions& options,
+                PackReport* report, const LayerSink& sink, bool whole_texture) {
   options.check();
   const LightFieldInfo& in = lf.info();
   const int w = in.width, h = in.height, n = in.view_count();
   const auto start = std::chrono::steady_clock::now();
   ViewSource source(lf, loader);
   const std::vector<const uint8_t*>& views = source.views();
-  // Views decoded at once: enough to keep every core busy, few enough to hold little memory.
-  const int per_batch = std::max(4, 2 * worker_count());
+  // The memory, before anything is decoded: the layout in the largest format (RGBA8) bounds
+  // every format's. Too little for one layer and its views is an error with the numbers.
+  {
+    const TextureLayout worst = plan_pack_layout(w, h, n, options, TextureFormat::Rgba8Srgb);
+    const PackMemory m = pack_memory(in, worst);
+    const uint64_t texture = whole_texture ? uint64_t(worst.bytes()) : 0;
+    const std::string views_text =
+        std::to_string(worst.slots_per_layer()) + " decoded view" +
+        (worst.slots_per_layer() == 1 ? "" : "s") + " of " + std::to_string(w) + "x" +
+        std::to_string(h) + " and a layer of " + std::to_string(worst.layer_width) + "x" +
+        std::to_string(worst.layer_height) + " at a time";
+    check_memory("pack", m.minimum + texture,
+                 whole_texture ? views_text + ", and the whole texture, " + gib_text(texture)
+                               : views_text,
+                 "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
+  }
+  // Views decoded at once: enough to keep every core busy, few enough to hold little memory,
+  // and no more than a quarter of the available memory allows.
+  const int per_batch = items_in_flight(
+      pack_memory(in, plan_pack_layout(w, h, n, options, TextureFormat::Rgba8Srgb)).per_view,
+      std::max(4, 2 * worker_count()));
 
   TextureFormat format = TextureFormat::Rgba8Srgb;
   switch (options.format) {
@@ -419,14 +466,22 @@ Ktx2Texture pack_views(const LightField& lf, LightField* loader, const PackOptio
   std::vector<std::vector<int>> layer_views(size_t(L.layers));
   for (int v = 0; v < n; ++v) layer_views[size_t(address_of_view(L, v).layer)].push_back(v);
 
-  Ktx2Texture tex;
+  Ktx2Texture tex;  // the fields only: the layers go to the sink batch by batch
   tex.format = format;
   tex.width = L.layer_width;
   tex.height = L.layer_height;
   tex.layers = L.layers;
   tex.alpha_premultiplied = true;
   const size_t layer_bytes = tex.layer_bytes();
-  tex.data.assign(layer_bytes * size_t(L.layers), 0);
+  PackReport local;
+  PackReport& out = report ? *report : local;
+  out.texture.layout = L;
+  out.texture.encoder = bc ? encoder_name(encoder) : "none";
+  out.encoder = encoder;
+  out.encoder_choice = choice;
+  out.choice_seconds = choice_seconds;
+  out.converted_from_linear = in.color_space == ColorSpace::Linear;
+  sink.begin(tex, out);
 
   // Layers in batches of about per_batch views; within a batch one task per layer row of blocks
   // (per texel row for RGBA8): enough tasks to keep every core busy even with few large layers.
@@ -454,16 +509,18 @@ Ktx2Texture pack_views(const LightField& lf, LightField* loader, const PackOptio
   style.unit_per_item = double(w) * h / 1e6;
   Progress progress("pack: views", size_t(n), style);
   std::vector<std::pair<double, double>> errors(size_t(L.layers));
+  std::vector<uint8_t> encoded;  // the batch's layers
   for (const auto& [first, last] : layer_batches) {
     std::vector<int> batch;
     for (int layer = first; layer < last; ++layer)
       for (int v : layer_views[size_t(layer)]) batch.push_back(v);
     source.load(batch);
+    encoded.assign(layer_bytes * size_t(last - first), 0);
     const size_t tasks = size_t(last - first) * size_t(rows_per_layer);
     parallel_for(0, tasks, [&](size_t task) {
       const int layer = first + int(task / size_t(rows_per_layer));
       const int r = int(task % size_t(rows_per_layer));
-      uint8_t* layer_out = tex.data.data() + size_t(layer) * layer_bytes;
+      uint8_t* layer_out = encoded.data() + size_t(layer - first) * layer_bytes;
       if (!bc) {
         layer_row(L, views, layer_views[size_t(layer)], r,
                   layer_out + size_t(r) * L.layer_width * 4);
@@ -487,10 +544,14 @@ Ktx2Texture pack_views(const LightField& lf, LightField* loader, const PackOptio
       // Error of what the GPU will read: each layer decoded, against the source texels, while
       // they are still here.
       parallel_for(size_t(first), size_t(last), [&](size_t layer) {
-        errors[layer] = layer_error(L, views, layer_views[layer], decode_layer(tex, int(layer)));
+        errors[layer] = layer_error(
+            L, views, layer_views[layer],
+            decode_layer_data(format, L.layer_width, L.layer_height,
+                              encoded.data() + (layer - size_t(first)) * layer_bytes, layer_bytes));
       });
     }
     source.drop(batch);
+    sink.layers(first, last - first, encoded.data());
     progress.advance(batch.size());
   }
   progress.finish();
@@ -504,25 +565,29 @@ Ktx2Texture pack_views(const LightField& lf, LightField* loader, const PackOptio
       alpha += e_alpha;
     }
     const double texels = double(n) * w * h;
-    report->texture.layout = L;
-    report->texture.encoder = bc ? encoder_name(encoder) : "none";
-    report->encoder = encoder;
-    report->encoder_choice = choice;
-    report->choice_seconds = choice_seconds;
-    report->converted_from_linear = in.color_space == ColorSpace::Linear;
     report->rgb_psnr = psnr(rgb, texels * 3);
     report->alpha_psnr = psnr(alpha, texels);
     report->texels = (long long)n * w * h;
     report->encode_seconds = std::max(encode_seconds, 1e-9);
     report->threads = worker_count();
   }
-  return tex;
 }
 
 }  // namespace
 
 Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackReport* report) {
-  return pack_views(lf, nullptr, options, report);
+  Ktx2Texture tex;
+  LayerSink sink;
+  sink.begin = [&](const Ktx2Texture& fields, const PackReport&) {
+    tex = fields;
+    tex.data.assign(tex.layer_bytes() * size_t(tex.layers), 0);
+  };
+  sink.layers = [&](int first, int count, const uint8_t* bytes) {
+    std::copy_n(bytes, tex.layer_bytes() * size_t(count),
+                tex.data.begin() + ptrdiff_t(tex.layer_bytes() * size_t(first)));
+  };
+  pack_views(lf, nullptr, options, report, sink, /*whole_texture=*/true);
+  return tex;
 }
 
 PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
@@ -533,17 +598,27 @@ PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
   std::shared_ptr<LightField> lf = LightField::open_view_files(folder);
 
   PackReport report;
-  Ktx2Texture tex = pack_views(*lf, lf.get(), options, &report);
-  LightFieldInfo info = lf->info();
-  info.texture = report.texture;
-  const std::string manifest = manifest_to_json(info);
-  // The texture carries the manifest it was made with, so a reader can tell a texture that
-  // does not belong to the manifest beside it.
-  tex.key_values.emplace_back(kManifestKey, manifest);
+  std::string manifest;
+  // The texture is written as it is encoded, layer batch by layer batch, to a temporary file
+  // renamed into place once whole (Ktx2Writer): memory holds a few layers, never the texture.
+  std::unique_ptr<Ktx2Writer> writer;
+  LayerSink sink;
+  sink.begin = [&](const Ktx2Texture& fields, const PackReport& settled) {
+    LightFieldInfo info = lf->info();
+    info.texture = settled.texture;
+    manifest = manifest_to_json(info);
+    // The texture carries the manifest it was made with, so a reader can tell a texture that
+    // does not belong to the manifest beside it.
+    Ktx2Texture header = fields;
+    header.key_values.emplace_back(kManifestKey, manifest);
+    writer = std::make_unique<Ktx2Writer>(folder / settled.texture.file, header);
+  };
+  sink.layers = [&](int, int count, const uint8_t* bytes) { writer->write_layers(bytes, count); };
+  pack_views(*lf, lf.get(), options, &report, sink, /*whole_texture=*/false);
 
   // Texture first, then the manifest that names it: until the manifest is replaced, the old
   // one stays in force.
-  write_ktx2(folder / report.texture.file, tex);
+  writer->finish();
   write_file_atomic(folder / "lightfield.json", manifest);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
@@ -576,30 +651,13 @@ std::string plot_rows(const std::vector<BenchRow>& rows, const fs::path& png) {
 std::string make_bench_capture(const fs::path& out, int rows, int cols, int width, int height,
                                bool quiet) {
   if (width < 1 || height < 1) throw Error("--view-size: expected a positive WxH");
-  const SynthScene scene = synth_backdrop();
   CaptureOptions capture;
   capture.rows = rows;
   capture.cols = cols;
-  capture.width = capture.height = 1;  // the geometry only; the views are rendered below
+  capture.width = width;
+  capture.height = height;
   capture.source = "synthetic:backdrop";
-  LightFieldInfo info = render_capture(scene, capture).info;
-  info.width = width;
-  info.height = height;
-  // As render_capture renders a pixel: the ray from the camera through its centre on ST.
-  write_lightfield(
-      out, info,
-      [&](int i) {
-        const Vec3 eye = info.camera_position(i);
-        Image view(width, height);
-        for (int y = 0; y < height; ++y) {
-          for (int x = 0; x < width; ++x) {
-            const Vec3 target = info.st.at((x + 0.5) / width, 1.0 - (y + 0.5) / height);
-            view.at(x, y) = scene.radiance(Ray{eye, target - eye});
-          }
-        }
-        return view;
-      },
-      quiet);
+  write_synthetic_capture(out, synth_backdrop(), capture, /*opaque=*/true, quiet);
   return "wrote " + out.string() + ": " + std::to_string(rows) + "x" + std::to_string(cols) +
          " views of " + std::to_string(width) + "x" + std::to_string(height) +
          " (synthetic backdrop)\n";

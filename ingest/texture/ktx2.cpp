@@ -12,6 +12,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "files.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 
@@ -362,7 +363,10 @@ size_t Ktx2Texture::layer_bytes() const {
   return (size_t(width) / bs) * (size_t(height) / bs) * size_t(block_bytes(format));
 }
 
-std::string encode_ktx2(const Ktx2Texture& tex) {
+namespace {
+
+// Everything before the level data of a texture of `data_bytes` bytes of level data.
+std::string encode_ktx2_header(const Ktx2Texture& tex, size_t data_bytes) {
   const int bs = block_size(tex.format);
   LF_CHECK(packable(tex.format), "KTX2 texture in a format lfedit does not write");
   LF_CHECK(tex.width > 0 && tex.height > 0 && tex.layers > 0, "KTX2 texture without texels");
@@ -370,7 +374,7 @@ std::string encode_ktx2(const Ktx2Texture& tex) {
   LF_CHECK(uint32_t(tex.width) <= kMaxSide && uint32_t(tex.height) <= kMaxSide &&
                uint32_t(tex.layers) <= kMaxLayers,
            "KTX2 texture too large");
-  LF_CHECK(tex.data.size() == tex.layer_bytes() * size_t(tex.layers),
+  LF_CHECK(data_bytes == tex.layer_bytes() * size_t(tex.layers),
            "KTX2 data size disagrees with format, size and layers");
 
   std::vector<std::pair<std::string, std::string>> kv = tex.key_values;
@@ -432,7 +436,6 @@ std::string encode_ktx2(const Ktx2Texture& tex) {
 
   out.resize(align_up(out.size(), level_alignment(tex.format)), '\0');
   const size_t level_at = out.size();
-  out.append(reinterpret_cast<const char*>(tex.data.data()), tex.data.size());
 
   set32(out, kHeaderEnd + 0, uint32_t(dfd_at));
   set32(out, kHeaderEnd + 4, uint32_t(dfd_len));
@@ -441,14 +444,58 @@ std::string encode_ktx2(const Ktx2Texture& tex) {
   set64(out, kHeaderEnd + 16, 0);  // sgdByteOffset
   set64(out, kHeaderEnd + 24, 0);  // sgdByteLength
   set64(out, kIndexEnd + 0, level_at);
-  set64(out, kIndexEnd + 8, tex.data.size());
-  set64(out, kIndexEnd + 16, tex.data.size());
+  set64(out, kIndexEnd + 8, data_bytes);
+  set64(out, kIndexEnd + 16, data_bytes);
+  return out;
+}
+
+}  // namespace
+
+std::string encode_ktx2(const Ktx2Texture& tex) {
+  std::string out = encode_ktx2_header(tex, tex.data.size());
+  out.append(reinterpret_cast<const char*>(tex.data.data()), tex.data.size());
   return out;
 }
 
 void write_ktx2(const std::filesystem::path& file, const Ktx2Texture& tex) {
   write_file_atomic(file, encode_ktx2(tex));
 }
+
+struct Ktx2Writer::Impl {
+  explicit Impl(const std::filesystem::path& file) : out(file) {}
+  detail::AtomicFile out;
+  size_t layer_bytes = 0;
+  int layers = 0;
+  bool finished = false;
+};
+
+Ktx2Writer::Ktx2Writer(const std::filesystem::path& file, const Ktx2Texture& tex) {
+  LF_CHECK(tex.data.empty(), "Ktx2Writer: the texture's layers are written by write_layers");
+  // Checked and encoded before the file exists: a bad texture creates nothing.
+  const std::string header = encode_ktx2_header(tex, tex.layer_bytes() * size_t(tex.layers));
+  impl_ = std::make_unique<Impl>(file);
+  impl_->layer_bytes = tex.layer_bytes();
+  impl_->layers = tex.layers;
+  impl_->out.write(header.data(), header.size());
+}
+
+Ktx2Writer::~Ktx2Writer() = default;
+
+void Ktx2Writer::write_layers(const uint8_t* data, int count) {
+  LF_CHECK(!impl_->finished && count >= 0 && layers_written_ + count <= impl_->layers,
+           "Ktx2Writer: more layers than the texture has");
+  impl_->out.write(data, impl_->layer_bytes * size_t(count));
+  layers_written_ += count;
+}
+
+void Ktx2Writer::finish() {
+  LF_CHECK(!impl_->finished && layers_written_ == impl_->layers,
+           "Ktx2Writer::finish before every layer was written");
+  impl_->out.commit();
+  impl_->finished = true;
+}
+
+uint64_t Ktx2Writer::bytes_written() const { return impl_->out.bytes_written(); }
 
 namespace {
 

@@ -20,6 +20,8 @@
 #include "field_program.hpp"
 #include "lf/error.hpp"
 #include "lf/render.hpp"
+#include "memory_budget.hpp"
+#include "parallel.hpp"
 
 namespace lf {
 
@@ -351,20 +353,71 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
   return needs;
 }
 
+namespace {
+
+// The CPU evaluator holds every needed view decoded at once (4 bytes a texel for 8-bit storage,
+// 16 for float), plus, while views are decoded, the float image each worker reads one into (16
+// bytes a texel). Refused before a view is decoded when that exceeds the memory available.
+void check_render_memory(const SceneNeeds& needs) {
+  if (needs.backend != Backend::Cpu) return;
+  uint64_t need = 0, largest_view = 0;
+  long long views = 0;
+  std::string sizes;
+  for (const auto& n : needs.lightfields) {
+    if (!n.lf || !n.views_read || n.views.empty()) continue;
+    // Views already in memory (a light field made in memory, or loaded before) cost nothing new.
+    if (std::all_of(n.views.begin(), n.views.end(), [&](int v) { return n.lf->view_loaded(v); }))
+      continue;
+    const LightFieldInfo& info = n.lf->info();
+    need += uint64_t(n.decoded_bytes);
+    views += (long long)n.views.size();
+    largest_view = std::max(largest_view, uint64_t(info.width) * uint64_t(info.height) * 16);
+    const std::string size = std::to_string(info.width) + "x" + std::to_string(info.height);
+    if (sizes.find(size) == std::string::npos) sizes += (sizes.empty() ? "" : ", ") + size;
+  }
+  if (views == 0) return;
+  need += uint64_t(worker_count()) * largest_view;
+  check_memory("render --backend cpu", need,
+               std::to_string(views) + " decoded view" + (views == 1 ? "" : "s") + " of " + sizes +
+                   ", all in memory at once for the reference evaluator",
+               "use --backend gpu (it uploads a few views at a time; pack the light field first "
+               "with lfedit pack to upload it compressed), or render fewer views (a smaller "
+               "aperture or a smaller output)");
+}
+
+}  // namespace
+
 void load_needed_views(SceneNeeds& needs, bool quiet) {
-  (void)quiet;
   for (auto& t : needs.tables) {
     if (t.loaded) continue;
     *t.table = read_ray_table(t.path);
     t.loaded = true;
   }
+  // The CPU evaluator needs every view decoded at once: refused before decoding when the
+  // memory available cannot hold them.
+  check_render_memory(needs);
+  size_t total = 0;
+  for (auto& need : needs.lightfields)
+    if (need.lf && need.views_read && needs.backend == Backend::Cpu) total += need.views.size();
+  ProgressStyle style;
+  style.quiet = quiet;
+  Progress progress("decode: views", total, style);
   for (auto& need : needs.lightfields) {
     if (!need.lf || !need.views_read) continue;
-    // The GPU backend uploads a packed light field's compressed layers as they are: nothing to
-    // decode on the CPU.
-    if (needs.backend == Backend::Gpu && need.lf->packed()) continue;
-    need.lf->load_views(need.views, need.channels);
+    // The GPU backend decodes nothing here: it uploads a packed light field's compressed layers
+    // as they are, and an unpacked one's views a batch at a time as it uploads them
+    // (ArrayTexture::upload_streamed), so that the light field never sits in memory whole.
+    if (needs.backend == Backend::Gpu) continue;
+    // In batches of a few views so that the progress moves; the views stay loaded.
+    const size_t batch = size_t(std::max(8, 4 * worker_count()));
+    for (size_t k = 0; k < need.views.size(); k += batch) {
+      const std::vector<int> some(need.views.begin() + ptrdiff_t(k),
+                                  need.views.begin() + ptrdiff_t(std::min(need.views.size(), k + batch)));
+      need.lf->load_views(some, need.channels);
+      progress.advance(some.size());
+    }
   }
+  progress.finish();
 }
 
 namespace {

@@ -1,6 +1,7 @@
 # lf_render_commands: `info`, `render`, `lut` and `bench` (the OpenCV shift-and-sum is the
 # benchmark's CPU peer), for the program's table.
-add_library(lf_render_commands render_command.cpp bench.cpp lut_command.cpp bench_lut.cpp)
+add_library(lf_render_commands render_command.cpp bench.cpp bench_scale.cpp lut_command.cpp
+  bench_lut.cpp)
 target_include_directories(lf_render_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lf_render_commands
   PUBLIC lf_base_private

@@ -333,6 +333,7 @@ std::string bench_render(const BenchOptions& options) {
   // The peer reads the real cotton views: with --quick only when --hci names them.
   if (!options.quick || !options.hci.empty()) t << bench_opencv_peer(options);
   if (!options.csv.empty()) write_file_atomic(options.csv, csv.str());
+  if (options.scale && !options.quick) t << bench_scale(options);
   return t.str();
 }
 
@@ -394,7 +395,7 @@ int run_bench(const std::vector<std::string>& argv) {
   }
   if (!argv.empty() && argv[0] == "lut")
     return run_bench_lut(std::vector<std::string>(argv.begin() + 1, argv.end()));
-  Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes"});
+  Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes", "--no-scale"});
   const std::string& what = args.need(0, "what to measure (render, pack or lut)");
   if (what != "render")
     throw Error("bench: unknown benchmark '" + what +
@@ -408,6 +409,7 @@ int run_bench(const std::vector<std::string>& argv) {
     throw Error("--backend: expected cpu, gpu or both, got '" + options.backend + "'");
   options.hci = args.value("--hci").value_or("");
   options.paper_sizes = !args.flag("--no-paper-sizes");
+  options.scale = !args.flag("--no-scale");
   std::fputs(bench_render(options).c_str(), stdout);
   return 0;
 }

@@ -18,6 +18,10 @@ struct BenchOptions {
   std::string backend = "both";  // cpu, gpu or both (side by side, with their ratio)
   bool paper_sizes = true;       // also the paper's light field sizes
   std::string hci;               // an HCI cotton folder, for the OpenCV shift-and-sum peer
+  bool scale = true;             // the scale table (bench_scale) at the end of a full run
+  int scale_grid = 32;           // its capture: scale_grid^2 views of scale_view^2
+  int scale_view = 1024;
+  std::string program;  // the lfedit that bench_scale runs for each step; empty: this program
 };
 
 // The middle value (the upper of the two middle ones for an even count); NaN for none.
@@ -46,6 +50,13 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// The scale table: a synthetic capture of scale_grid^2 views of scale_view^2 (32x32x1024²: 4 GiB
+// as RGBA8) made, ingested (ingest grid), packed (pack --format bc1) and rendered (a 64-sample
+// disk refocus, GPU at 512² where there is one, CPU at 128²), each step a child lfedit whose
+// time and own peak resident memory are its row. Temporary files in a TempDir; skipped (said so)
+// without the disk for them. (bench_scale.cpp)
+std::string bench_scale(const BenchOptions& options);
 
 // `lfedit bench render`: rendering time against error on both backends; returns the table.
 std::string bench_render(const BenchOptions& options);

@@ -94,12 +94,18 @@ struct GpuRenderer::Impl {
       if (need.lf->packed()) {
         // Compressed layers go up as they are, in the pack's tiling.
         textures.push_back(
-            gpu::ArrayTexture::upload_packed(name, *need.lf, need.views, context->info()));
+            gpu::ArrayTexture::upload_packed(name, *need.lf, need.views, context->info(),
+                                             options.quiet));
         b.layout = textures.back().layout();
       } else {
+        // Views go up layer by layer, decoded a batch at a time where they are not in memory.
         b.layout =
             gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
-        textures.push_back(gpu::ArrayTexture::upload(name, *need.lf, b.layout, context->info()));
+        gpu::ArrayTexture::StreamOptions stream;
+        stream.channels = need.channels;
+        stream.quiet = options.quiet;
+        textures.push_back(
+            gpu::ArrayTexture::upload_streamed(name, *need.lf, b.layout, context->info(), stream));
       }
       bytes_uploaded += textures.back().bytes_uploaded();
     }

@@ -11,6 +11,8 @@
 
 #include "gpu_context.hpp"
 #include "lf/error.hpp"
+#include "memory_budget.hpp"
+#include "parallel.hpp"
 
 namespace lf::gpu {
 
@@ -146,7 +148,8 @@ constexpr GLenum kSrgbAlphaDxt1 = 0x8C4D;  // GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1
 constexpr GLenum kSrgbAlphaDxt5 = 0x8C4F;  // GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
 
 ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightField& lf,
-                                         const std::vector<int>& views, const DeviceInfo& device) {
+                                         const std::vector<int>& views, const DeviceInfo& device,
+                                         bool quiet) {
   const LightFieldInfo& info = lf.info();
   LF_CHECK(info.texture.has_value(), "upload_packed of a light field that is not packed");
   const TextureLayout& p = info.texture->layout;
@@ -197,6 +200,7 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
   std::vector<int> layers;
   for (int layer = 0; layer < p.layers; ++layer)
     if (wanted[size_t(layer)]) layers.push_back(layer);
+  Progress progress("upload " + name + ": layers", layers.size(), quiet);
   lf.read_packed_layers(
       layers,
       [&](int layer, const std::vector<uint8_t>& data) {
@@ -207,8 +211,10 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
           glCompressedTextureSubImage3D(texture.id_, 0, 0, 0, layer, L.layer_width, L.layer_height,
                                         1, texture.format_, GLsizei(data.size()), data.data());
         texture.uploaded_ += (long long)data.size();
+        progress.advance();
       },
       /*parallel=*/false);  // GL calls stay on the context's thread
+  progress.finish();
   check_gl("uploading a packed light field");
   return texture;
 }
@@ -260,6 +266,43 @@ ArrayTexture ArrayTexture::upload_table(const std::string& name, const RayTable&
 
 ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
                                   const TextureLayout& layout, const DeviceInfo& device) {
+  return upload_views(name, lf, nullptr, layout, device, StreamOptions{});
+}
+
+ArrayTexture ArrayTexture::upload_streamed(const std::string& name, LightField& lf,
+                                           const TextureLayout& layout, const DeviceInfo& device,
+                                           const StreamOptions& options) {
+  return upload_views(name, lf, &lf, layout, device, options);
+}
+
+UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& layout,
+                                  Channels channels) {
+  const LightFieldInfo& info = lf.info();
+  const bool srgb8 = info.color_space == ColorSpace::Srgb;
+  UploadBatches out;
+  // A view in flight: its texels as stored (4 or 16 bytes a texel), its tile when the layout has
+  // gutters, and while it is decoded the float image it is read into (16 bytes a texel).
+  const uint64_t texels = uint64_t(info.width) * uint64_t(info.height);
+  const uint64_t tile = uint64_t(layout.tile_width) * uint64_t(layout.tile_height);
+  out.view_bytes = texels * (srgb8 ? 4 : 16) + texels * 16 + (layout.gutter > 0 ? tile : 0) *
+                                                                  (srgb8 ? 4 : 16);
+  (void)channels;
+  std::vector<std::pair<int, int>> by_slot;  // (slot, view): layer order
+  for (size_t v = 0; v < layout.slot_of_view.size(); ++v)
+    if (layout.slot_of_view[v] >= 0) by_slot.emplace_back(layout.slot_of_view[v], int(v));
+  std::sort(by_slot.begin(), by_slot.end());
+  const int per_batch = items_in_flight(out.view_bytes, std::max(8, 4 * worker_count()));
+  for (size_t k = 0; k < by_slot.size(); ++k) {
+    if (k % size_t(per_batch) == 0) out.batches.emplace_back();
+    out.batches.back().push_back(by_slot[k].second);
+  }
+  out.views = int(by_slot.size());
+  return out;
+}
+
+ArrayTexture ArrayTexture::upload_views(const std::string& name, const LightField& lf,
+                                        LightField* loader, const TextureLayout& layout,
+                                        const DeviceInfo& device, const StreamOptions& options) {
   const LightFieldInfo& info = lf.info();
   LF_CHECK(layout.view_width == info.width && layout.view_height == info.height &&
                layout.slot_of_view.size() == size_t(info.view_count()),
@@ -289,11 +332,21 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
     LF_CHECK(size_t(slot) < slot_used.size() && !slot_used[size_t(slot)],
              "ArrayTexture::upload: a slot outside the layout or used twice");
     slot_used[size_t(slot)] = true;
+    if (loader) continue;  // decoded batch by batch below
     LF_CHECK(lf.view_loaded(int(v)), "ArrayTexture::upload: view " + std::to_string(v) +
                                          " of light field '" + name + "' is not loaded");
     const ViewTexels& t = lf.view_texels(int(v));
     LF_CHECK(srgb8 ? !t.srgb8.empty() : !t.linear.empty(),
              "ArrayTexture::upload: a view's storage differs from its colour space");
+  }
+  const UploadBatches plan = plan_upload_batches(lf, layout, options.channels);
+  if (loader) {
+    // One batch of views in host memory at a time; refused before the texture is made when
+    // not even one view fits.
+    check_memory("light field '" + name + "'", plan.view_bytes,
+                 "one view of " + size_text(info.width, info.height) +
+                     " decoded for its upload to the GPU",
+                 "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
   }
 
   if (const long long limit = memory_limit(device); limit > 0 && L.bytes() > limit) {
@@ -319,25 +372,28 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
   std::vector<uint8_t> tile8;
   std::vector<float> tile32;
   const long long tile_bytes = (long long)L.tile_width * L.tile_height * block_bytes(L.format);
-  for (size_t v = 0; v < L.slot_of_view.size(); ++v) {
-    const int slot = L.slot_of_view[v];
-    if (slot < 0) continue;
-    const ViewTexels& t = lf.view_texels(int(v));
-    const void* pixels = nullptr;
-    if (L.gutter == 0) {
-      pixels = srgb8 ? static_cast<const void*>(t.srgb8.data()) : t.linear.data();
-    } else if (srgb8) {
-      build_tile(t.srgb8.data(), L.view_width, L.view_height, L.gutter, &tile8);
-      pixels = tile8.data();
-    } else {
-      build_tile(t.linear.data(), L.view_width, L.view_height, L.gutter, &tile32);
-      pixels = tile32.data();
+  ProgressStyle style;
+  style.quiet = options.quiet || !loader;
+  Progress progress("upload " + name + ": views", size_t(plan.views), style);
+  for (const std::vector<int>& batch : plan.batches) {
+    // Views not in memory are decoded for this batch (on all cores) and dropped after it.
+    std::vector<int> decoded;
+    if (loader) {
+      for (int v : batch)
+        if (!lf.view_loaded(v)) decoded.push_back(v);
+      loader->load_views(decoded, options.channels);
+      for (int v : batch) {
+        const ViewTexels& t = lf.view_texels(v);
+        LF_CHECK(srgb8 ? !t.srgb8.empty() : !t.linear.empty(),
+                 "ArrayTexture::upload: a view's storage differs from its colour space");
+      }
     }
-    const TextureAddress a = address_of_slot(L, slot);
-    glTextureSubImage3D(texture.id_, 0, a.tile.x, a.tile.y, a.layer, a.tile.width, a.tile.height, 1,
-                        GL_RGBA, type, pixels);
-    texture.uploaded_ += tile_bytes;
+    for (int v : batch) send_view(texture, lf, v, srgb8, type, tile_bytes, &tile8, &tile32);
+    // The driver has copied the texels once glTextureSubImage3D returns: they may go.
+    if (loader) loader->unload_views(decoded);
+    progress.advance(batch.size());
   }
+  progress.finish();
   // Unused tiles are never sampled; clearing them keeps the texture's content deterministic
   // (what a read-back or a texture dump shows).
   for (size_t slot = 0; slot < slot_used.size(); ++slot) {
@@ -348,6 +404,30 @@ ArrayTexture ArrayTexture::upload(const std::string& name, const LightField& lf,
   }
   check_gl("uploading a light field texture");
   return texture;
+}
+
+void ArrayTexture::send_view(ArrayTexture& texture, const LightField& lf, int v, bool srgb8,
+                             unsigned type, long long tile_bytes, std::vector<uint8_t>* tile8,
+                             std::vector<float>* tile32) {
+  const TextureLayout& L = texture.layout_;
+  {
+    const int slot = L.slot_of_view[size_t(v)];
+    const ViewTexels& t = lf.view_texels(v);
+    const void* pixels = nullptr;
+    if (L.gutter == 0) {
+      pixels = srgb8 ? static_cast<const void*>(t.srgb8.data()) : t.linear.data();
+    } else if (srgb8) {
+      build_tile(t.srgb8.data(), L.view_width, L.view_height, L.gutter, tile8);
+      pixels = tile8->data();
+    } else {
+      build_tile(t.linear.data(), L.view_width, L.view_height, L.gutter, tile32);
+      pixels = tile32->data();
+    }
+    const TextureAddress a = address_of_slot(L, slot);
+    glTextureSubImage3D(texture.id_, 0, a.tile.x, a.tile.y, a.layer, a.tile.width, a.tile.height, 1,
+                        GL_RGBA, GLenum(type), pixels);
+    texture.uploaded_ += tile_bytes;
+  }
 }
 
 ArrayTexture::~ArrayTexture() {

@@ -14,6 +14,7 @@
 // one-view-per-layer layout (gutter 0) gets the same from GL_CLAMP_TO_EDGE.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,17 @@
 namespace lf::gpu {
 
 struct DeviceInfo;
+
+// How ArrayTexture::upload_streamed goes through a light field's views: in slot order (layer by
+// layer), `batches` of at most as many views as lf::items_in_flight allows for `view_bytes` each
+// (a view's texels as stored, the float image it is decoded through, its tile with gutters).
+struct UploadBatches {
+  uint64_t view_bytes = 0;
+  int views = 0;  // in all batches
+  std::vector<std::vector<int>> batches;
+};
+UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& layout,
+                                  Channels channels);
 
 // The layout for uploading `views` (sorted, distinct indices of a light field with
 // `view_count` views of w x h): lf::plan_texture_layout with the GPU's choices, in RGBA8 (the
@@ -61,13 +73,30 @@ class ArrayTexture {
   // field and both sizes when it does not fit, and also when the driver runs out of memory.
   static ArrayTexture upload(const std::string& name, const LightField& lf,
                              const TextureLayout& layout, const DeviceInfo& device);
+  struct StreamOptions {
+    Channels channels = Channels::Rgba;  // what load_views decodes (Rgb: opaque, alpha 1)
+    bool quiet = true;                   // no progress line ("upload NAME: views 120/1024, ...")
+  };
+  // The same texture (same texels, bytes_uploaded()) from a light field on disk whose views need
+  // not be loaded: the views the layout places go up batch by batch in layer order
+  // (plan_upload_batches: a budget of memory, not the view count, sets the batch); a view not
+  // loaded is decoded for its batch (LightField::load_views, all cores) and unloaded once sent;
+  // views already loaded are sent as they are and stay. Host memory holds one batch, never the
+  // light field. lf::Error with the numbers (lf::check_memory) before anything is allocated
+  // when not even one view fits the memory available.
+  static ArrayTexture upload_streamed(const std::string& name, LightField& lf,
+                                      const TextureLayout& layout, const DeviceInfo& device,
+                                      const StreamOptions& options);
   // A packed light field (LightField::packed()): the layers of NAME.lf/texture.ktx2 go up as
   // they are (BC1 as GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT, BC3 as
   // GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT, RGBA8 as GL_SRGB8_ALPHA8), in the pack's layout; only
   // layers that hold one of `views` are sent. layout() then describes the pack's tiling (every view
   // in its own slot).
+  // Layers are read and sent one at a time (host memory holds one layer); progress on stderr
+  // unless `quiet`.
   static ArrayTexture upload_packed(const std::string& name, const LightField& lf,
-                                    const std::vector<int>& views, const DeviceInfo& device);
+                                    const std::vector<int>& views, const DeviceInfo& device,
+                                    bool quiet = true);
 
   // A ray table (lf/raytable.hpp) as GL_RGBA32F texels read with texelFetch: nx layers, each
   // 2 nsx wide (point and hit flag, then direction) and ny * nsy high, the nodes' floats as they
@@ -90,6 +119,12 @@ class ArrayTexture {
   long long bytes_uploaded() const { return uploaded_; }   // texels sent, gutters included
 
  private:
+  static ArrayTexture upload_views(const std::string& name, const LightField& lf,
+                                   LightField* loader, const TextureLayout& layout,
+                                   const DeviceInfo& device, const StreamOptions& options);
+  static void send_view(ArrayTexture& texture, const LightField& lf, int v, bool srgb8,
+                        unsigned type, long long tile_bytes, std::vector<uint8_t>* tile8,
+                        std::vector<float>* tile32);
   unsigned id_ = 0;
   unsigned format_ = 0;
   TextureLayout layout_;
