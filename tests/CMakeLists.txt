@@ -30,7 +30,7 @@ add_executable(test_render
   render/eval_geometry_test.cpp render/eval_operators_test.cpp render/eval_pruning_test.cpp
   render/eval_stability_test.cpp render/editing_lut_test.cpp
   render/gpu_platform_test.cpp render/gpu_render_test.cpp render/gpu_s3tc_test.cpp
-  render/gpu_packed_test.cpp render/packed_reads_test.cpp
+  render/gpu_packed_test.cpp render/packed_reads_test.cpp render/gpu_stream_upload_test.cpp
   render/e2e_cli_test.cpp render/e2e_hci_test.cpp)
 target_link_libraries(test_render PRIVATE
   lf_render lf_readers lf_pack
