@@ -28,8 +28,8 @@ std::string first_line(const std::string& file) {
 
 // A whole decimal number, or kUnknown ("max", empty, junk).
 uint64_t parse_count(const std::string& text) {
-  if (text.empty() || !std::all_of(text.begin(), text.end(),
-                                   [](unsigned char c) { return std::isdigit(c) != 0; }))
+  if (text.empty() ||
+      !std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c) != 0; }))
     return kUnknown;
   try {
     return std::stoull(text);
@@ -54,7 +54,8 @@ std::string cgroup_v2_dir() {
   std::ifstream in("/proc/self/cgroup");
   std::string line;
   while (std::getline(in, line)) {
-    if (line.rfind("0::", 0) == 0) return "/sys/fs/cgroup" + (line.size() > 3 ? line.substr(3) : "");
+    if (line.rfind("0::", 0) == 0)
+      return "/sys/fs/cgroup" + (line.size() > 3 ? line.substr(3) : "");
   }
   return "/sys/fs/cgroup";
 }
@@ -83,8 +84,9 @@ uint64_t env_limit() {
   }
   const uint64_t n = parse_count(text);
   if (n == kUnknown)
-    throw Error("LFEDIT_MEMORY_LIMIT: expected a number of bytes (optionally with K, M or G), got '" +
-                std::string(v) + "'");
+    throw Error(
+        "LFEDIT_MEMORY_LIMIT: expected a number of bytes (optionally with K, M or G), got '" +
+        std::string(v) + "'");
   return n * scale;
 }
 
@@ -143,8 +145,11 @@ std::string gib_text(uint64_t bytes) {
   if (u == 0) {
     std::snprintf(buf, sizeof buf, "%llu B", (unsigned long long)bytes);
   } else {
-    std::snprintf(buf, sizeof buf, v >= 100.0 ? "%.0f %s" : v >= 10.0 ? "%.1f %s" : "%.2f %s", v,
-                  units[u]);
+    std::snprintf(buf, sizeof buf,
+                  v >= 100.0  ? "%.0f %s"
+                  : v >= 10.0 ? "%.1f %s"
+                              : "%.2f %s",
+                  v, units[u]);
   }
   return buf;
 }

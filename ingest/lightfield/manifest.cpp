@@ -504,10 +504,9 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
         for (size_t i = next++; i < info.views.size() && !failed; i = next++) {
           const Image image = make_view(int(i));
           if (image.width != info.width || image.height != info.height) {
-            throw Error(where + ": " + view_label(info, i) + " is " +
-                        std::to_string(image.width) + "x" + std::to_string(image.height) +
-                        " but the light field's views are " + std::to_string(info.width) + "x" +
-                        std::to_string(info.height));
+            throw Error(where + ": " + view_label(info, i) + " is " + std::to_string(image.width) +
+                        "x" + std::to_string(image.height) + " but the light field's views are " +
+                        std::to_string(info.width) + "x" + std::to_string(info.height));
           }
           write_image(tmp / info.views[i].file, image);
           progress.advance();

@@ -17,10 +17,10 @@
 
 #include "bench_pack.hpp"
 #include "files.hpp"
-#include "memory_budget.hpp"
 #include "lf/error.hpp"
 #include "lf/readers.hpp"
 #include "lf/synthetic.hpp"
+#include "memory_budget.hpp"
 #include "parallel.hpp"
 #include "plot.hpp"
 
@@ -406,15 +406,15 @@ void pack_views(const LightField& lf, LightField* loader, const PackOptions& opt
     const TextureLayout worst = plan_pack_layout(w, h, n, options, TextureFormat::Rgba8Srgb);
     const PackMemory m = pack_memory(in, worst);
     const uint64_t texture = whole_texture ? uint64_t(worst.bytes()) : 0;
-    const std::string views_text =
-        std::to_string(worst.slots_per_layer()) + " decoded view" +
-        (worst.slots_per_layer() == 1 ? "" : "s") + " of " + std::to_string(w) + "x" +
-        std::to_string(h) + " and a layer of " + std::to_string(worst.layer_width) + "x" +
-        std::to_string(worst.layer_height) + " at a time";
-    check_memory("pack", m.minimum + texture,
-                 whole_texture ? views_text + ", and the whole texture, " + gib_text(texture)
-                               : views_text,
-                 "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
+    const std::string views_text = std::to_string(worst.slots_per_layer()) + " decoded view" +
+                                   (worst.slots_per_layer() == 1 ? "" : "s") + " of " +
+                                   std::to_string(w) + "x" + std::to_string(h) +
+                                   " and a layer of " + std::to_string(worst.layer_width) + "x" +
+                                   std::to_string(worst.layer_height) + " at a time";
+    check_memory(
+        "pack", m.minimum + texture,
+        whole_texture ? views_text + ", and the whole texture, " + gib_text(texture) : views_text,
+        "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
   }
   // Views decoded at once: enough to keep every core busy, few enough to hold little memory,
   // and no more than a quarter of the available memory allows.

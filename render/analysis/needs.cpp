@@ -411,8 +411,9 @@ void load_needed_views(SceneNeeds& needs, bool quiet) {
     // In batches of a few views so that the progress moves; the views stay loaded.
     const size_t batch = size_t(std::max(8, 4 * worker_count()));
     for (size_t k = 0; k < need.views.size(); k += batch) {
-      const std::vector<int> some(need.views.begin() + ptrdiff_t(k),
-                                  need.views.begin() + ptrdiff_t(std::min(need.views.size(), k + batch)));
+      const std::vector<int> some(
+          need.views.begin() + ptrdiff_t(k),
+          need.views.begin() + ptrdiff_t(std::min(need.views.size(), k + batch)));
       need.lf->load_views(some, need.channels);
       progress.advance(some.size());
     }

@@ -395,7 +395,8 @@ int run_bench(const std::vector<std::string>& argv) {
   }
   if (!argv.empty() && argv[0] == "lut")
     return run_bench_lut(std::vector<std::string>(argv.begin() + 1, argv.end()));
-  Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes", "--no-scale"});
+  Args args(argv, {"--csv", "--backend", "--hci", "--scale-size"},
+            {"--quick", "--quiet", "--no-paper-sizes", "--no-scale", "--scale-only"});
   const std::string& what = args.need(0, "what to measure (render, pack or lut)");
   if (what != "render")
     throw Error("bench: unknown benchmark '" + what +
@@ -410,6 +411,12 @@ int run_bench(const std::vector<std::string>& argv) {
   options.hci = args.value("--hci").value_or("");
   options.paper_sizes = !args.flag("--no-paper-sizes");
   options.scale = !args.flag("--no-scale");
+  if (auto v = args.value("--scale-size"))
+    parse_size(*v, "--scale-size", &options.scale_grid, &options.scale_view);
+  if (args.flag("--scale-only")) {
+    std::fputs(bench_scale(options).c_str(), stdout);
+    return 0;
+  }
   std::fputs(bench_render(options).c_str(), stdout);
   return 0;
 }

@@ -90,22 +90,22 @@ StepResult run_step(const std::string& name, const std::string& program,
   return r;
 }
 
-std::string gib(uint64_t bytes) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(2) << double(bytes) / double(1ULL << 30);
-  return s.str();
-}
-
 }  // namespace
 
 std::string bench_scale(const BenchOptions& options) {
   const int grid = options.scale_grid, res = options.scale_view;
-  const std::string name = std::to_string(grid) + "x" + std::to_string(grid) + "x" +
-                           std::to_string(res) + "²";
+  if (grid < 1 || res < 4)
+    throw Error(
+        "--scale-size: expected GRIDxRES with a grid of at least 1 and views of at least 4 "
+        "texels, got " +
+        std::to_string(grid) + "x" + std::to_string(res));
+  const std::string name =
+      std::to_string(grid) + "x" + std::to_string(grid) + "x" + std::to_string(res) + "²";
   std::ostringstream t;
   const uint64_t rgba = uint64_t(grid) * grid * res * res * 4;
-  t << "\nScale: " << name << " (" << grid * grid << " views, " << gib(rgba) << " GiB as RGBA8, "
-    << gib(rgba / 8) << " GiB as BC1), synthetic backdrop; each step a child lfedit, its own "
+  t << "\nScale: " << name << " (" << grid * grid << " views, " << gib_text(rgba) << " as RGBA8, "
+    << gib_text(rgba / 8)
+    << " as BC1), synthetic backdrop; each step a child lfedit, its own "
        "peak resident memory (VmHWM)\n";
   std::string program = options.program;
   if (program.empty()) {
@@ -156,21 +156,21 @@ std::string bench_scale(const BenchOptions& options) {
        {"pack", (dir / "capture.lf").string(), "--format", "bc1", "--encoder", "stb-hq", quiet}},
   };
   if (gpu) {
-    steps.push_back({"render gpu 512², 64-sample disk",
+    steps.push_back({"render gpu 512x512, 64-sample disk",
                      {"render", (dir / "refocus.lfs").string(), "-o", (dir / "out.png").string(),
                       "--size", "512x512", "--backend", "gpu", quiet}});
   }
-  steps.push_back({"render cpu 128², 64-sample disk",
+  steps.push_back({"render cpu 128x128, 64-sample disk",
                    {"render", (dir / "refocus.lfs").string(), "-o", (dir / "out_cpu.png").string(),
                     "--size", "128x128", "--backend", "cpu", quiet}});
 
   t << "  " << std::left << std::setw(36) << "step" << std::right << std::setw(10) << "seconds"
-    << std::setw(14) << "peak GiB" << "\n";
+    << std::setw(14) << "peak RSS\n";
   for (const Step& step : steps) {
     if (!options.quiet) std::fprintf(stderr, "bench scale: %s ...\n", step.name.c_str());
     const StepResult r = run_step(step.name, program, step.args, dir);
     t << "  " << std::left << std::setw(36) << r.name << std::right << std::setw(10)
-      << fmt(r.seconds, 1) << std::setw(14) << (r.peak ? gib(r.peak) : std::string("-"));
+      << fmt(r.seconds, 1) << std::setw(14) << (r.peak ? gib_text(r.peak) : std::string("-"));
     if (r.status != 0) {
       t << "  failed (exit " << r.status << "): " << r.log << "\n";
       // A later step reads what this one should have written.

@@ -50,14 +50,16 @@ constexpr const char* kInfoUsage =
 
 constexpr const char* kBenchUsage =
     "usage: lfedit bench render [--quick] [--backend cpu|gpu|both] [--hci DIR] [--csv FILE]\n"
-    "                           [--no-paper-sizes] [--no-scale] [--quiet]\n"
+    "                           [--no-paper-sizes] [--no-scale] [--scale-only]\n"
+    "                           [--scale-size GRIDxRES] [--quiet]\n"
     "       lfedit bench pack [--hci DIR] [--csv FILE] [--plot FILE.png] [--size N] [--quiet]\n"
     "       lfedit bench pack --make-capture OUT.lf [--grid 27x27] [--view-size 960x640]\n"
     "       lfedit bench lut [--sizes N,N,NPOSxNSLOPE,...] [--size WxH] [--quiet]\n"
     "  render: ms per frame against PSNR on both backends side by side, and with --hci an\n"
     "          OpenCV shift-and-sum of the scene beside lfedit's refocus. Last (not with\n"
     "          --quick or --no-scale) the 32x32x1024² capture ingested, packed and rendered,\n"
-    "          each step's seconds and peak resident memory (several minutes, ~2 GB of disk).\n"
+    "          each step's seconds and peak resident memory (several minutes, ~2 GB of disk);\n"
+    "          --scale-only runs that table alone, --scale-size 8x256 a smaller capture.\n"
     "  pack:   every block encoder's RGB/alpha PSNR against Mpix/s; with --hci also what\n"
     "          packing adds to a rendered refocus. --make-capture writes a synthetic opaque\n"
     "          capture (views rendered as written) to time `lfedit pack` on.\n"

@@ -93,9 +93,8 @@ struct GpuRenderer::Impl {
       b.unit = unit++;
       if (need.lf->packed()) {
         // Compressed layers go up as they are, in the pack's tiling.
-        textures.push_back(
-            gpu::ArrayTexture::upload_packed(name, *need.lf, need.views, context->info(),
-                                             options.quiet));
+        textures.push_back(gpu::ArrayTexture::upload_packed(name, *need.lf, need.views,
+                                                            context->info(), options.quiet));
         b.layout = textures.back().layout();
       } else {
         // Views go up layer by layer, decoded a batch at a time where they are not in memory.

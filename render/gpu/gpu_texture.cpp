@@ -284,8 +284,8 @@ UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& lay
   // gutters, and while it is decoded the float image it is read into (16 bytes a texel).
   const uint64_t texels = uint64_t(info.width) * uint64_t(info.height);
   const uint64_t tile = uint64_t(layout.tile_width) * uint64_t(layout.tile_height);
-  out.view_bytes = texels * (srgb8 ? 4 : 16) + texels * 16 + (layout.gutter > 0 ? tile : 0) *
-                                                                  (srgb8 ? 4 : 16);
+  out.view_bytes =
+      texels * (srgb8 ? 4 : 16) + texels * 16 + (layout.gutter > 0 ? tile : 0) * (srgb8 ? 4 : 16);
   (void)channels;
   std::vector<std::pair<int, int>> by_slot;  // (slot, view): layer order
   for (size_t v = 0; v < layout.slot_of_view.size(); ++v)
@@ -343,10 +343,10 @@ ArrayTexture ArrayTexture::upload_views(const std::string& name, const LightFiel
   if (loader) {
     // One batch of views in host memory at a time; refused before the texture is made when
     // not even one view fits.
-    check_memory("light field '" + name + "'", plan.view_bytes,
-                 "one view of " + size_text(info.width, info.height) +
-                     " decoded for its upload to the GPU",
-                 "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
+    check_memory(
+        "light field '" + name + "'", plan.view_bytes,
+        "one view of " + size_text(info.width, info.height) + " decoded for its upload to the GPU",
+        "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
   }
 
   if (const long long limit = memory_limit(device); limit > 0 && L.bytes() > limit) {

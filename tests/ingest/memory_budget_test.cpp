@@ -254,8 +254,8 @@ TEST(WriteSyntheticCapture, ViewByViewTheSamePixelsAsInMemory) {
     EXPECT_EQ(lf->view_texels(v).srgb8, expected->view_texels(v).srgb8) << "view " << v;
   }
   // A scene with soft edges is not opaque: refused, naming the view, nothing left behind.
-  const std::string e = error_of(
-      [&] { write_synthetic_capture(base / "t.lf", synth_spheres(), c, true); });
+  const std::string e =
+      error_of([&] { write_synthetic_capture(base / "t.lf", synth_spheres(), c, true); });
   EXPECT_NE(e.find("has alpha below 1"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(base / "t.lf"));
   EXPECT_EQ(files_in(base).size(), files_in(dir).size() > 0 ? files_in(base).size() : 0u);
