@@ -275,8 +275,7 @@ ArrayTexture ArrayTexture::upload_streamed(const std::string& name, LightField& 
   return upload_views(name, lf, &lf, layout, device, options);
 }
 
-UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& layout,
-                                  Channels channels) {
+UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& layout) {
   const LightFieldInfo& info = lf.info();
   const bool srgb8 = info.color_space == ColorSpace::Srgb;
   UploadBatches out;
@@ -286,7 +285,6 @@ UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& lay
   const uint64_t tile = uint64_t(layout.tile_width) * uint64_t(layout.tile_height);
   out.view_bytes =
       texels * (srgb8 ? 4 : 16) + texels * 16 + (layout.gutter > 0 ? tile : 0) * (srgb8 ? 4 : 16);
-  (void)channels;
   std::vector<std::pair<int, int>> by_slot;  // (slot, view): layer order
   for (size_t v = 0; v < layout.slot_of_view.size(); ++v)
     if (layout.slot_of_view[v] >= 0) by_slot.emplace_back(layout.slot_of_view[v], int(v));
@@ -339,7 +337,7 @@ ArrayTexture ArrayTexture::upload_views(const std::string& name, const LightFiel
     LF_CHECK(srgb8 ? !t.srgb8.empty() : !t.linear.empty(),
              "ArrayTexture::upload: a view's storage differs from its colour space");
   }
-  const UploadBatches plan = plan_upload_batches(lf, layout, options.channels);
+  const UploadBatches plan = plan_upload_batches(lf, layout);
   if (loader) {
     // One batch of views in host memory at a time; refused before the texture is made when
     // not even one view fits.
@@ -376,8 +374,16 @@ ArrayTexture ArrayTexture::upload_views(const std::string& name, const LightFiel
   style.quiet = options.quiet || !loader;
   Progress progress("upload " + name + ": views", size_t(plan.views), style);
   for (const std::vector<int>& batch : plan.batches) {
-    // Views not in memory are decoded for this batch (on all cores) and dropped after it.
+    // Views not in memory are decoded for this batch (on all cores) and dropped after it, also
+    // when the upload fails on the way.
     std::vector<int> decoded;
+    struct Drop {
+      LightField* loader;
+      const std::vector<int>& views;
+      ~Drop() {
+        if (loader) loader->unload_views(views);
+      }
+    } drop{loader, decoded};
     if (loader) {
       for (int v : batch)
         if (!lf.view_loaded(v)) decoded.push_back(v);
@@ -389,8 +395,7 @@ ArrayTexture ArrayTexture::upload_views(const std::string& name, const LightFiel
       }
     }
     for (int v : batch) send_view(texture, lf, v, srgb8, type, tile_bytes, &tile8, &tile32);
-    // The driver has copied the texels once glTextureSubImage3D returns: they may go.
-    if (loader) loader->unload_views(decoded);
+    // The driver has copied the texels once glTextureSubImage3D returns: they may go (Drop).
     progress.advance(batch.size());
   }
   progress.finish();
@@ -410,24 +415,21 @@ void ArrayTexture::send_view(ArrayTexture& texture, const LightField& lf, int v,
                              unsigned type, long long tile_bytes, std::vector<uint8_t>* tile8,
                              std::vector<float>* tile32) {
   const TextureLayout& L = texture.layout_;
-  {
-    const int slot = L.slot_of_view[size_t(v)];
-    const ViewTexels& t = lf.view_texels(v);
-    const void* pixels = nullptr;
-    if (L.gutter == 0) {
-      pixels = srgb8 ? static_cast<const void*>(t.srgb8.data()) : t.linear.data();
-    } else if (srgb8) {
-      build_tile(t.srgb8.data(), L.view_width, L.view_height, L.gutter, tile8);
-      pixels = tile8->data();
-    } else {
-      build_tile(t.linear.data(), L.view_width, L.view_height, L.gutter, tile32);
-      pixels = tile32->data();
-    }
-    const TextureAddress a = address_of_slot(L, slot);
-    glTextureSubImage3D(texture.id_, 0, a.tile.x, a.tile.y, a.layer, a.tile.width, a.tile.height, 1,
-                        GL_RGBA, GLenum(type), pixels);
-    texture.uploaded_ += tile_bytes;
+  const ViewTexels& t = lf.view_texels(v);
+  const void* pixels = nullptr;
+  if (L.gutter == 0) {
+    pixels = srgb8 ? static_cast<const void*>(t.srgb8.data()) : t.linear.data();
+  } else if (srgb8) {
+    build_tile(t.srgb8.data(), L.view_width, L.view_height, L.gutter, tile8);
+    pixels = tile8->data();
+  } else {
+    build_tile(t.linear.data(), L.view_width, L.view_height, L.gutter, tile32);
+    pixels = tile32->data();
   }
+  const TextureAddress a = address_of_slot(L, L.slot_of_view[size_t(v)]);
+  glTextureSubImage3D(texture.id_, 0, a.tile.x, a.tile.y, a.layer, a.tile.width, a.tile.height, 1,
+                      GL_RGBA, GLenum(type), pixels);
+  texture.uploaded_ += tile_bytes;
 }
 
 ArrayTexture::~ArrayTexture() {

@@ -35,8 +35,7 @@ struct UploadBatches {
   int views = 0;  // in all batches
   std::vector<std::vector<int>> batches;
 };
-UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& layout,
-                                  Channels channels);
+UploadBatches plan_upload_batches(const LightField& lf, const TextureLayout& layout);
 
 // The layout for uploading `views` (sorted, distinct indices of a light field with
 // `view_count` views of w x h): lf::plan_texture_layout with the GPU's choices, in RGBA8 (the

@@ -101,7 +101,7 @@ TEST(GpuStreamUpload, BatchByBatchIsTheImageOfTheWholeUpload) {
       std::vector<int> all(size_t(lf->info().view_count()));
       for (int v = 0; v < lf->info().view_count(); ++v) all[size_t(v)] = v;
       TextureLayout layout = gpu::plan_layout("s", 24, 24, 25, all, max_layers ? 3 : 2048, 16384);
-      const gpu::UploadBatches plan = gpu::plan_upload_batches(*lf, layout, Channels::Rgba);
+      const gpu::UploadBatches plan = gpu::plan_upload_batches(*lf, layout);
       EXPECT_EQ(plan.views, 25);
       EXPECT_GE(plan.batches.size(), 13u) << "max_layers " << max_layers;
       for (const auto& b : plan.batches) EXPECT_LE(b.size(), 2u);
