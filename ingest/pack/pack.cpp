@@ -400,27 +400,31 @@ void pack_views(const LightField& lf, LightField* loader, const PackOptions& opt
   const auto start = std::chrono::steady_clock::now();
   ViewSource source(lf, loader);
   const std::vector<const uint8_t*>& views = source.views();
-  // The memory, before anything is decoded: the layout in the largest format (RGBA8) bounds
-  // every format's. Too little for one layer and its views is an error with the numbers.
+  // The memory, before anything is decoded, in the format asked for (RGBA8, the largest, for
+  // auto: it is chosen from the texels). Too little for one layer and its views is an error
+  // with the numbers.
+  const TextureFormat estimate_format = options.format == PackFormat::Bc1 ? TextureFormat::Bc1Srgb
+                                        : options.format == PackFormat::Bc3
+                                            ? TextureFormat::Bc3Srgb
+                                            : TextureFormat::Rgba8Srgb;
+  const TextureLayout estimate = plan_pack_layout(w, h, n, options, estimate_format);
+  const PackMemory memory = pack_memory(in, estimate);
   {
-    const TextureLayout worst = plan_pack_layout(w, h, n, options, TextureFormat::Rgba8Srgb);
-    const PackMemory m = pack_memory(in, worst);
-    const uint64_t texture = whole_texture ? uint64_t(worst.bytes()) : 0;
-    const std::string views_text = std::to_string(worst.slots_per_layer()) + " decoded view" +
-                                   (worst.slots_per_layer() == 1 ? "" : "s") + " of " +
-                                   std::to_string(w) + "x" + std::to_string(h) +
-                                   " and a layer of " + std::to_string(worst.layer_width) + "x" +
-                                   std::to_string(worst.layer_height) + " at a time";
+    const uint64_t texture = whole_texture ? uint64_t(estimate.bytes()) : 0;
+    const std::string views_text = std::to_string(estimate.slots_per_layer()) + " decoded view" +
+                                   (estimate.slots_per_layer() == 1 ? "" : "s") + " of " +
+                                   std::to_string(w) + "x" + std::to_string(h) + " and a " +
+                                   format_name(estimate_format) + " layer of " +
+                                   std::to_string(estimate.layer_width) + "x" +
+                                   std::to_string(estimate.layer_height) + " at a time";
     check_memory(
-        "pack", m.minimum + texture,
+        "pack", memory.minimum + texture,
         whole_texture ? views_text + ", and the whole texture, " + gib_text(texture) : views_text,
         "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
   }
   // Views decoded at once: enough to keep every core busy, few enough to hold little memory,
   // and no more than a quarter of the available memory allows.
-  const int per_batch = items_in_flight(
-      pack_memory(in, plan_pack_layout(w, h, n, options, TextureFormat::Rgba8Srgb)).per_view,
-      std::max(4, 2 * worker_count()));
+  const int per_batch = items_in_flight(memory.per_view, std::max(4, 2 * worker_count()));
 
   TextureFormat format = TextureFormat::Rgba8Srgb;
   switch (options.format) {

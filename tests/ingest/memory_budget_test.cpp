@@ -177,9 +177,9 @@ TEST(PackStreams, OverTheBudgetNothingIsWritten) {
   const std::string manifest = file_bytes(dir / "lightfield.json");
   const MemoryLimit limit("20K");
   const std::string e = error_of([&] { pack_lightfield(dir, stb_options(PackFormat::Bc1)); });
-  // One view of 64x64 (16 KiB) and an RGBA8 layer of it, encoded (16 KiB) and decoded (16 KiB).
-  EXPECT_EQ(e.rfind("pack: needs 48.0 KiB (1 decoded view of 64x64 and a layer of 64x64 at a "
-                    "time) but 20.0 KiB is available (LFEDIT_MEMORY_LIMIT)",
+  // One view of 64x64 (16 KiB) and its BC1 layer, encoded (2 KiB) and decoded (16 KiB).
+  EXPECT_EQ(e.rfind("pack: needs 34.0 KiB (1 decoded view of 64x64 and a bc1 layer of 64x64 at "
+                    "a time) but 20.0 KiB is available (LFEDIT_MEMORY_LIMIT)",
                     0),
             0u)
       << e;
