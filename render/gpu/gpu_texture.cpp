@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <set>
 #include <utility>
 
 #include "gpu_context.hpp"
@@ -112,6 +113,19 @@ long long memory_limit(const DeviceInfo& device) {
   return device.free_bytes > 0 ? device.free_bytes : device.memory_bytes;
 }
 
+// A software rasterizer (llvmpipe) keeps textures in this process's memory: the texels it will
+// hold (`texture_bytes`, what is written of it) and the host copy in flight beside them
+// (`in_flight`) are checked against what the machine has before anything is allocated.
+void check_host_texture(const DeviceInfo& device, const std::string& name, uint64_t texture_bytes,
+                        uint64_t in_flight, const std::string& texture_what, bool packed) {
+  if (!device.software) return;
+  check_memory("light field '" + name + "'", texture_bytes + in_flight,
+               texture_what + " in host memory (the GPU is a software rasterizer, " +
+                   device.renderer + "), and " + gib_text(in_flight) + " on the way to it",
+               std::string(packed ? "" : "pack it (lfedit pack; BC1 is an eighth of RGBA8), ") +
+                   "render fewer views (a smaller aperture), or render on a hardware GPU");
+}
+
 }  // namespace
 
 TextureLayout plan_layout(const std::string& name, int w, int h, int view_count,
@@ -180,6 +194,16 @@ ArrayTexture ArrayTexture::upload_packed(const std::string& name, const LightFie
       internal_error(__FILE__, __LINE__, "a packed RGBA32F texture");
   }
   const long long bytes = p.bytes();
+  {
+    // Only the layers sent are ever written (and so resident on a software rasterizer).
+    std::set<int> sent;
+    for (int v : views) sent.insert(address_of_view(p, v).layer);
+    check_host_texture(device, name, uint64_t(sent.size()) * uint64_t(p.layer_bytes()),
+                       uint64_t(p.layer_bytes()),
+                       "its " + std::to_string(sent.size()) + " " + format_name(p.format) +
+                           " layers of " + size_text(p.layer_width, p.layer_height),
+                       /*packed=*/true);
+  }
   if (const long long limit = memory_limit(device); limit > 0 && bytes > limit)
     throw Error("light field '" + name + "': its packed texture needs " + describe_bytes(bytes) +
                 " but the GPU has " + describe_bytes(limit));
@@ -346,6 +370,12 @@ ArrayTexture ArrayTexture::upload_views(const std::string& name, const LightFiel
         "one view of " + size_text(info.width, info.height) + " decoded for its upload to the GPU",
         "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
   }
+  check_host_texture(device, name, uint64_t(L.bytes()), loader ? plan.view_bytes : 0,
+                     "its texture of " + std::to_string(L.layers) + " layers of " +
+                         size_text(L.layer_width, L.layer_height) +
+                         (srgb8 ? ", 8-bit sRGB, " : ", 32-bit float, ") +
+                         gib_text(uint64_t(L.bytes())) + ",",
+                     /*packed=*/false);
 
   if (const long long limit = memory_limit(device); limit > 0 && L.bytes() > limit) {
     throw Error("light field '" + name + "': its texture (" + std::to_string(L.layers) +

@@ -93,11 +93,12 @@ TEST(GpuStreamUpload, BatchByBatchIsTheImageOfTheWholeUpload) {
   const Rendered whole = render_on(dir / "r.lfs", Backend::Gpu, /*preload=*/true);
   EXPECT_GT(whole.loaded_after, 0);  // loaded by the caller: the upload leaves them
   for (int max_layers : {0, 3}) {    // one view per layer; tiled with gutters
-    // 24x24 views cost 24x24x(4 + 16) bytes in flight (about 11 KiB; more with a gutter): a
-    // quarter of 60 KiB holds one view per batch.
+    // 24x24 views cost 24x24x(4 + 16) bytes in flight (11.25 KiB; 14.3 KiB with the tiles'
+    // gutters): a quarter of 100 KiB holds two views a batch (one when tiled). The texture itself
+    // (on llvmpipe in host memory, checked too) and one batch fit in the 100 KiB.
     {
       auto lf = LightField::open(dir / "s.lf");
-      const MemoryLimit limit("60K");
+      const MemoryLimit limit("100K");
       std::vector<int> all(size_t(lf->info().view_count()));
       for (int v = 0; v < lf->info().view_count(); ++v) all[size_t(v)] = v;
       TextureLayout layout = gpu::plan_layout("s", 24, 24, 25, all, max_layers ? 3 : 2048, 16384);
@@ -106,7 +107,7 @@ TEST(GpuStreamUpload, BatchByBatchIsTheImageOfTheWholeUpload) {
       EXPECT_GE(plan.batches.size(), 13u) << "max_layers " << max_layers;
       for (const auto& b : plan.batches) EXPECT_LE(b.size(), 2u);
     }
-    const MemoryLimit limit("60K");
+    const MemoryLimit limit("100K");
     const Rendered streamed = render_on(dir / "r.lfs", Backend::Gpu, false, max_layers);
     EXPECT_EQ(streamed.loaded_after, 0) << "every view decoded for the upload is dropped again";
     EXPECT_GE(psnr_rgba(streamed.image, cpu.image), 45.0) << "max_layers " << max_layers;
@@ -140,12 +141,25 @@ TEST(GpuStreamUpload, CpuBackendRefusesWhatDoesNotFitAndSaysWhatToDo) {
   EXPECT_NE(e.find("use --backend gpu"), std::string::npos) << e;
   for (int v = 0; v < needs.lightfields[0].lf->info().view_count(); ++v)
     EXPECT_FALSE(needs.lightfields[0].lf->view_loaded(v)) << "nothing decoded before refusing";
-  // The GPU backend under the same limit renders it, a view at a time.
+  // The GPU backend renders it in less: a view or two at a time, and the texture.
+  const MemoryLimit gpu_limit("100K");
   o.backend = Backend::Gpu;
   SceneNeeds gpu_needs = analyze_scene(scene, o);
   load_needed_views(gpu_needs, true);
-  GpuRenderer gpu(scene, gpu_needs, o);
-  EXPECT_TRUE(all_finite(gpu.draw()));
+  {
+    GpuRenderer gpu(scene, gpu_needs, o);
+    EXPECT_TRUE(all_finite(gpu.draw()));
+  }
+  // On a software rasterizer the texture is host memory too: a budget that holds a view but not
+  // the texture is refused with the numbers before the texture is made.
+  if (gpu_description().find("software rasterizer") != std::string::npos) {
+    const MemoryLimit small("40K");
+    SceneNeeds small_needs = analyze_scene(scene, o);
+    load_needed_views(small_needs, true);
+    const std::string e2 = error_of([&] { GpuRenderer refused(scene, small_needs, o); });
+    EXPECT_NE(e2.find("in host memory (the GPU is a software rasterizer"), std::string::npos) << e2;
+    EXPECT_NE(e2.find("40.0 KiB is available (LFEDIT_MEMORY_LIMIT)"), std::string::npos) << e2;
+  }
 }
 
 }  // namespace
