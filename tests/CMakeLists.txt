@@ -18,7 +18,7 @@ add_executable(test_ingest
   ingest/ktx2_test.cpp ingest/lightfield_test.cpp ingest/manifest_test.cpp ingest/pack_test.cpp
   ingest/parallel_test.cpp ingest/reader_guard_test.cpp ingest/readers_test.cpp
   ingest/rig_undistort_test.cpp ingest/synthetic_test.cpp
-  ingest/texture_layout_test.cpp)
+  ingest/texture_layout_test.cpp ingest/memory_budget_test.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 target_link_libraries(test_ingest PRIVATE
   opencv_core opencv_imgproc opencv_calib3d lf_readers lf_pack lf_texture lf_base_private lf_pack_private
@@ -31,6 +31,7 @@ add_executable(test_render
   render/eval_stability_test.cpp render/editing_lut_test.cpp
   render/gpu_platform_test.cpp render/gpu_render_test.cpp render/gpu_s3tc_test.cpp
   render/gpu_packed_test.cpp render/packed_reads_test.cpp render/gpu_direct_test.cpp
+  render/gpu_stream_upload_test.cpp
   render/e2e_cli_test.cpp render/e2e_hci_test.cpp)
 target_link_libraries(test_render PRIVATE
   lf_render lf_readers lf_pack

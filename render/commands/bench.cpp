@@ -423,6 +423,7 @@ std::string bench_render(const BenchOptions& options) {
   // The peer reads the real cotton views: with --quick only when --hci names them.
   if (!options.quick || !options.hci.empty()) t << bench_opencv_peer(options);
   if (!options.csv.empty()) write_file_atomic(options.csv, csv.str());
+  if (options.scale && !options.quick) t << bench_scale(options);
   return t.str();
 }
 
@@ -484,7 +485,8 @@ int run_bench(const std::vector<std::string>& argv) {
   }
   if (!argv.empty() && argv[0] == "lut")
     return run_bench_lut(std::vector<std::string>(argv.begin() + 1, argv.end()));
-  Args args(argv, {"--csv", "--backend", "--hci"}, {"--quick", "--quiet", "--no-paper-sizes"});
+  Args args(argv, {"--csv", "--backend", "--hci", "--scale-size"},
+            {"--quick", "--quiet", "--no-paper-sizes", "--no-scale", "--scale-only"});
   const std::string& what = args.need(0, "what to measure (render, pack or lut)");
   if (what != "render")
     throw Error("bench: unknown benchmark '" + what +
@@ -498,6 +500,13 @@ int run_bench(const std::vector<std::string>& argv) {
     throw Error("--backend: expected cpu, gpu or both, got '" + options.backend + "'");
   options.hci = args.value("--hci").value_or("");
   options.paper_sizes = !args.flag("--no-paper-sizes");
+  options.scale = !args.flag("--no-scale");
+  if (auto v = args.value("--scale-size"))
+    parse_size(*v, "--scale-size", &options.scale_grid, &options.scale_view);
+  if (args.flag("--scale-only")) {
+    std::fputs(bench_scale(options).c_str(), stdout);
+    return 0;
+  }
   std::fputs(bench_render(options).c_str(), stdout);
   return 0;
 }
