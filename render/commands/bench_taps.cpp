@@ -102,6 +102,7 @@ ShiftSumPlan plan_shift_and_sum(const std::string& scene_text, const LightFieldM
   ro.width = width;
   ro.height = height;
   ro.quiet = true;
+  ro.backend = Backend::Cpu;  // the OpenCV peer reads the needed views from memory: decode them
   SceneNeeds needs = analyze_scene(scene, ro, &lfs);
   load_needed_views(needs, true);
   detail::EvalContext cx{&scene, &needs, true};
