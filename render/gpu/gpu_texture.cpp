@@ -362,7 +362,12 @@ ArrayTexture ArrayTexture::upload_views(const std::string& name, const LightFiel
   // A software rasterizer samples 16-bit linear texels some 2.5 times faster than it decodes
   // sRGB8 ones (llvmpipe, 81 taps at 512²): there the views go up decoded, 16 bits a channel,
   // at twice the memory. The decoded values are within 7.7e-6 of LightField's.
-  const bool wide = srgb8 && device.software;
+  // Not where the wider texture would take more than half the memory available (it lives in
+  // host memory there): then sRGB8, slower to sample but half the size.
+  const MemoryAvailable available = memory_available();
+  const uint64_t wide_bytes =
+      uint64_t(layout.layer_width) * uint64_t(layout.layer_height) * uint64_t(layout.layers) * 8;
+  const bool wide = srgb8 && device.software && wide_bytes <= available.bytes / 2;
   ArrayTexture texture;
   texture.format_ = wide ? GL_RGBA16 : srgb8 ? GL_SRGB8_ALPHA8 : GL_RGBA32F;
   texture.layout_ = layout;

@@ -579,6 +579,14 @@ TEST(GpuTexture, SoftwareRasterizerGetsSrgbViewsDecodedToSixteenBits) {
   EXPECT_EQ(texture.bytes(), 2 * layout.bytes());
   EXPECT_EQ(texture.bytes_uploaded(), 25LL * 10 * 9 * 8);
   expect_tiles_hold_views(*lf, texture, texture_contents<uint16_t>(texture));
+  // Where the 16-bit texture would take more than half the memory available, sRGB8 it is.
+  ASSERT_EQ(std::getenv("LFEDIT_MEMORY_LIMIT"), nullptr);
+  ::setenv("LFEDIT_MEMORY_LIMIT", std::to_string(layout.bytes() * 3).c_str(), 1);
+  ArrayTexture narrow = ArrayTexture::upload("pattern", *lf, layout, software);
+  ::unsetenv("LFEDIT_MEMORY_LIMIT");
+  EXPECT_EQ(narrow.internal_format(), unsigned(GL_SRGB8_ALPHA8));
+  EXPECT_EQ(narrow.bytes(), layout.bytes());
+  expect_tiles_hold_views(*lf, narrow, texture_contents<uint8_t>(narrow));
 }
 
 TEST(GpuTexture, FloatViewsOneLayerEachRoundTripExactly) {
