@@ -578,6 +578,9 @@ std::string GpuRenderer::explain() const {
   s << "  operators compiled in:";
   for (const auto& op : m.program.operators) s << " " << op;
   if (m.program.source.empty()) {
+    // Only the direct path's programs exist: they draw the render expression's operators.
+    for (const auto& op : m.needs->operators) s << " " << op;
+    s << " (direct path)";
     s << "\n  general program: not compiled (no frame has needed it)\n";
   } else {
     s << "\n  shader: " << m.program.source.size() << " characters, "

@@ -193,6 +193,12 @@ TEST_F(DirectPath, ParamsMoveTheFocusBetweenFramesWithoutANewRenderer) {
   const Image far = gpu.draw(&st);
   EXPECT_EQ(st.taps_per_pixel, 25);
   EXPECT_GT(max_abs_diff(near, far), 0.01f);  // the focus moved
+  // --explain says which path drew the frame; the general program was never compiled.
+  const std::string explained = gpu.explain();
+  for (const char* part : {"  operators compiled in: cameras project sum (direct path)\n",
+                           "  general program: not compiled (no frame has needed it)\n",
+                           "  direct path: 25 texture taps per pixel", "draw calls per frame: 1\n"})
+    EXPECT_NE(explained.find(part), std::string::npos) << part << " not in:\n" << explained;
   RenderOptions cpu = o;
   cpu.backend = Backend::Cpu;
   EXPECT_GT(psnr_rgba(far, render_cpu(scene, needs, cpu)), 45.0);
