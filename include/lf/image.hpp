@@ -9,6 +9,7 @@
 // in the same folder, then a rename), so an interrupted run leaves the old file in place.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <glm/glm.hpp>
@@ -52,8 +53,15 @@ struct ReadOptions {
   std::optional<AlphaMode> alpha;
 };
 
+// The largest image read_image decodes: 65536 pixels a side, 2^31 pixels in all (8 GiB of
+// 8-bit RGBA; 32 GiB as the float Image).
+inline constexpr int kMaxImageSide = 65536;
+inline constexpr size_t kMaxImagePixels = size_t(1) << 31;
+
 // Reads an image; throws lf::Error naming the file for a missing, truncated or corrupt file,
-// an unsupported channel count, or a NaN/Inf pixel (the first one is named).
+// an unsupported channel count, a NaN/Inf pixel (the first one is named), or a header whose size
+// is beyond kMaxImageSide / kMaxImagePixels or beyond the memory available (checked before
+// anything is allocated: a header may claim more pixels than the file holds).
 Image read_image(const std::filesystem::path& file, const ReadOptions& options = {});
 
 // The size of an image file without decoding its pixels; lf::Error naming the file as

@@ -2,7 +2,7 @@
 # terminal progress, the argument parser and the command table type, atomic-write helpers,
 # gnuplot plots for the benchmarks.
 add_library(lf_base image.cpp geometry.cpp camera.cpp parallel.cpp args.cpp files.cpp plot.cpp
-  memory_budget.cpp)
+  memory_budget.cpp json_errors.cpp)
 target_include_directories(lf_base PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(lf_base
   PUBLIC glm::glm Threads::Threads

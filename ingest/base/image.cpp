@@ -19,6 +19,7 @@
 
 #include "files.hpp"
 #include "lf/error.hpp"
+#include "memory_budget.hpp"
 
 namespace lf {
 
@@ -132,7 +133,17 @@ Image read_image(const fs::path& file, const ReadOptions& options) {
   const bool read_alpha = file_has_alpha && alpha != AlphaMode::Opaque;
   const int nread = read_alpha ? nch : colour_channels;
 
+  // The header's size is checked before anything is allocated: a file may claim far more
+  // pixels than it holds.
   const size_t npix = size_t(spec.width) * size_t(spec.height);
+  const std::string size = std::to_string(spec.width) + "x" + std::to_string(spec.height);
+  if (spec.width > kMaxImageSide || spec.height > kMaxImageSide || npix > kMaxImagePixels)
+    throw fail("its header says " + size + " pixels; lfedit reads images of at most " +
+               std::to_string(kMaxImageSide) + " pixels a side and " +
+               std::to_string(kMaxImagePixels) + " pixels in all");
+  check_memory(name, uint64_t(npix) * (uint64_t(nread) * 4 + sizeof(Rgba)),
+               "decoding an image of " + size + " pixels, as its header says",
+               "is the file what it claims to be?");
   std::vector<float> raw(npix * size_t(nread));
   const bool ok = in->read_image(0, 0, 0, nread, OIIO::TypeDesc::FLOAT, raw.data());
   if (!ok || in->has_error()) throw fail(one_line(in->geterror()));

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "files.hpp"
+#include "json_errors.hpp"
 #include "lf/error.hpp"
 #include "lf/lightfield.hpp"
 #include "memory_budget.hpp"
@@ -305,14 +306,9 @@ LightFieldInfo read_manifest(const fs::path& manifest_file) {
   try {
     root = json::parse(text.str());
   } catch (const json::parse_error& e) {
-    // nlohmann's message starts with its own tag ("[json.exception.parse_error.101] "); the
-    // rest says where (line, column) and what.
-    std::string why = e.what();
-    if (const size_t close = why.find("] ");
-        why.rfind("[json.exception", 0) == 0 && close != std::string::npos) {
-      why = why.substr(close + 2);
-    }
-    throw Error(name + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + why);
+    throw Error(name + ": invalid JSON " + json_error_text(text.str(), e.what(), e.byte));
+  } catch (const json::out_of_range& e) {  // a number beyond a double: 1e999
+    throw Error(name + ": invalid JSON " + json_error_text(text.str(), e.what(), 0));
   }
 
   const ManifestReader r(name);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "files.hpp"
+#include "json_errors.hpp"
 #include "lf/error.hpp"
 
 namespace lf::detail {
@@ -201,10 +202,9 @@ JsonFields::json JsonFields::parse() const {
     if (!root.is_object()) fail("", "expected a JSON object, got " + found(root));
     return root;
   } catch (const json::parse_error& e) {
-    std::string why = e.what();
-    if (const size_t close = why.find("] "); close != std::string::npos)
-      why = why.substr(close + 2);
-    throw Error(file_.string() + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + why);
+    throw Error(file_.string() + ": invalid JSON " + json_error_text(text.str(), e.what(), e.byte));
+  } catch (const json::out_of_range& e) {  // a number beyond a double: 1e999
+    throw Error(file_.string() + ": invalid JSON " + json_error_text(text.str(), e.what(), 0));
   }
 }
 

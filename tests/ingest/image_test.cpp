@@ -12,6 +12,7 @@
 
 #include "ingest_support.hpp"
 #include "lf/error.hpp"
+#include "memory_budget.hpp"
 #include "test_support.hpp"
 
 namespace lf::test {
@@ -231,6 +232,53 @@ TEST(ImageIo, TruncatedPngIsAnErrorNamingTheFile) {
   // Only the header survives: still an error, not a black image.
   write_text(dir / "head.png", bytes.substr(0, 60));
   EXPECT_THROW(read_image(dir / "head.png"), Error);
+}
+
+// CRC-32 of PNG chunks (ISO 3309, polynomial 0xEDB88320), for a header rewritten by hand.
+uint32_t png_crc(const std::string& bytes) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+TEST(ImageIo, AHeaderThatLiesAboutItsSizeIsRefusedBeforeAllocating) {
+  // A real 4x4 PNG whose IHDR (valid CRC) claims 100000 x 100000 pixels: 120 GB as float RGB.
+  const fs::path dir = scratch_dir();
+  write_image(dir / "small.png", Image(4, 4, Rgba(0.5f, 0.25f, 0.125f, 1.0f)));
+  std::string bytes = read_text(dir / "small.png");
+  ASSERT_EQ(bytes.substr(12, 4), "IHDR");
+  auto put32 = [&](size_t at, uint32_t v) {
+    for (int k = 0; k < 4; ++k) bytes[at + size_t(k)] = char((v >> (24 - 8 * k)) & 0xFF);
+  };
+  put32(16, 100000);
+  put32(20, 100000);
+  put32(29, png_crc(bytes.substr(12, 17)));
+  write_text(dir / "huge.png", bytes);
+  const uint64_t peak_before = peak_resident_bytes();
+  const std::string msg = error_of([&] { read_image(dir / "huge.png"); });
+  EXPECT_EQ(msg.rfind((dir / "huge.png").string() + ": cannot read image: its header says "
+                                                    "100000x100000 pixels",
+                      0),
+            0u)
+      << msg;
+  EXPECT_NE(msg.find("at most 65536 pixels a side"), std::string::npos) << msg;
+  EXPECT_LT(peak_resident_bytes(), peak_before + (64u << 20)) << "refused before allocating";
+  // Within the limits but beyond the memory available: refused with the numbers.
+  put32(16, 60000);
+  put32(20, 30000);
+  put32(29, png_crc(bytes.substr(12, 17)));
+  write_text(dir / "big.png", bytes);
+  ::setenv("LFEDIT_MEMORY_LIMIT", "1G", 1);
+  const std::string big = error_of([&] { read_image(dir / "big.png"); });
+  ::unsetenv("LFEDIT_MEMORY_LIMIT");
+  EXPECT_NE(big.find((dir / "big.png").string() + ": needs "), std::string::npos) << big;
+  EXPECT_NE(big.find("decoding an image of 60000x30000 pixels, as its header says"),
+            std::string::npos)
+      << big;
+  EXPECT_NE(big.find("1.00 GiB is available (LFEDIT_MEMORY_LIMIT)"), std::string::npos) << big;
 }
 
 TEST(ImageIo, CorruptAndMissingFilesAreErrors) {

@@ -2,6 +2,7 @@
 // the atomic folder write, and the `lfedit info` description.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "ingest_support.hpp"
@@ -150,6 +151,25 @@ TEST(Manifest, JsonSyntaxErrorsGiveTheBytePosition) {
   const std::string want = (lf / "lightfield.json").string() + ": invalid JSON at byte ";
   EXPECT_EQ(msg.substr(0, want.size()), want) << msg;
   EXPECT_NE(msg.find("line 4"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("[json.exception"), std::string::npos) << msg;
+}
+
+TEST(Manifest, ANumberBeyondADoubleNamesTheFileAndItsPlace) {
+  // JSON has no infinity, but 1e999 parses as one; the parser refuses it without a position.
+  const fs::path dir = scratch_dir();
+  const fs::path lf = small_lf(dir);
+  const std::string json = read_text(lf / "lightfield.json");
+  const std::string msg = manifest_error(lf, "\"grid\": {", "\"junk\": 1e999, \"grid\": {");
+  const std::string want = (lf / "lightfield.json").string() + ": invalid JSON at line ";
+  EXPECT_EQ(msg.substr(0, want.size()), want) << msg;
+  // Where the number is: the line of "grid" in the file as it was.
+  const size_t at = json.find("\"grid\": {");
+  const size_t line = 1 + size_t(std::count(json.begin(), json.begin() + long(at), '\n'));
+  const size_t column = at - json.rfind('\n', at) + 8;  // after "junk":
+  EXPECT_NE(msg.find("line " + std::to_string(line) + ", column " + std::to_string(column) +
+                     ": the number 1e999 does not fit a double"),
+            std::string::npos)
+      << msg;
   EXPECT_EQ(msg.find("[json.exception"), std::string::npos) << msg;
 }
 

@@ -257,6 +257,9 @@ TEST(ReadersTest, GridManifestBadFieldsAreNamed) {
       {R"("alpha": "opaque")", R"("alpha": "none")", "alpha"},
       {R"({row:02})", R"({row:2})", "images"},
       {R"("half_width": 0.5)", R"("fov": 50)", "st"},
+      // JSON has no infinity; the parser refuses 1e999 without a place: the message finds it.
+      {R"("spacing": 0.05)", R"("spacing": 1e999)", "invalid JSON at line 5, column "},
+      {R"("spacing": 0.05)", R"("spacing": -1e999)", "the number -1e999 does not fit a double"},
   };
   for (const Case& c : cases) {
     std::string text = good;
