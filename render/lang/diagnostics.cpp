@@ -73,18 +73,32 @@ std::string SourceText::format(const SourceLoc& loc, std::string_view severity,
   s << " " << severity << ": " << message;
   if (loc.line <= 0) return s.str();
 
-  std::string_view l = line(loc.line);
-  s << "\n  " << l << "\n  ";
+  const std::string_view whole = line(loc.line);
+  // A long line (a generated scene, random bytes) shows a window of kShownChars characters
+  // around the place, "..." marking what is cut, so that an error is a few lines whatever the
+  // line's length.
+  const int chars = count_chars(whole);
+  int first = 1, last = chars;
+  if (chars > kShownChars) {
+    first = std::max(1, loc.column - kShownChars / 3);
+    last = std::min(chars, first + kShownChars - 1);
+    first = std::max(1, last - kShownChars + 1);
+  }
+  const size_t begin = byte_of_column(whole, first);
+  const std::string_view l = whole.substr(begin, byte_of_column(whole, last + 1) - begin);
+  const char* cut_before = first > 1 ? "..." : "";
+  s << "\n  " << cut_before << l << (last < chars ? "..." : "") << "\n  "
+    << std::string(std::char_traits<char>::length(cut_before), ' ');
   // The caret line: a tab where the source has one, a space for every other character, so the
   // caret lines up under any tab width.
-  int col = 1;
+  int col = first;
   for (size_t i = 0; i < l.size() && col < loc.column; ++i) {
     if (is_continuation_byte(l[i])) continue;
     s << (l[i] == '\t' ? '\t' : ' ');
     ++col;
   }
-  for (; col < loc.column; ++col) s << ' ';    // a place just past the end of the line
-  int room = count_chars(l) - loc.column + 1;  // characters from the caret to the line's end
+  for (; col < loc.column; ++col) s << ' ';  // a place just past the end of the line
+  int room = last - loc.column + 1;          // characters from the caret to the shown end
   int length = std::max(1, std::min(loc.length, room));
   s << '^' << std::string(size_t(length - 1), '~');
   return s.str();

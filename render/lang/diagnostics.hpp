@@ -40,7 +40,9 @@ class SourceText {
   std::string_view text_at(const SourceLoc& loc) const;
 
   // "FILE:LINE:COL: SEVERITY: MESSAGE" plus the line and the caret; "FILE: SEVERITY: MESSAGE"
-  // when `loc` has no line.
+  // when `loc` has no line. A line longer than kShownChars characters is shown as a window of
+  // that many around the place, "..." where it is cut.
+  static constexpr int kShownChars = 160;
   std::string format(const SourceLoc& loc, std::string_view severity,
                      std::string_view message) const;
 

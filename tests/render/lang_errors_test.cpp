@@ -15,6 +15,26 @@ TEST(LangError, UnterminatedString) {
             "                      ^~~~~");
 }
 
+TEST(LangError, ALongLineShowsAWindowAroundThePlace) {
+  // 20000 `over`s on one line, then a stray character: the line is cut to 160 characters around
+  // the place, "..." either side, the caret still under the '@'.
+  std::string line = "render ";
+  for (int k = 0; k < 20000; ++k) line += "A over ";
+  const size_t at = line.size();
+  line += "@ A";
+  const std::string msg = scene_error("lightfield A = load(\"a.lf\")\n" + line + "\n");
+  const std::string head =
+      "t.lfs:2:" + std::to_string(at + 1) + ": error: unexpected character '@'\n  ...";
+  EXPECT_EQ(msg.substr(0, head.size()), head) << msg.substr(0, 400);
+  EXPECT_LT(msg.size(), 500u);
+  const size_t shown = msg.find("\n  ...") + 3, caret_line = msg.rfind("\n  ") + 3;
+  const size_t caret = msg.find('^', caret_line);
+  ASSERT_NE(caret, std::string::npos) << msg;
+  EXPECT_EQ(msg[shown + (caret - caret_line)], '@') << msg;
+  // A line that fits is shown whole: no "...".
+  EXPECT_EQ(scene_error("render A @").find("..."), std::string::npos);
+}
+
 TEST(LangError, UnknownEscapeInString) {
   EXPECT_EQ(scene_error("render load(\"a\\n.lf\")"),
             "t.lfs:1:15: error: unknown escape '\\n' in a string: only \\\" and \\\\ are allowed\n"
