@@ -46,6 +46,15 @@ struct PlaneHit {
 // outside [0, 1]: callers decide what a miss of the rectangle means.
 std::optional<PlaneHit> intersect_plane(const Ray& ray, const Rect& rect);
 
+// The dual basis of a rectangle's right and up: for p on its plane,
+// a = dot(p - origin, right) and b = dot(p - origin, up). right and up need not be orthogonal;
+// zero vectors for a degenerate rectangle.
+struct DualBasis {
+  Vec3 right{0.0};
+  Vec3 up{0.0};
+};
+DualBasis dual_basis(const Rect& rect);
+
 // intersect_plane with the work that depends only on the rectangle (its normal, the tolerance,
 // the inverse of the Gram matrix of right and up) done once, for loops that meet one rectangle
 // with many rays (LightField::sample). intersect_plane(ray, rect) is exactly

@@ -15,25 +15,32 @@ constexpr double kRelativeTolerance = 1e-12;
 
 }  // namespace
 
+DualBasis dual_basis(const Rect& rect) {
+  // Solving the 2x2 Gram system [rr ru; ru uu] (a, b) = (d.right, d.up) is a dot product with
+  // each row of its inverse. The determinant rr*uu - ru^2 is |right x up|^2 (Lagrange's
+  // identity), taken from the normal to avoid the cancellation of the difference when right and
+  // up are nearly parallel.
+  const double rr = glm::dot(rect.right, rect.right);
+  const double uu = glm::dot(rect.up, rect.up);
+  const double ru = glm::dot(rect.right, rect.up);
+  const double det = glm::dot(rect.normal(), rect.normal());
+  if (!(det > 0.0)) return {};
+  return {(uu * rect.right - ru * rect.up) / det, (rr * rect.up - ru * rect.right) / det};
+}
+
 PlaneIntersector::PlaneIntersector(const Rect& rect) {
   if (!finite(rect.origin) || !finite(rect.right) || !finite(rect.up)) return;
   const Vec3 n = rect.normal();
   const double n_len = glm::length(n);
   // |n| = |right| |up| sin(angle between them): a relative test on the sine.
   if (!(n_len > kRelativeTolerance * glm::length(rect.right) * glm::length(rect.up))) return;
-  // Solving the 2x2 Gram system [rr ru; ru uu] (a, b) = (d.right, d.up) for every ray is a dot
-  // product with each row of its inverse; right and up need not be orthogonal. The determinant
-  // rr*uu - ru^2 is |right x up|^2 (Lagrange's identity), taken from n to avoid the
-  // cancellation of the difference when right and up are nearly parallel.
-  const double rr = glm::dot(rect.right, rect.right);
-  const double uu = glm::dot(rect.up, rect.up);
-  const double ru = glm::dot(rect.right, rect.up);
-  const double det = n_len * n_len;
+  // Each ray's (a, b) is then a dot product with each vector of the dual basis.
+  const DualBasis dual = dual_basis(rect);
   origin_ = rect.origin;
   normal_ = n;
-  dual_right_ = (uu * rect.right - ru * rect.up) / det;
-  dual_up_ = (rr * rect.up - ru * rect.right) / det;
-  tolerance_sq_ = kRelativeTolerance * kRelativeTolerance * det;
+  dual_right_ = dual.right;
+  dual_up_ = dual.up;
+  tolerance_sq_ = kRelativeTolerance * kRelativeTolerance * n_len * n_len;
 }
 
 std::optional<PlaneHit> intersect_plane(const Ray& ray, const Rect& rect) {

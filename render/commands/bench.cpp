@@ -50,6 +50,10 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 std::string fmt(double v, int precision) {
   if (std::isnan(v)) return "-";
   if (std::isinf(v)) return "inf";
@@ -320,7 +324,7 @@ std::string bench_opencv_peer(const BenchOptions& options) {
   for (int k = 0; k < (options.quick ? 3 : 7); ++k) {
     auto t0 = Clock::now();
     peer = opencv_refocus();
-    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    ms.push_back(seconds_since(t0) * 1000.0);
   }
   double cv_ms = median(ms);
   Image peer_image(w, h);

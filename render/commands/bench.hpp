@@ -33,6 +33,8 @@ struct BenchOptions {
 
 // The middle value (the upper of the two middle ones for an even count); NaN for none.
 double median(std::vector<double> v);
+// Seconds since t0 on the steady clock.
+double seconds_since(std::chrono::steady_clock::time_point t0);
 // A table cell: fixed-point with `precision` digits, "-" for NaN (not measured), "inf".
 std::string fmt(double v, int precision);
 

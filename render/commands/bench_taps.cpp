@@ -31,10 +31,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 // Row-major 3x3 product a * b.
 Homography multiply(const Homography& a, const Homography& b) {
   Homography c{};
@@ -55,11 +51,10 @@ Homography view_homography(const Vec3& eye, const Rect& screen, int width, int h
   // linear in (a, b, 1) too: the ST coordinates are its dot products with the duals of st's
   // right and up (the rows of the inverse Gram matrix), divided by n.D.
   const Vec3 n = st.normal();
-  const double rr = glm::dot(st.right, st.right), ru = glm::dot(st.right, st.up),
-               uu = glm::dot(st.up, st.up), det = rr * uu - ru * ru;
-  LF_CHECK(det > 0.0, "view_homography: a degenerate ST plane");
-  const Vec3 dual_right = (uu * st.right - ru * st.up) / det;
-  const Vec3 dual_up = (rr * st.up - ru * st.right) / det;
+  LF_CHECK(glm::dot(n, n) > 0.0, "view_homography: a degenerate ST plane");
+  const DualBasis dual = dual_basis(st);
+  const Vec3& dual_right = dual.right;
+  const Vec3& dual_up = dual.up;
   const Vec3 columns[3] = {screen.right, screen.up, screen.origin - eye};
   const double c = glm::dot(n, st.origin - eye);
   const Vec3 e = eye - st.origin;
@@ -217,7 +212,7 @@ double ShiftAndSum::time(const ShiftSumPlan& plan, int repeats, Image* image) {
   for (int k = 0; k < repeats; ++k) {
     const auto t0 = Clock::now();
     frame = impl_->render(plan);
-    ms.push_back(ms_since(t0));
+    ms.push_back(seconds_since(t0) * 1000.0);
   }
   if (image) *image = std::move(frame);
   return median(ms);
@@ -360,7 +355,7 @@ double tap_limit_ms(const ShiftSumPlan& plan, int max_layers, int repeats, Image
     glDisable(GL_BLEND);
     gpu::check_gl("drawing the tap-limit program");
     Image out = target.read();
-    const double ms = ms_since(t0);
+    const double ms = seconds_since(t0) * 1000.0;
     if (image) *image = std::move(out);
     return ms;
   };

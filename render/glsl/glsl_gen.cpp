@@ -680,12 +680,9 @@ class Generator {
   // GLSL that intersects ray r with a rectangle, setting (a, b), or returning clear.
   static std::string plane_code(const Rect& rect, const std::string& a, const std::string& b) {
     const Vec3 n = rect.normal();
-    const double rr = glm::dot(rect.right, rect.right), uu = glm::dot(rect.up, rect.up),
-                 ru = glm::dot(rect.right, rect.up);
-    const double det = rr * uu - ru * ru;
-    // The dual basis: a = dot(p - origin, ga), b = dot(p - origin, gb) for p on the plane.
-    const Vec3 ga = (uu * rect.right - ru * rect.up) / det;
-    const Vec3 gb = (rr * rect.up - ru * rect.right) / det;
+    // a = dot(p - origin, ga), b = dot(p - origin, gb) for p on the plane.
+    const DualBasis dual = dual_basis(rect);
+    const Vec3 ga = dual.right, gb = dual.up;
     // Straight-line code: a miss clears `inside` instead of returning, because a SIMD rasterizer
     // runs every lane through both sides of a branch that its lanes disagree on anyway.
     std::ostringstream s;

@@ -64,15 +64,11 @@ std::optional<DirectFrame> direct_taps(const detail::EvalContext& cx, const Dire
   const Rect& st = info.st;
   const Vec3 nu = glm::normalize(uv.normal());
   const Vec3 ns = st.normal();
-  // The dual basis of the ST rectangle: a = ga . (p - origin), b = gb . (p - origin) on its plane.
-  const double rr = glm::dot(st.right, st.right), uu = glm::dot(st.up, st.up),
-               ru = glm::dot(st.right, st.up);
-  const double det = rr * uu - ru * ru;
-  const Vec3 ga = (uu * st.right - ru * st.up) / det;
-  const Vec3 gb = (rr * st.up - ru * st.right) / det;
+  // a = ga . (p - origin), b = gb . (p - origin) on the ST plane.
+  const DualBasis dual = dual_basis(st);
+  const Vec3 ga = dual.right, gb = dual.up;
 
   DirectFrame frame;
-  frame.samples = int(samples.size());
   for (const auto& sample : samples) {
     const detail::Env env = env_for(plan, sample.point);
     const auto leaf = rigid_leaf(cx, plan.project->field(), env);

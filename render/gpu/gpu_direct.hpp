@@ -51,12 +51,10 @@ struct DirectTap {
 struct DirectFrame {
   std::vector<DirectTap> taps;  // in lens order, a sample's cameras together
   bool affine = true;           // every tap's w row is (0, 0, 1): no divide needed
-  int samples = 0;              // lens samples (1 for a lone projection)
 };
 
-// The taps of a frame of `width` x `height` (unused: ndc covers the screen whatever the size)
-// for the current params; nothing where some eye is off the UV plane or a tap's view is not in
-// `layout` (slot -1).
+// The taps of a frame for the current params (ndc covers the screen whatever the output size);
+// nothing where some eye is off the UV plane or a tap's view is not in `layout` (slot -1).
 std::optional<DirectFrame> direct_taps(const detail::EvalContext& cx, const DirectPlan& plan,
                                        const LightField& lf, const TextureLayout& layout);
 

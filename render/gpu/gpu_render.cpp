@@ -139,6 +139,10 @@ struct GpuRenderer::Impl {
     if (options.direct_path) {
       direct = gpu::plan_direct(cx, *scene->render);
       if (direct && !bindings[size_t(direct->lightfield)].lf) direct.reset();
+      // Textures were uploaded in binding order, one per light field sampled.
+      if (direct)
+        direct_texture = int(std::count_if(bindings.begin(), bindings.begin() + direct->lightfield,
+                                           [](const gpu::LightFieldBinding& b) { return b.lf; }));
     }
     std::optional<gpu::DirectFrame> first;
     if (direct) first = direct_frame(cx);
@@ -186,12 +190,6 @@ struct GpuRenderer::Impl {
           it = direct_programs.erase(it);
         }
       }
-    int t = 0;
-    for (size_t i = 0; i < bindings.size(); ++i) {
-      if (!bindings[i].lf) continue;
-      if (int(i) == direct->lightfield) direct_texture = t;
-      ++t;
-    }
     gpu::check_gl("compiling the direct path's programs");
   }
 

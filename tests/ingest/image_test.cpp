@@ -271,9 +271,8 @@ TEST(ImageIo, AHeaderThatLiesAboutItsSizeIsRefusedBeforeAllocating) {
   put32(20, 30000);
   put32(29, png_crc(bytes.substr(12, 17)));
   write_text(dir / "big.png", bytes);
-  ::setenv("LFEDIT_MEMORY_LIMIT", "1G", 1);
+  const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "1G");
   const std::string big = error_of([&] { read_image(dir / "big.png"); });
-  ::unsetenv("LFEDIT_MEMORY_LIMIT");
   EXPECT_NE(big.find((dir / "big.png").string() + ": needs "), std::string::npos) << big;
   EXPECT_NE(big.find("decoding an image of 60000x30000 pixels, as its header says"),
             std::string::npos)

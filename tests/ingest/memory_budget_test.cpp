@@ -21,24 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Sets LFEDIT_MEMORY_LIMIT for the guard's life, restoring what was there.
-class MemoryLimit {
- public:
-  explicit MemoryLimit(const std::string& value) {
-    if (const char* v = std::getenv("LFEDIT_MEMORY_LIMIT")) old_ = v;
-    ::setenv("LFEDIT_MEMORY_LIMIT", value.c_str(), 1);
-  }
-  ~MemoryLimit() {
-    if (old_)
-      ::setenv("LFEDIT_MEMORY_LIMIT", old_->c_str(), 1);
-    else
-      ::unsetenv("LFEDIT_MEMORY_LIMIT");
-  }
-
- private:
-  std::optional<std::string> old_;
-};
-
 std::string file_bytes(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -63,21 +45,21 @@ TEST(MemoryBudget, TheMachineSaysAndTheOverrideWins) {
     }
   }
   {
-    const MemoryLimit limit("3G");
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "3G");
     const MemoryAvailable a = memory_available();
     EXPECT_EQ(a.bytes, 3ULL << 30);
     EXPECT_EQ(a.source, "LFEDIT_MEMORY_LIMIT");
   }
   {
-    const MemoryLimit limit("64m");
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "64m");
     EXPECT_EQ(memory_available().bytes, 64ULL << 20);
   }
   {
-    const MemoryLimit limit("12345");
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "12345");
     EXPECT_EQ(memory_available().bytes, 12345u);
   }
   {
-    const MemoryLimit limit("lots");
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "lots");
     const std::string e = error_of([] { memory_available(); });
     EXPECT_NE(e.find("LFEDIT_MEMORY_LIMIT"), std::string::npos) << e;
     EXPECT_NE(e.find("'lots'"), std::string::npos) << e;
@@ -85,7 +67,7 @@ TEST(MemoryBudget, TheMachineSaysAndTheOverrideWins) {
 }
 
 TEST(MemoryBudget, RefusesWithTheNumbers) {
-  const MemoryLimit limit("2G");
+  const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "2G");
   EXPECT_NO_THROW(check_memory("render", 2ULL << 30, "all of it", "nothing"));
   const std::string e = error_of([] {
     check_memory("render --backend cpu", (17ULL << 30) / 4, "1024 decoded views of 1024x1024",
@@ -101,14 +83,14 @@ TEST(MemoryBudget, RefusesWithTheNumbers) {
 
 TEST(MemoryBudget, WorkingSetFollowsTheBudgetNotTheCount) {
   {
-    const MemoryLimit limit("100M");  // a quarter: 25 MiB
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "100M");  // a quarter: 25 MiB
     EXPECT_EQ(items_in_flight(1 << 20, 1000), 25);
     EXPECT_EQ(items_in_flight(1 << 20, 8), 8);
     EXPECT_EQ(items_in_flight(1 << 20, 1000, 5 << 20), 20);  // 5 MiB held anyway
     EXPECT_EQ(items_in_flight(200 << 20, 1000), 1);          // never below one
   }
   {
-    const MemoryLimit limit("64G");  // the working set stops at 1 GiB
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "64G");  // the working set stops at 1 GiB
     EXPECT_EQ(items_in_flight(1 << 20, 100000), 1024);
   }
 }
@@ -149,10 +131,10 @@ TEST(PackStreams, TheFileIsTheInMemoryTextureByteForByte) {
     PackOptions o = stb_options(c.format);
     o.max_layers = c.max_layers;
     // A budget of about one view per batch: many batches, each written as it is encoded.
-    std::optional<MemoryLimit> limit;
-    limit.emplace("160K");
-    const PackReport report = pack_lightfield(dir, o);
-    limit.reset();
+    const PackReport report = [&] {
+      const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "160K");
+      return pack_lightfield(dir, o);
+    }();
     const std::string streamed = file_bytes(dir / "texture.ktx2");
 
     // The in-memory path over the same views, with the manifest the streamed one carries.
@@ -175,7 +157,7 @@ TEST(PackStreams, OverTheBudgetNothingIsWritten) {
   const fs::path dir = write_views(scratch_dir() / "p.lf", 2, 2, 64, false);
   const auto before = files_in(dir);
   const std::string manifest = file_bytes(dir / "lightfield.json");
-  const MemoryLimit limit("20K");
+  const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "20K");
   const std::string e = error_of([&] { pack_lightfield(dir, stb_options(PackFormat::Bc1)); });
   // One view of 64x64 (16 KiB) and its BC1 layer, encoded (2 KiB) and decoded (16 KiB).
   EXPECT_EQ(e.rfind("pack: needs 34.0 KiB (1 decoded view of 64x64 and a bc1 layer of 64x64 at "
@@ -223,7 +205,7 @@ TEST(Ktx2Writer, SameBytesAndNothingPartialOnError) {
 TEST(WriteLightField, RefusedBeforeAnythingIsWrittenWhenAViewDoesNotFit) {
   const fs::path dir = scratch_dir();
   LightFieldInfo info = grid_info(2, 2, 64, 64, ColorSpace::Srgb);
-  const MemoryLimit limit("100K");
+  const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "100K");
   const std::string e = error_of([&] {
     write_lightfield(dir / "w.lf", info,
                      std::function<Image(int)>([&](int) { return Image(64, 64); }));
@@ -242,7 +224,7 @@ TEST(WriteSyntheticCapture, ViewByViewTheSamePixelsAsInMemory) {
   const fs::path base = scratch_dir();
   const fs::path dir = base / "s.lf";
   // Few views in flight: each is rendered as it is written.
-  const MemoryLimit limit("40K");
+  const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "40K");
   const LightFieldInfo info = write_synthetic_capture(dir, synth_backdrop(), c, true);
   EXPECT_EQ(info.alpha, AlphaMode::Opaque);
   const Capture whole = render_capture(synth_backdrop(), c);

@@ -48,26 +48,6 @@ std::unique_ptr<Context> make_context() {
   std::unique_ptr<Context> name = make_context(); \
   ASSERT_TRUE(name != nullptr)
 
-// Sets an environment variable for the scope of a test.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    setenv(name, value, 1);
-  }
-  ~ScopedEnv() {
-    if (old_.empty()) {
-      unsetenv(name_);
-    } else {
-      setenv(name_, old_.c_str(), 1);
-    }
-  }
-
- private:
-  const char* name_;
-  std::string old_;
-};
-
 // rows x cols views of w x h, every texel different, alpha from 0 (where colour is dropped) to
 // 1, stored as `storage` (sRGB: 8-bit texels; linear: float).
 std::shared_ptr<LightField> patterned_lightfield(int rows, int cols, int w, int h,
@@ -580,10 +560,10 @@ TEST(GpuTexture, SoftwareRasterizerGetsSrgbViewsDecodedToSixteenBits) {
   EXPECT_EQ(texture.bytes_uploaded(), 25LL * 10 * 9 * 8);
   expect_tiles_hold_views(*lf, texture, texture_contents<uint16_t>(texture));
   // Where the 16-bit texture would take more than half the memory available, sRGB8 it is.
-  ASSERT_EQ(std::getenv("LFEDIT_MEMORY_LIMIT"), nullptr);
-  ::setenv("LFEDIT_MEMORY_LIMIT", std::to_string(layout.bytes() * 3).c_str(), 1);
-  ArrayTexture narrow = ArrayTexture::upload("pattern", *lf, layout, software);
-  ::unsetenv("LFEDIT_MEMORY_LIMIT");
+  const ArrayTexture narrow = [&] {
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", std::to_string(layout.bytes() * 3));
+    return ArrayTexture::upload("pattern", *lf, layout, software);
+  }();
   EXPECT_EQ(narrow.internal_format(), unsigned(GL_SRGB8_ALPHA8));
   EXPECT_EQ(narrow.bytes(), layout.bytes());
   expect_tiles_hold_views(*lf, narrow, texture_contents<uint8_t>(narrow));

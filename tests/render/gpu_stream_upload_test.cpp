@@ -15,23 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class MemoryLimit {
- public:
-  explicit MemoryLimit(const std::string& value) {
-    if (const char* v = std::getenv("LFEDIT_MEMORY_LIMIT")) old_ = v;
-    ::setenv("LFEDIT_MEMORY_LIMIT", value.c_str(), 1);
-  }
-  ~MemoryLimit() {
-    if (old_)
-      ::setenv("LFEDIT_MEMORY_LIMIT", old_->c_str(), 1);
-    else
-      ::unsetenv("LFEDIT_MEMORY_LIMIT");
-  }
-
- private:
-  std::optional<std::string> old_;
-};
-
 // 5x5 views of 24x24 of the soft-edged spheres (alpha), 8-bit, written view by view.
 fs::path write_spheres(const fs::path& dir) {
   CaptureOptions c;
@@ -99,7 +82,7 @@ TEST(GpuStreamUpload, BatchByBatchIsTheImageOfTheWholeUpload) {
     // bits a channel, checked too) and one batch fit in the 256 KiB.
     {
       auto lf = LightField::open(dir / "s.lf");
-      const MemoryLimit limit("256K");
+      const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "256K");
       std::vector<int> all(size_t(lf->info().view_count()));
       for (int v = 0; v < lf->info().view_count(); ++v) all[size_t(v)] = v;
       TextureLayout layout = gpu::plan_layout("s", 24, 24, 25, all, max_layers ? 3 : 2048, 16384);
@@ -108,7 +91,7 @@ TEST(GpuStreamUpload, BatchByBatchIsTheImageOfTheWholeUpload) {
       EXPECT_GE(plan.batches.size(), 7u) << "max_layers " << max_layers;
       for (const auto& b : plan.batches) EXPECT_LE(b.size(), 4u);
     }
-    const MemoryLimit limit("256K");
+    const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "256K");
     const Rendered streamed = render_on(dir / "r.lfs", Backend::Gpu, false, max_layers);
     EXPECT_EQ(streamed.loaded_after, 0) << "every view decoded for the upload is dropped again";
     EXPECT_GE(psnr_rgba(streamed.image, cpu.image), 45.0) << "max_layers " << max_layers;
@@ -132,7 +115,7 @@ TEST(GpuStreamUpload, CpuBackendRefusesWhatDoesNotFitAndSaysWhatToDo) {
   SceneNeeds needs = analyze_scene(scene, o);
   const size_t views = needs.lightfields[0].views.size();
   ASSERT_GT(views, 4u);
-  const MemoryLimit limit("64K");
+  const ScopedEnv limit("LFEDIT_MEMORY_LIMIT", "64K");
   const std::string e = error_of([&] { load_needed_views(needs, true); });
   EXPECT_EQ(e.rfind("render --backend cpu: needs ", 0), 0u) << e;
   EXPECT_NE(e.find(std::to_string(views) + " decoded views of 24x24, all in memory at once"),
@@ -143,7 +126,7 @@ TEST(GpuStreamUpload, CpuBackendRefusesWhatDoesNotFitAndSaysWhatToDo) {
   for (int v = 0; v < needs.lightfields[0].lf->info().view_count(); ++v)
     EXPECT_FALSE(needs.lightfields[0].lf->view_loaded(v)) << "nothing decoded before refusing";
   // The GPU backend renders it in less: a view or two at a time, and the texture.
-  const MemoryLimit gpu_limit("256K");
+  const ScopedEnv gpu_limit("LFEDIT_MEMORY_LIMIT", "256K");
   o.backend = Backend::Gpu;
   SceneNeeds gpu_needs = analyze_scene(scene, o);
   load_needed_views(gpu_needs, true);
@@ -154,7 +137,7 @@ TEST(GpuStreamUpload, CpuBackendRefusesWhatDoesNotFitAndSaysWhatToDo) {
   // On a software rasterizer the texture is host memory too: a budget that holds a view but not
   // the texture is refused with the numbers before the texture is made.
   if (gpu_description().find("software rasterizer") != std::string::npos) {
-    const MemoryLimit small("40K");
+    const ScopedEnv small("LFEDIT_MEMORY_LIMIT", "40K");
     SceneNeeds small_needs = analyze_scene(scene, o);
     load_needed_views(small_needs, true);
     const std::string e2 = error_of([&] { GpuRenderer refused(scene, small_needs, o); });

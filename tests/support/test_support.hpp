@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "lf/error.hpp"
@@ -33,6 +35,28 @@ double psnr_alpha(const Image& a, const Image& b);
 // The lower of psnr_srgb (colour) and psnr_alpha: what a comparison of two backends asserts, so
 // that a wrong output alpha fails it as a wrong colour does.
 double psnr_rgba(const Image& a, const Image& b);
+
+// Sets an environment variable (LFEDIT_EGL_PLATFORM, LFEDIT_MEMORY_LIMIT, ...) for its scope,
+// restoring what was there, set or not.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    ::setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (old_)
+      ::setenv(name_, old_->c_str(), 1);
+    else
+      ::unsetenv(name_);
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
 
 // The message of the lf::Error that `f` throws, or "" (and a test failure) when it throws none.
 template <typename F>
