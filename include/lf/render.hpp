@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -43,6 +44,22 @@ struct RenderOptions {
   // taps, one per camera per lens sample (the direct path, render/gpu/gpu_direct.hpp); false
   // draws every frame with the general program (tests compare the two).
   bool direct_path = true;
+  // GPU: the most output pixels one draw covers where the program calls GLSL functions, whose
+  // cost per pixel is unknown (max_samples_per_draw bounds the rest): a GLSL body that is slow
+  // but finite is then drawn in short passes, with the deadline checked between them. Tiles are
+  // at least 16 x 16 pixels.
+  long long max_glsl_pixels_per_pass = 1LL << 16;
+  // Seconds a frame may take, start-up included for a renderer's first frame (`lfedit render
+  // --timeout`); 0: no limit. The deadline is checked between passes (GPU draws, each followed
+  // by glFinish) and between tiles (CPU); past it the render throws lf::Error "SCENE: render did
+  // not finish within T s (pass K of N); ...".
+  double timeout_seconds = 0.0;
+  // Where timeout_seconds is set: called from a watchdog thread with that message when a pass is
+  // still running a grace period (a quarter of the timeout, 1 to 10 s) after the deadline — a
+  // GLSL body that loops without end never returns from the driver, so no check between passes
+  // can run. `lfedit render` prints the message and ends the process with _exit(1); empty: no
+  // watchdog (such a render hangs).
+  std::function<void(const std::string& message)> on_hang;
   // Throws lf::Error naming the first bad field.
   void check() const;
 };

@@ -534,6 +534,11 @@ void RenderOptions::check() const {
   if (width < 1 || height < 1 || width > 65536 || height > 65536)
     throw Error("render size must be between 1x1 and 65536x65536, got " + std::to_string(width) +
                 "x" + std::to_string(height));
+  if (!(timeout_seconds >= 0.0) || !std::isfinite(timeout_seconds))
+    throw Error("the render timeout must be a finite number of seconds, 0 or more");
+  if (max_glsl_pixels_per_pass < 1)
+    throw Error("max_glsl_pixels_per_pass must be at least 1, got " +
+                std::to_string(max_glsl_pixels_per_pass));
 }
 
 }  // namespace lf

@@ -1,8 +1,11 @@
 // `lfedit render` and `lfedit info`: parse options, call the library, report. No algorithm
 // lives here.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <system_error>
 
 #include "args.hpp"
 #include "gpu_context.hpp"
@@ -26,9 +29,33 @@ void check_output_name(const std::filesystem::path& out) {
     throw Error(out.string() + ": the folder " + parent.string() + " does not exist");
 }
 
+// The default of --timeout: long enough for any render the benchmarks make (the largest take
+// minutes on the CPU), short enough that a scripted render whose GLSL body never ends stops.
+constexpr double kDefaultTimeoutSeconds = 600.0;
+
+// The temporaries this process made beside `out` (detail::temp_sibling names them
+// ".NAME.tmp-PID-N.EXT"), removed by the watchdog before it ends the process. The image is
+// written after the render, so there are none while a pass runs; this keeps it so if that
+// changes.
+void remove_own_temporaries(const std::filesystem::path& out) {
+  std::error_code ec;
+  const auto parent = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) about "." + std::string.
+  std::string prefix(1, '.');
+  prefix += out.stem().string();
+  prefix += ".tmp-";
+  prefix += std::to_string(long(::getpid()));
+  prefix += "-";
+  for (const auto& e : std::filesystem::directory_iterator(parent, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0) std::filesystem::remove(e.path(), ec);
+  }
+}
+
 constexpr const char* kRenderUsage =
     "usage: lfedit render SCENE.lfs -o OUT.png|OUT.exr|OUT.tif [--size WxH] [--set NAME=VALUE]...\n"
-    "                     [--backend gpu|cpu] [--explain] [--max-layers N] [--repeat N] [--quiet]\n"
+    "                     [--backend gpu|cpu] [--explain] [--max-layers N] [--repeat N]\n"
+    "                     [--timeout SECONDS] [--quiet]\n"
     "  renders the scene's render expression (the language: render/lang/LANGUAGE.md).\n"
     "  --size WxH        output size in pixels (default 512x512)\n"
     "  --set NAME=VALUE  overrides a param (repeatable; checked against its range)\n"
@@ -39,7 +66,11 @@ constexpr const char* kRenderUsage =
     "                    shader and draws; without -o nothing is rendered on the CPU backend,\n"
     "                    and the bytes are those a render would read\n"
     "  --max-layers N    GPU: at most N array layers per light field (views tile beyond it)\n"
-    "  --repeat N        draw N more frames and print 'draw_ms median=M min=m' last\n";
+    "  --repeat N        draw N more frames and print 'draw_ms median=M min=m' last\n"
+    "  --timeout S       stop with an error when a frame (the first with start-up) takes more\n"
+    "                    than S seconds, e.g. a GLSL body that loops without end (default 600;\n"
+    "                    0: no limit). Checked between passes; a pass that never returns ends\n"
+    "                    the program (exit code 1) a short grace after the deadline\n";
 
 constexpr const char* kInfoUsage =
     "usage: lfedit info NAME.lf [--gpu]\n"
@@ -71,8 +102,8 @@ constexpr const char* kBenchUsage =
 }  // namespace
 
 int run_render(const std::vector<std::string>& argv) {
-  Args args(argv, {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat"}, {"--explain"},
-            {"--set"});
+  Args args(argv, {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat", "--timeout"},
+            {"--explain"}, {"--set"});
   const std::string& scene_file = args.need(0, "a scene file (SCENE.lfs)");
   RenderOptions options;
   if (auto size = args.value("--size"))
@@ -86,9 +117,23 @@ int run_render(const std::vector<std::string>& argv) {
     options.max_layers = parse_positive_int(*m, "--max-layers");
   int repeat = 0;
   if (auto r = args.value("--repeat")) repeat = parse_positive_int(*r, "--repeat");
+  options.timeout_seconds = kDefaultTimeoutSeconds;
+  if (auto t = args.value("--timeout")) {
+    options.timeout_seconds = parse_number(*t, "--timeout");
+    if (options.timeout_seconds < 0.0)
+      throw Error("--timeout: expected seconds, 0 or more (0: no limit), got '" + *t + "'");
+  }
   auto out = args.value("-o");
   if (!out && !args.flag("--explain") && !repeat) throw Error("missing -o OUT.png|OUT.exr");
   if (out) check_output_name(*out);
+  // A pass still running after the deadline and its grace (a GLSL body that loops without end
+  // blocks inside the driver) cannot be unwound: say so as main() would and end the process.
+  options.on_hang = [out](const std::string& message) {
+    std::fprintf(stderr, "lfedit render: %s\n", message.c_str());
+    std::fflush(stderr);
+    if (out) remove_own_temporaries(*out);
+    ::_exit(1);
+  };
 
   Scene scene = parse_scene(scene_file);
   for (const auto& a : args.values("--set")) set_param_assignment(scene, a);

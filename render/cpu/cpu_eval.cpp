@@ -11,6 +11,7 @@
 #include "lf/error.hpp"
 #include "lf/render.hpp"
 #include "parallel.hpp"
+#include "render_deadline.hpp"
 
 namespace lf {
 namespace detail {
@@ -238,6 +239,10 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
                  RenderStats* stats) {
   options.check();
   auto start = std::chrono::steady_clock::now();
+  // The deadline is checked before each tile (tiles are bounded: 32 x 32 pixels); the first
+  // tile that finds it passed stops the loop, and the error names the tiles done.
+  detail::RenderDeadline deadline(options, scene.file.string(), "tile",
+                                  "a longer timeout (0: none) lets it finish");
   detail::EvalContext cx{&scene, &needs};
   ir::NodePtr root = bind_params(scene, scene.render);
   detail::reject_cpu_unsupported(cx, *root);
@@ -249,8 +254,11 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
   const int tiles_y = (options.height + tile_size - 1) / tile_size;
   Image out(options.width, options.height);
   std::atomic<long long> rays{0};
-  Progress progress("tiles", size_t(tiles_x) * tiles_y, options.quiet);
-  parallel_for(0, size_t(tiles_x) * tiles_y, [&](size_t t) {
+  const int tiles = tiles_x * tiles_y;
+  std::atomic<int> tiles_done{0};
+  Progress progress("tiles", size_t(tiles), options.quiet);
+  parallel_for(0, size_t(tiles), [&](size_t t) {
+    detail::PassScope pass(deadline, std::min(tiles, tiles_done.load() + 1), tiles);
     detail::Tile tile;
     tile.x0 = int(t % size_t(tiles_x)) * tile_size;
     tile.y0 = int(t / size_t(tiles_x)) * tile_size;
@@ -264,6 +272,7 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
       for (int x = 0; x < tile.w; ++x)
         out.at(tile.x0 + x, tile.y0 + y) = buf[size_t(y) * tile.w + x];
     rays += ev.rays();
+    ++tiles_done;
     progress.advance();
   });
   progress.finish();

@@ -20,6 +20,7 @@
 #include "gpu_texture.hpp"
 #include "lf/error.hpp"
 #include "lf/render.hpp"
+#include "render_deadline.hpp"
 
 namespace lf {
 
@@ -39,6 +40,26 @@ std::string numbered(const std::string& source) {
   while (std::getline(in, line)) s << std::setw(5) << ++n << "  " << line << "\n";
   return s.str();
 }
+
+// Blending and the scissor test are on while a frame's passes draw; off again however the frame
+// ends (a timeout throws between passes), so the next frame's clear covers the whole target.
+struct PassState {
+  PassState() {
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE);
+    glEnable(GL_SCISSOR_TEST);
+  }
+  ~PassState() {
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_BLEND);
+  }
+  PassState(const PassState&) = delete;
+  PassState& operator=(const PassState&) = delete;
+};
+
+constexpr const char* kGlslHint = "a GLSL body may loop without end";
+constexpr const char* kLongerHint = "a longer timeout (0: none) lets it finish";
 
 }  // namespace
 
@@ -70,6 +91,10 @@ struct GpuRenderer::Impl {
   std::vector<unsigned> direct_frame_programs;      // the current frame's chunks, in order
   int direct_texture = -1;         // index into textures of the light field it reads
   long long direct_taps_last = 0;  // taps per pixel of the last direct frame (0: general)
+  // The frame's time limit (RenderOptions::timeout_seconds): the first frame's clock starts with
+  // the renderer, each later frame's with its draw().
+  std::unique_ptr<detail::RenderDeadline> deadline;
+  int frames = 0;
 
   ~Impl() {
     if (!context) return;
@@ -215,25 +240,30 @@ struct GpuRenderer::Impl {
     glActiveTexture(GLenum(GL_TEXTURE0 + b.unit));
     glBindTexture(GL_TEXTURE_2D_ARRAY, textures[size_t(direct_texture)].id());
     const int tile = direct_tile();
-    glEnable(GL_BLEND);
-    glBlendEquation(GL_FUNC_ADD);
-    glBlendFunc(GL_ONE, GL_ONE);
-    glEnable(GL_SCISSOR_TEST);
+    const int tiles = ((w + tile - 1) / tile) * ((h + tile - 1) / tile);
+    const int total = int(direct_frame_programs.size()) * tiles;
+    deadline->set_hint(kLongerHint);
     passes = 0;
-    for (unsigned p : direct_frame_programs) {
-      glUseProgram(p);
-      GLint size_loc = glGetUniformLocation(p, "u_size");
-      if (size_loc >= 0) glUniform2f(size_loc, float(w), float(h));
-      for (int y0 = 0; y0 < h; y0 += tile)
-        for (int x0 = 0; x0 < w; x0 += tile) {
-          const int th = std::min(tile, h - y0), tw = std::min(tile, w - x0);
-          glScissor(x0, h - y0 - th, tw, th);
-          gpu::draw_fullscreen();
-          ++passes;
-        }
+    {
+      PassState state;
+      for (unsigned p : direct_frame_programs) {
+        glUseProgram(p);
+        GLint size_loc = glGetUniformLocation(p, "u_size");
+        if (size_loc >= 0) glUniform2f(size_loc, float(w), float(h));
+        for (int y0 = 0; y0 < h; y0 += tile)
+          for (int x0 = 0; x0 < w; x0 += tile) {
+            detail::PassScope pass(*deadline, passes + 1, total);
+            const int th = std::min(tile, h - y0), tw = std::min(tile, w - x0);
+            glScissor(x0, h - y0 - th, tw, th);
+            gpu::draw_fullscreen();
+            // A frame of one draw is read back at once; several are finished one at a time, so
+            // that the deadline is checked between them (each is bounded by
+            // max_samples_per_draw).
+            if (total > 1) glFinish();
+            ++passes;
+          }
+      }
     }
-    glDisable(GL_SCISSOR_TEST);
-    glDisable(GL_BLEND);
     gpu::check_gl("drawing the direct path");
     direct_taps_last = (long long)frame.taps.size();
   }
@@ -404,6 +434,7 @@ struct GpuRenderer::Impl {
 
   Image draw(RenderStats* stats) {
     context->make_current();
+    if (frames++ > 0) deadline->restart();
     const int w = options.width, h = options.height;
     if (direct) {
       auto t0 = Clock::now();
@@ -459,33 +490,45 @@ struct GpuRenderer::Impl {
     const long long budget = std::max(1LL, options.max_samples_per_draw);
     int tile = w >= h ? w : h;
     while (tile > 64 && (long long)tile * tile * inner > budget) tile /= 2;
+    // A program that calls GLSL functions costs an unknown amount per pixel: its passes are also
+    // bounded in pixels alone, as square tiles of a power of two (at least 16) side.
+    const bool user_glsl = !program.glsl_used.empty();
+    if (user_glsl &&
+        (long long)std::min(tile, w) * std::min(tile, h) > options.max_glsl_pixels_per_pass) {
+      int side = 16;
+      while ((long long)(2 * side) * (2 * side) <= options.max_glsl_pixels_per_pass) side *= 2;
+      tile = std::min(tile, side);
+    }
     const long long tile_pixels = (long long)std::min(tile, w) * std::min(tile, h);
     const int chunk = root_k >= 0
                           ? int(std::clamp<long long>(budget / std::max(1LL, tile_pixels * inner),
                                                       1, root_samples))
                           : 1;
-    glEnable(GL_BLEND);
-    glBlendEquation(GL_FUNC_ADD);
-    glBlendFunc(GL_ONE, GL_ONE);
-    glEnable(GL_SCISSOR_TEST);
+    const int total = ((w + tile - 1) / tile) * ((h + tile - 1) / tile) *
+                      ((root_samples + chunk - 1) / chunk);
+    deadline->set_hint(user_glsl ? kGlslHint : kLongerHint);
     passes = 0;
-    for (int y0 = 0; y0 < h; y0 += tile)
-      for (int x0 = 0; x0 < w; x0 += tile) {
-        // Image rows count from the top, framebuffer rows from the bottom.
-        const int th = std::min(tile, h - y0), tw = std::min(tile, w - x0);
-        glScissor(x0, h - y0 - th, tw, th);
-        for (int s0 = 0; s0 < root_samples; s0 += chunk) {
-          if (root_k >= 0) {
-            set_int("u_lens" + std::to_string(root_k) + "_begin", s0);
-            set_int("u_lens" + std::to_string(root_k) + "_end", std::min(root_samples, s0 + chunk));
+    {
+      PassState state;
+      for (int y0 = 0; y0 < h; y0 += tile)
+        for (int x0 = 0; x0 < w; x0 += tile) {
+          // Image rows count from the top, framebuffer rows from the bottom.
+          const int th = std::min(tile, h - y0), tw = std::min(tile, w - x0);
+          glScissor(x0, h - y0 - th, tw, th);
+          for (int s0 = 0; s0 < root_samples; s0 += chunk) {
+            // Throws once the deadline has passed; the watchdog watches the draw and its finish.
+            detail::PassScope pass(*deadline, passes + 1, total);
+            if (root_k >= 0) {
+              set_int("u_lens" + std::to_string(root_k) + "_begin", s0);
+              set_int("u_lens" + std::to_string(root_k) + "_end",
+                      std::min(root_samples, s0 + chunk));
+            }
+            gpu::draw_fullscreen();
+            glFinish();  // one draw at a time: keeps each submission short
+            ++passes;
           }
-          gpu::draw_fullscreen();
-          glFinish();  // one draw at a time: keeps each submission short
-          ++passes;
         }
-      }
-    glDisable(GL_SCISSOR_TEST);
-    glDisable(GL_BLEND);
+    }
     gpu::check_gl("drawing");
     return finish_frame(t0, stats);
   }
@@ -522,6 +565,8 @@ GpuRenderer::GpuRenderer(const Scene& scene, const SceneNeeds& needs, const Rend
   impl_->scene = &scene;
   impl_->needs = &needs;
   impl_->options = options;
+  impl_->deadline =
+      std::make_unique<detail::RenderDeadline>(options, scene.file.string(), "pass", kLongerHint);
   impl_->start(stats);
 }
 
