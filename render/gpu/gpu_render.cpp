@@ -256,10 +256,10 @@ struct GpuRenderer::Impl {
             const int th = std::min(tile, h - y0), tw = std::min(tile, w - x0);
             glScissor(x0, h - y0 - th, tw, th);
             gpu::draw_fullscreen();
-            // A frame of one draw is read back at once; several are finished one at a time, so
-            // that the deadline is checked between them (each is bounded by
-            // max_samples_per_draw).
-            if (total > 1) glFinish();
+            // Under a deadline, a frame of several draws is finished draw by draw, so that the
+            // deadline is checked between them (each is bounded by max_samples_per_draw);
+            // otherwise, and for a frame of one draw, the read-back waits for them all.
+            if (total > 1 && deadline->limited()) glFinish();
             ++passes;
           }
       }

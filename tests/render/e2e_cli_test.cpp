@@ -140,8 +140,8 @@ TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
       {"--repeat 0", "lfedit render: --repeat: expected a positive whole number, got '0'"},
       {"--frobnicate",
        "lfedit render: unknown option '--frobnicate' (options here: -o VALUE, --size VALUE, "
-       "--set VALUE, --backend VALUE, --max-layers VALUE, --repeat VALUE, --explain, "
-       "-q/--quiet, -h/--help)"},
+       "--set VALUE, --backend VALUE, --max-layers VALUE, --repeat VALUE, --timeout VALUE, "
+       "--explain, -q/--quiet, -h/--help)"},
       {"--explain=yes", "lfedit render: option --explain takes no value"},
       {"--size", "lfedit render: option --size needs a value"},
       {"--size 8x8 --size 4x4", "lfedit render: option --size is given more than once"},

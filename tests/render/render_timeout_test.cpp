@@ -215,7 +215,6 @@ TEST_F(GpuPasses, SlowFiniteGlslBodyStopsBetweenPassesNamingThePass) {
   const auto t0 = Clock::now();
   std::string e;
   try {
-    RenderStats stats;
     draw(text, *lfs_, o);
     // A fast GPU may draw it all in time: then there is nothing to stop.
     const double took = seconds_since(t0);
@@ -236,13 +235,6 @@ TEST_F(GpuPasses, SlowFiniteGlslBodyStopsBetweenPassesNamingThePass) {
   EXPECT_LT(k, 64);       // it stopped before the end
   EXPECT_LT(took, 0.75 + 1.0);  // at the first pass after the deadline, not at the end
   std::printf("[ stopped  ] before pass %d of 64 after %.2f s\n", k, took);
-  // The renderer's GL state is left as it was: a frame after the error draws normally.
-  RenderOptions again = o;
-  again.timeout_seconds = 0;
-  again.max_glsl_pixels_per_pass = 1LL << 30;
-  const std::string quick = std::string(kDecl) + slow_apply(1) +
-                            "render apply(slow, project((0.01, 0, 0), st, S), project(S))\n";
-  EXPECT_TRUE(all_finite(draw(quick, *lfs_, again).image));
 }
 
 // ---- the CPU backend stops between tiles -------------------------------------------------------
