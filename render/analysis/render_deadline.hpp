@@ -56,10 +56,10 @@ class RenderDeadline {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   Clock::time_point deadline_;
-  int running_ = 0;               // passes inside begin_pass .. end_pass
-  int pass_ = 0, passes_ = 0;     // the last pass begun
+  int running_ = 0;            // passes inside begin_pass .. end_pass
+  int pass_ = 0, passes_ = 0;  // the last pass begun
   bool stop_ = false;
-  std::thread watchdog_;          // started with the first pass where on_hang is set
+  std::thread watchdog_;  // started with the first pass where on_hang is set
 };
 
 // Brackets one pass: begin_pass on construction, end_pass on destruction (also when the pass

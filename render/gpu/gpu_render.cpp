@@ -504,8 +504,8 @@ struct GpuRenderer::Impl {
                           ? int(std::clamp<long long>(budget / std::max(1LL, tile_pixels * inner),
                                                       1, root_samples))
                           : 1;
-    const int total = ((w + tile - 1) / tile) * ((h + tile - 1) / tile) *
-                      ((root_samples + chunk - 1) / chunk);
+    const int total =
+        ((w + tile - 1) / tile) * ((h + tile - 1) / tile) * ((root_samples + chunk - 1) / chunk);
     deadline->set_hint(user_glsl ? kGlslHint : kLongerHint);
     passes = 0;
     {

@@ -78,8 +78,9 @@ int main(int argc, char** argv) {
   const std::string decl =
       "lightfield S = load(\"/mem/s.lf\")\n"
       "plane st = plane(center: (0, 0, -0.9), right: (0.45, 0, 0), up: (0, 0.45, 0))\n";
-  std::printf("| case | passes | ms | CPU ms | passes | ms | CPU ms | ratio | CPU ratio |\n"
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf(
+      "| case | passes | ms | CPU ms | passes | ms | CPU ms | ratio | CPU ratio |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
 
   {
     // A GLSL tint over a 25-camera refocus: the general program, 26 taps a pixel and the body.
@@ -97,10 +98,20 @@ int main(int argc, char** argv) {
       lf::RenderOptions one = def;
       one.max_glsl_pixels_per_pass = 1LL << 40;
       const Pair p = compare(scene, lfs, def, one, frames);
-      std::printf("| GLSL body, 25-camera refocus, %d² (default against one pass) | %d | %.1f | "
-                  "%.1f | %d | %.1f | %.1f | %.3f | %.3f |\n",
-                  size, p.a_passes, p.a_ms, p.a_cpu_ms, p.b_passes, p.b_ms, p.b_cpu_ms,
-                  p.a_ms / p.b_ms, p.a_cpu_ms / p.b_cpu_ms);
+      std::printf(
+          "| GLSL body, 25-camera refocus, %d² (default against one pass) | %d | %.1f | "
+          "%.1f | %d | %.1f | %.1f | %.3f | %.3f |\n",
+          size, p.a_passes, p.a_ms, p.a_cpu_ms, p.b_passes, p.b_ms, p.b_cpu_ms, p.a_ms / p.b_ms,
+          p.a_cpu_ms / p.b_cpu_ms);
+      if (size == 512) {
+        // The noise floor: one pass against one pass, the same way.
+        const Pair c = compare(scene, lfs, one, one, frames);
+        std::printf(
+            "| control: one pass against one pass, %d² | %d | %.1f | %.1f | %d | %.1f | "
+            "%.1f | %.3f | %.3f |\n",
+            size, c.a_passes, c.a_ms, c.a_cpu_ms, c.b_passes, c.b_ms, c.b_cpu_ms, c.a_ms / c.b_ms,
+            c.a_cpu_ms / c.b_cpu_ms);
+      }
     }
   }
   {
@@ -115,10 +126,11 @@ int main(int argc, char** argv) {
     lf::RenderOptions none = timed;
     none.timeout_seconds = 0;
     const Pair p = compare(scene, lfs, timed, none, frames);
-    std::printf("| direct path, 289 taps, 512² (timeout 600 s against none) | %d | %.1f | %.1f | "
-                "%d | %.1f | %.1f | %.3f | %.3f |\n",
-                p.a_passes, p.a_ms, p.a_cpu_ms, p.b_passes, p.b_ms, p.b_cpu_ms, p.a_ms / p.b_ms,
-                p.a_cpu_ms / p.b_cpu_ms);
+    std::printf(
+        "| direct path, 289 taps, 512² (timeout 600 s against none) | %d | %.1f | %.1f | "
+        "%d | %.1f | %.1f | %.3f | %.3f |\n",
+        p.a_passes, p.a_ms, p.a_cpu_ms, p.b_passes, p.b_ms, p.b_cpu_ms, p.a_ms / p.b_ms,
+        p.a_cpu_ms / p.b_cpu_ms);
   }
   return 0;
 }

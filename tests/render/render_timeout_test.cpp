@@ -187,8 +187,7 @@ TEST_F(GpuPasses, GlslProgramDrawnInBandsEqualsOnePass) {
 }
 
 TEST_F(GpuPasses, DirectPathDrawnInPassesWithADeadlineEqualsOnePass) {
-  const std::string text =
-      std::string(kDecl) + "render sum(i in cameras(S)) project(i, st, S)\n";
+  const std::string text = std::string(kDecl) + "render sum(i in cameras(S)) project(i, st, S)\n";
   RenderOptions one = gpu_options(128, 128);
   RenderOptions split = one;
   split.max_samples_per_draw = 1;  // tiles of 64 x 64, one tap a draw: 4 x 25 passes
@@ -232,7 +231,7 @@ TEST_F(GpuPasses, SlowFiniteGlslBodyStopsBetweenPassesNamingThePass) {
       << e;
   const int k = std::stoi(m[1]);
   EXPECT_GE(k, 1);
-  EXPECT_LT(k, 64);       // it stopped before the end
+  EXPECT_LT(k, 64);             // it stopped before the end
   EXPECT_LT(took, 0.75 + 1.0);  // at the first pass after the deadline, not at the end
   std::printf("[ stopped  ] before pass %d of 64 after %.2f s\n", k, took);
 }
@@ -283,8 +282,7 @@ struct BoundedRun {
 // Runs the built lfedit under a 60 s backstop (SIGKILL: exit code 137), so that a watchdog that
 // failed shows as a failure rather than a hung test.
 BoundedRun run_bounded(const std::string& args) {
-  const std::string cmd =
-      std::string("timeout -s KILL 60 '") + LFEDIT_EXE + "' " + args + " 2>&1";
+  const std::string cmd = std::string("timeout -s KILL 60 '") + LFEDIT_EXE + "' " + args + " 2>&1";
   BoundedRun r;
   const auto t0 = Clock::now();
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -332,18 +330,19 @@ TEST(CliTimeout, GlslLoopWithoutEndExitsWithCodeOneTheMessageAndNoOutput) {
   // The loop's condition holds for every texel (alpha <= 1, n >= 0) but the compiler cannot
   // know it, and its result is used. (llvmpipe stops any shader's loops after 65535 rounds in
   // all; each round here is heavy enough that a pixel would take minutes all the same.)
-  std::string body = "glsl apply spin(vec4 a, vec4 b) {\n  vec4 c = a + b;\n  float n = 0.0;\n"
-                     "  while (n >= a.a - 1.0) {\n";
+  std::string body =
+      "glsl apply spin(vec4 a, vec4 b) {\n  vec4 c = a + b;\n  float n = 0.0;\n"
+      "  while (n >= a.a - 1.0) {\n";
   for (int k = 0; k < 16; ++k)
     body += "    c = sin(c * 1.3" + std::to_string(k % 10) + " + 0.1);\n";
   body += "    n += 1.0;\n  }\n  return c;\n}\n";
-  const auto scene =
-      write_file(dir / "loop.lfs", std::string(kDiskDecl) + body +
-                                       "render apply(spin, project((0, 0, 0), st, S), project(S))\n");
+  const auto scene = write_file(dir / "loop.lfs",
+                                std::string(kDiskDecl) + body +
+                                    "render apply(spin, project((0, 0, 0), st, S), project(S))\n");
   const auto out = dir / "out.png";
   const auto before = names_in(dir);
   const BoundedRun r = run_bounded("render " + quoted(scene) + " -o " + quoted(out) +
-                            " --size 512x256 --timeout 2 --quiet");
+                                   " --size 512x256 --timeout 2 --quiet");
   EXPECT_EQ(r.exit_code, 1) << r.output;  // not a signal, not the backstop's kill
   EXPECT_LT(r.seconds, 10.0) << r.output;
   EXPECT_NE(r.output.find("lfedit render: " + scene.string() +
@@ -365,7 +364,7 @@ TEST(CliTimeout, LongFiniteRenderWithATinyTimeoutStopsBetweenPasses) {
   const auto out = dir / "out.png";
   const auto before = names_in(dir);
   const BoundedRun r = run_bounded("render " + quoted(scene) + " -o " + quoted(out) +
-                            " --size 1024x1024 --timeout 0.5 --quiet");
+                                   " --size 1024x1024 --timeout 0.5 --quiet");
   if (r.exit_code == 0) GTEST_SKIP() << "this device drew it within 0.5 s";
   EXPECT_EQ(r.exit_code, 1) << r.output;
   std::smatch m;
@@ -383,10 +382,10 @@ TEST(CliTimeout, LongFiniteRenderWithATinyTimeoutStopsBetweenPasses) {
 TEST(CliTimeout, RenderWithinItsTimeoutEqualsTheRenderWithout) {
   const auto dir = scratch_dir();
   lightfield_on_disk(dir);
-  const auto scene = write_file(
-      dir / "ok.lfs", std::string(kDiskDecl) + slow_apply(2) +
-                          "render apply(slow, sum(i in cameras(S)) project(i, st, S), "
-                          "project(S))\n");
+  const auto scene =
+      write_file(dir / "ok.lfs", std::string(kDiskDecl) + slow_apply(2) +
+                                     "render apply(slow, sum(i in cameras(S)) project(i, st, S), "
+                                     "project(S))\n");
   const std::string base = "render " + quoted(scene) + " --size 64x48 --quiet -o ";
   const BoundedRun plain = run_bounded(base + quoted(dir / "plain.exr"));
   const BoundedRun timed = run_bounded(base + quoted(dir / "timed.exr") + " --timeout 30");
