@@ -357,23 +357,26 @@ TEST(CliTimeout, GlslLoopWithoutEndExitsWithCodeOneTheMessageAndNoOutput) {
 TEST(CliTimeout, LongFiniteRenderWithATinyTimeoutStopsBetweenPasses) {
   const auto dir = scratch_dir();
   lightfield_on_disk(dir);
-  // 1024 x 1024 pixels of a slow GLSL body: 16 passes of 256 x 256 by default.
-  const std::string text = std::string(kDiskDecl) + slow_apply(1500) +
+  // 1024 x 1024 pixels of a slow GLSL body: 16 passes of 256 x 256 by default, each about 0.1 s
+  // on llvmpipe (2 cores), far less than the watchdog's grace (1 s): the render stops between
+  // two passes. Start-up takes some 0.4 s of the second.
+  const std::string text = std::string(kDiskDecl) + slow_apply(40) +
                            "render apply(slow, project((0.01, 0, 0), st, S), project(S))\n";
   const auto scene = write_file(dir / "slow.lfs", text);
   const auto out = dir / "out.png";
   const auto before = names_in(dir);
   const BoundedRun r = run_bounded("render " + quoted(scene) + " -o " + quoted(out) +
-                                   " --size 1024x1024 --timeout 0.5 --quiet");
-  if (r.exit_code == 0) GTEST_SKIP() << "this device drew it within 0.5 s";
+                                   " --size 1024x1024 --timeout 1 --quiet");
+  if (r.exit_code == 0) GTEST_SKIP() << "this device drew it within 1 s";
   EXPECT_EQ(r.exit_code, 1) << r.output;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
       r.output, m,
-      std::regex(R"(slow\.lfs: render did not finish within 0\.5 s \(pass ([0-9]+) of 16\); )"
+      std::regex(R"(slow\.lfs: render did not finish within 1 s \(pass ([0-9]+) of 16\); )"
                  R"(a GLSL body may loop without end)")))
       << r.output;
   EXPECT_LT(std::stoi(m[1]), 16) << r.output;
+  std::printf("[ stopped  ] before pass %s of 16, %.2f s in all\n", m[1].str().c_str(), r.seconds);
   EXPECT_LT(r.seconds, 10.0);
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_EQ(names_in(dir), before);
