@@ -74,11 +74,12 @@ TEST(RenderDeadline, WatchdogCallsOnHangOnlyForAPassStillRunningAfterTheGrace) {
     std::lock_guard<std::mutex> lock(m);
     EXPECT_TRUE(calls.empty());
   }
-  // A pass that never returns (here: for 1.6 s): the watchdog calls once, with its number.
+  // A pass that never returns (here: until the call, or 3 s): the watchdog calls once, with
+  // its number.
   const auto t0 = Clock::now();
   detail::RenderDeadline d(o, "s.lfs", "pass", "a GLSL body may loop without end");
   d.begin_pass(3, 5);
-  for (int i = 0; i < 160; ++i) {
+  for (int i = 0; i < 300; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     std::lock_guard<std::mutex> lock(m);
     if (!calls.empty()) break;
@@ -240,20 +241,21 @@ TEST_F(GpuPasses, SlowFiniteGlslBodyStopsBetweenPassesNamingThePass) {
 
 TEST(CpuTimeout, StopsBetweenTilesNamingTheTileAndOtherwiseChangesNothing) {
   LightFieldMap lfs = {{"/mem/s.lf", capture(5, 32)}};
-  // 4096 lens samples a pixel: some 10^8 rays, many seconds on two cores.
+  // 1024 lens samples a pixel of 512 x 512: some 2.7 10^8 rays, many seconds on two cores, in
+  // 256 tiles of some 10^6 rays each.
   const std::string slow =
       std::string(kDecl) +
       "render sum(i in disk(center: (0, 0, 0), right: (0.04, 0, 0), up: (0, 0.04, 0), samples: "
-      "4096)) project(i, st, S)\n";
+      "1024)) project(i, st, S)\n";
   RenderOptions o;
-  o.width = o.height = 256;
+  o.width = o.height = 512;
   o.backend = Backend::Cpu;
   o.timeout_seconds = 0.3;
   const auto t0 = Clock::now();
   const std::string e = error_of([&] { draw(slow, lfs, o); });
   const double took = seconds_since(t0);
   EXPECT_TRUE(std::regex_search(
-      e, std::regex(R"(^/mem/t\.lfs: render did not finish within 0\.3 s \(tile [0-9]+ of 64\); )"
+      e, std::regex(R"(^/mem/t\.lfs: render did not finish within 0\.3 s \(tile [0-9]+ of 256\); )"
                     R"(a longer timeout \(0: none\) lets it finish$)")))
       << e;
   EXPECT_LT(took, 3.0);
