@@ -38,7 +38,7 @@ namespace {
 constexpr const char* kCalibUsage =
     "usage: lfedit calib SHOTS_DIR -o RIG.json --board COLSxROWS --square METRES\n"
     "                    --grid ROWSxCOLS [--st-depth METRES] [--view-size WxH]\n"
-    "                    [--solver auto|dense-schur|sparse-schur] [--quiet]\n"
+    "                    [--solver auto|dense-schur|sparse-schur] [--force] [--quiet]\n"
     "  calibrates a camera array from checkerboard shots and writes RIG.json for\n"
     "  'lfedit ingest rig' (schema in the README).\n"
     "  SHOTS_DIR    one folder per camera; sorted folder names fill the grid row by row\n"
@@ -51,6 +51,7 @@ constexpr const char* kCalibUsage =
     "               depth)\n"
     "  --view-size  texels of the ST rectangle (default: the first camera's image size)\n"
     "  --solver     the bundle adjustment's linear solver (default auto)\n"
+    "  --force      replace an existing RIG.json (refused without it; written atomically)\n"
     "\n"
     "usage: lfedit calib --plane-parallax SHOTS_DIR --board COLSxROWS --grid ROWSxCOLS\n"
     "                    --plane-shot FILE --offplane-shot FILE [--pitch METRES] [--quiet]\n"
@@ -115,7 +116,7 @@ int run_calib(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"-o", "--output", "--board", "--square", "--grid", "--st-depth", "--view-size",
                    "--solver", "--plane-shot", "--offplane-shot", "--pitch"},
-                  {"--plane-parallax"});
+                  {"--plane-parallax", "--force"});
   if (args.flag("--plane-parallax")) return run_plane_parallax(args);
   for (const char* option : {"--plane-shot", "--offplane-shot", "--pitch"})
     if (args.value(option)) throw Error(std::string(option) + ": only with --plane-parallax");
@@ -125,6 +126,15 @@ int run_calib(const std::vector<std::string>& argv) {
   auto out = args.value("-o");
   if (!out) out = args.value("--output");
   if (!out) throw Error("missing option -o RIG.json (where to write the calibration)");
+  // An existing calibration is a user's work (and may have been edited by hand): replaced only
+  // with --force, and refused before the shots are read. The write itself is atomic.
+  {
+    std::error_code ec;
+    if (std::filesystem::is_directory(*out, ec))
+      throw Error(*out + ": is a folder; -o names the RIG.json file to write");
+    if (!args.flag("--force") && std::filesystem::exists(std::filesystem::symlink_status(*out, ec)))
+      throw Error(*out + " exists; --force replaces it");
+  }
   BoardSpec board;
   parse_size(args.need_value("--board"), "--board", &board.cols, &board.rows);
   board.square = parse_number(args.need_value("--square"), "--square");

@@ -72,6 +72,10 @@ std::string encode_ktx2(const Ktx2Texture& tex);
 class Ktx2Writer {
  public:
   Ktx2Writer(const std::filesystem::path& file, const Ktx2Texture& tex);
+  // The same with the temporary file at `temp` (on file's filesystem) rather than beside
+  // `file`: `lfedit pack` keeps it out of the light field folder.
+  Ktx2Writer(const std::filesystem::path& file, const Ktx2Texture& tex,
+             const std::filesystem::path& temp);
   ~Ktx2Writer();
   Ktx2Writer(const Ktx2Writer&) = delete;
   Ktx2Writer& operator=(const Ktx2Writer&) = delete;

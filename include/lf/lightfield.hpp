@@ -238,6 +238,8 @@ class LightField {
 
 // Reads and validates a manifest; every error names the file and the JSON field.
 LightFieldInfo read_manifest(const std::filesystem::path& manifest_file);
+// The same on a manifest's text; `name_for_errors` stands for the file in messages.
+LightFieldInfo parse_manifest(const std::string& text, const std::string& name_for_errors);
 std::string manifest_to_json(const LightFieldInfo& info);
 
 // "view 7 (row 2, col 1)": how errors name a view of a light field.

@@ -7,8 +7,6 @@
 #include "lf/image.hpp"
 
 #include <OpenImageIO/imageio.h>
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -332,33 +330,11 @@ void write_image(const fs::path& file, const Image& image, const WriteOptions& o
 }
 
 void write_file_atomic(const fs::path& file, const std::string& bytes) {
-  const fs::path tmp = detail::temp_sibling(file, /*keep_extension=*/true);
-  auto fail = [&](const char* what) {
-    const std::string why = std::strerror(errno);
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    return Error(file.string() + ": cannot " + what + ": " + why);
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw fail("create");
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ::close(fd);
-      throw fail("write");
-    }
-    done += size_t(n);
-  }
-  // fsync before the rename: after a crash the name points at either the old or the whole new
-  // content, never at a file of zeros.
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    throw fail("write");
-  }
-  if (::close(fd) != 0) throw fail("write");
-  rename_into_place(tmp, file);
+  // fsync before the rename (AtomicFile::commit): after a crash the name points at either the
+  // old or the whole new content, never at a file of zeros.
+  detail::AtomicFile out(file);
+  out.write(bytes.data(), bytes.size());
+  out.commit();
 }
 
 namespace {

@@ -10,6 +10,7 @@
 
 #include "args.hpp"
 #include "bench_pack.hpp"
+#include "files.hpp"
 #include "lf/error.hpp"
 #include "lf/lightfield.hpp"
 #include "lf/pack.hpp"
@@ -150,13 +151,12 @@ int run_ingest(const std::vector<std::string>& argv) {
   options.allow_extra = args.flag("--allow-extra");
   options.force = args.flag("--force");
   if (auto alpha = args.value("--alpha")) options.alpha_dir = *alpha;
-  // Every kind refuses an existing output before reading anything.
+  // Every kind refuses an existing output before reading anything (once what a killed run left
+  // beside it is gone: an interrupted swap's old light field is put back first).
   {
     std::error_code ec;
-    std::filesystem::path target = *out;
-    while (!target.empty() && target.filename().empty() && target.has_parent_path() &&
-           target != target.root_path())
-      target = target.parent_path();
+    const std::filesystem::path target = detail::without_trailing_slash(*out);
+    detail::remove_stale_temporaries(target);
     if (!options.force && std::filesystem::exists(std::filesystem::symlink_status(target, ec)))
       throw Error(target.string() + " exists; --force replaces it");
   }

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include "files.hpp"
 #include "lf/error.hpp"
@@ -264,6 +265,41 @@ std::string view_file_name(int row, int col, ColorSpace color_space) {
   return buf;
 }
 
+namespace {
+
+// The description of a texture that a killed `lfedit pack` put in place without the manifest
+// that names it (pack_lightfield in ingest/pack/pack.cpp says why it goes first). The texture
+// holds the manifest it was packed with (key "lfedit.lightfield"): when that describes the
+// same light field as `info` but for its "texture" object, or `info` names no texture, the
+// texture's own description is returned, and nullopt otherwise (no texture, a texture of
+// another light field or that cannot be read: its errors come when it is read, as before).
+std::optional<PackedTexture> texture_of_interrupted_pack(const fs::path& dir,
+                                                         const LightFieldInfo& info) {
+  const std::string name = info.texture ? info.texture->file : PackedTexture{}.file;
+  const fs::path file = dir / name;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return std::nullopt;
+  try {
+    const Ktx2File in(file);
+    const auto& kv = in.texture().key_values;
+    const auto it = std::find_if(kv.begin(), kv.end(),
+                                 [](const auto& e) { return e.first == "lfedit.lightfield"; });
+    if (it == kv.end()) return std::nullopt;
+    LightFieldInfo packed = parse_manifest(it->second, file.string());
+    if (!packed.texture || packed.texture->file != name) return std::nullopt;
+    LightFieldInfo a = info, b = packed;
+    a.texture.reset();
+    b.texture.reset();
+    if (manifest_to_json(a) != manifest_to_json(b)) return std::nullopt;
+    if (info.texture && manifest_to_json(info) == manifest_to_json(packed)) return std::nullopt;
+    return packed.texture;
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
 std::shared_ptr<LightField> LightField::open(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
@@ -276,6 +312,7 @@ std::shared_ptr<LightField> LightField::open(const fs::path& dir) {
   }
   auto lf = std::make_shared<LightField>();
   lf->info_ = read_manifest(manifest);
+  if (auto texture = texture_of_interrupted_pack(dir, lf->info_)) lf->info_.texture = *texture;
   lf->dir_ = dir;
   lf->texels_.resize(lf->info_.views.size());
   lf->init_grid();

@@ -1,6 +1,5 @@
 // The NAME.lf/ directory format: lightfield.json (schema in lf/lightfield.hpp), the atomic
 // folder write, and the `lfedit info` summary.
-#include <fcntl.h>  // AT_FDCWD; renameat2 and RENAME_EXCHANGE come from <cstdio> (glibc, GNU)
 
 #include <algorithm>
 #include <array>
@@ -301,14 +300,17 @@ LightFieldInfo read_manifest(const fs::path& manifest_file) {
   std::stringstream text;
   text << in.rdbuf();
   if (in.bad()) throw Error(name + ": cannot read the light field manifest");
+  return parse_manifest(text.str(), name);
+}
 
+LightFieldInfo parse_manifest(const std::string& text, const std::string& name) {
   json root;
   try {
-    root = json::parse(text.str());
+    root = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw Error(name + ": invalid JSON " + json_error_text(text.str(), e.what(), e.byte));
+    throw Error(name + ": invalid JSON " + json_error_text(text, e.what(), e.byte));
   } catch (const json::out_of_range& e) {  // a number beyond a double: 1e999
-    throw Error(name + ": invalid JSON " + json_error_text(text.str(), e.what(), 0));
+    throw Error(name + ": invalid JSON " + json_error_text(text, e.what(), 0));
   }
 
   const ManifestReader r(name);
@@ -484,6 +486,9 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
                "free some memory, or raise LFEDIT_MEMORY_LIMIT where it is set");
   const int in_flight = items_in_flight(view_bytes, worker_count());
 
+  // What an earlier, killed write of this light field left beside it (its half-built folder,
+  // the old folder of an interrupted swap) goes first.
+  detail::remove_stale_temporaries(target);
   const fs::path tmp = detail::temp_sibling(target, /*keep_extension=*/false);
   auto remove_tmp = [&] {
     std::error_code ignored;
@@ -515,26 +520,11 @@ void write_lightfield(const fs::path& dir, LightFieldInfo info,
     progress.finish();
     write_file_atomic(tmp / "lightfield.json", manifest_to_json(info));
 
-    // A folder cannot be renamed over a non-empty one. Where the filesystem can, the new and
-    // the old folder swap names in one step (renameat2 RENAME_EXCHANGE), so that the name
-    // always holds a complete light field, and the old one (now at tmp) is removed. Elsewhere
-    // the old one is moved aside first, and put back if the second rename fails.
-    if (fs::exists(target) &&
-        ::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
-      fs::remove_all(tmp, ec);
-    } else if (fs::exists(target)) {
-      const fs::path backup = detail::temp_sibling(target, /*keep_extension=*/false);
-      fs::rename(target, backup);
-      try {
-        fs::rename(tmp, target);
-      } catch (...) {
-        fs::rename(backup, target, ec);
-        throw;
-      }
-      fs::remove_all(backup, ec);
-    } else {
-      fs::rename(tmp, target);
-    }
+    // A folder cannot be renamed over a non-empty one: the new and the old folder swap names
+    // in one step where the filesystem can (replace_folder), so that the name always holds a
+    // complete light field. Killed before the swap, the old light field is as it was and the
+    // new one a stale temporary beside it; killed after, the old one is.
+    detail::replace_folder(tmp, target);
   } catch (const fs::filesystem_error& e) {
     remove_tmp();
     throw Error(where + ": cannot write the light field: " + e.code().message());

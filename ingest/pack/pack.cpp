@@ -594,12 +594,31 @@ Ktx2Texture pack_texture(const LightField& lf, const PackOptions& options, PackR
   return tex;
 }
 
+// A pack changes two files of a light field, texture.ktx2 and lightfield.json, and must leave
+// a light field that opens and renders whenever it is killed (SIGKILL, a power cut). Nothing is
+// ever written inside the folder: each file is written to a temporary beside it
+// (".NAME.lf.texture.ktx2.tmp-PID-N", ".NAME.lf.lightfield.json.tmp-PID-N", temp_beside),
+// fsynced and renamed into the folder, each rename atomic. The texture goes first and is the
+// commit point; the states a kill can leave are:
+//   1. before the texture's rename: the old texture and the old manifest, as they were (the
+//      temporaries beside the folder are never read, and the next writer removes them);
+//   2. between the two renames: the new texture beside the old manifest. The texture carries
+//      the manifest it was packed with (KTX2 key "lfedit.lightfield"); LightField::open sees
+//      that it describes the same light field (views, geometry, provenance: a pack changes
+//      nothing but "texture") with another "texture" object, or lightfield.json names no
+//      texture, and takes the texture's own description: the light field is the new one;
+//   3. after the manifest's rename: the new texture and the new manifest.
+// The views, which both textures are made from, are never touched. The old manifest is thus
+// valid with either texture, and at no moment does the folder hold a file that is not its own.
 PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
   options.check();
   const auto start = std::chrono::steady_clock::now();
   const fs::path folder = detail::without_trailing_slash(dir);
   // The view files, not an earlier pack's texture: a repack starts from the source again.
   std::shared_ptr<LightField> lf = LightField::open_view_files(folder);
+  // What killed packs left: temporaries beside the folder, and inside it from an older lfedit.
+  detail::remove_stale_temporaries(folder);
+  detail::remove_stale_temporaries_in(folder);
 
   PackReport report;
   std::string manifest;
@@ -612,18 +631,19 @@ PackReport pack_lightfield(const fs::path& dir, const PackOptions& options) {
     info.texture = settled.texture;
     manifest = manifest_to_json(info);
     // The texture carries the manifest it was made with, so a reader can tell a texture that
-    // does not belong to the manifest beside it.
+    // does not belong to the manifest beside it (state 2 above).
     Ktx2Texture header = fields;
     header.key_values.emplace_back(kManifestKey, manifest);
-    writer = std::make_unique<Ktx2Writer>(folder / settled.texture.file, header);
+    writer = std::make_unique<Ktx2Writer>(folder / settled.texture.file, header,
+                                          detail::temp_beside(folder, settled.texture.file));
   };
   sink.layers = [&](int, int count, const uint8_t* bytes) { writer->write_layers(bytes, count); };
   pack_views(*lf, lf.get(), options, &report, sink, /*whole_texture=*/false);
 
-  // Texture first, then the manifest that names it: until the manifest is replaced, the old
-  // one stays in force.
+  // Texture first (the commit point), then the manifest that names it.
   writer->finish();
-  write_file_atomic(folder / "lightfield.json", manifest);
+  detail::write_file_atomic_via(folder / "lightfield.json", manifest,
+                                detail::temp_beside(folder, "lightfield.json"));
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

@@ -297,6 +297,7 @@ AlphaMode JsonFields::alpha(const json& j, const std::string& path) const {
 void refuse_existing_output(const fs::path& out, bool force) {
   std::error_code ec;
   const fs::path target = without_trailing_slash(out);
+  remove_stale_temporaries(target);  // and an interrupted swap's old light field put back
   if (force || !fs::exists(fs::symlink_status(target, ec))) return;
   throw Error(target.string() + " exists; --force replaces it");
 }

@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "capture.hpp"
+#include "files.hpp"
 #include "grid_names.hpp"
 #include "lf/error.hpp"
 #include "lf/readers.hpp"
@@ -322,8 +323,11 @@ LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
     const detail::NamePattern np = detail::compile_name_pattern(pattern, where);
     if (!fs::is_directory(base, ec)) throw Error(where + ": no folder " + base.string());
     std::vector<fs::path> entries;
+    // lfedit's own temporaries (".NAME.tmp-PID-N.png" of a killed run) are never views, nor
+    // worth a note.
     for (const auto& e : fs::directory_iterator(base, ec))
-      if (e.is_regular_file(ec)) entries.push_back(e.path());
+      if (e.is_regular_file(ec) && !detail::is_lfedit_temporary(e.path()))
+        entries.push_back(e.path());
     std::sort(entries.begin(), entries.end());
     std::vector<detail::NamedView> views;
     for (const fs::path& file : entries) {

@@ -466,17 +466,22 @@ void write_ktx2(const std::filesystem::path& file, const Ktx2Texture& tex) {
 
 struct Ktx2Writer::Impl {
   explicit Impl(const std::filesystem::path& file) : out(file) {}
+  Impl(const std::filesystem::path& file, const std::filesystem::path& temp) : out(file, temp) {}
   detail::AtomicFile out;
   size_t layer_bytes = 0;
   int layers = 0;
   bool finished = false;
 };
 
-Ktx2Writer::Ktx2Writer(const std::filesystem::path& file, const Ktx2Texture& tex) {
+Ktx2Writer::Ktx2Writer(const std::filesystem::path& file, const Ktx2Texture& tex)
+    : Ktx2Writer(file, tex, detail::temp_sibling(file, /*keep_extension=*/true)) {}
+
+Ktx2Writer::Ktx2Writer(const std::filesystem::path& file, const Ktx2Texture& tex,
+                       const std::filesystem::path& temp) {
   LF_CHECK(tex.data.empty(), "Ktx2Writer: the texture's layers are written by write_layers");
   // Checked and encoded before the file exists: a bad texture creates nothing.
   const std::string header = encode_ktx2_header(tex, tex.layer_bytes() * size_t(tex.layers));
-  impl_ = std::make_unique<Impl>(file);
+  impl_ = std::make_unique<Impl>(file, temp);
   impl_->layer_bytes = tex.layer_bytes();
   impl_->layers = tex.layers;
   impl_->out.write(header.data(), header.size());

@@ -248,19 +248,33 @@ MatteJobReport run_matte_job(const MatteJob& job) {
   report.bits = job.bits != 0 ? job.bits : (max_bits > 8 ? 16 : 8);
   report.images.resize(pairs.size());
 
+  // The mattes are written into a folder beside MATTES_DIR (".MATTES_DIR.tmp-PID-N") that takes
+  // its place once whole (replace_folder: one swap where the filesystem can), so that a kill at
+  // any moment leaves the old mattes or the new, never a mix, and nothing inside either.
   std::error_code ec;
-  const bool created = !fs::exists(out, ec);
-  if (!created && !fs::is_directory(out, ec))
-    throw Error(out.string() + ": exists and is not a folder");
-  fs::create_directories(out, ec);
-  if (ec) throw Error(out.string() + ": cannot create the folder: " + ec.message());
-  const fs::path staging = detail::temp_sibling(out / "mattes", /*keep_extension=*/false);
+  detail::remove_stale_temporaries(out);
+  if (fs::exists(fs::symlink_status(out, ec))) {
+    if (!fs::is_directory(out, ec)) throw Error(out.string() + ": exists and is not a folder");
+    if (!fs::is_empty(out, ec)) {
+      if (!job.force) throw Error(out.string() + " exists; --force replaces it");
+      // Replacing a folder means deleting it; only ever delete what lfedit matte wrote.
+      if (!fs::exists(out / "matte.json", ec))
+        throw Error(out.string() +
+                    ": exists and is not a matte folder (no matte.json); refusing to replace it");
+    }
+  }
+  if (out.has_parent_path()) {
+    fs::create_directories(out.parent_path(), ec);
+    if (ec)
+      throw Error(out.string() + ": cannot create the folder " + out.parent_path().string() +
+                  ": " + ec.message());
+  }
+  const fs::path staging = detail::temp_sibling(out, /*keep_extension=*/false);
   fs::create_directory(staging, ec);
   if (ec) throw Error(staging.string() + ": cannot create the staging folder: " + ec.message());
   auto clean_up = [&] {
     std::error_code ignore;
     fs::remove_all(staging, ignore);
-    if (created) fs::remove(out, ignore);  // only if still empty
   };
 
   try {
@@ -296,19 +310,15 @@ MatteJobReport run_matte_job(const MatteJob& job) {
     progress.finish();
     report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     write_file_atomic(staging / "matte.json", report_json(job, report));
-    // Every matte exists: move them into place (each rename atomic), matte.json last.
-    for (const MatteJobImage& r : report.images) {
-      fs::rename(staging / r.name, out / r.name, ec);
-      if (ec) throw Error((out / r.name).string() + ": cannot write: " + ec.message());
-    }
-    fs::rename(staging / "matte.json", out / "matte.json", ec);
-    if (ec) throw Error((out / "matte.json").string() + ": cannot write: " + ec.message());
+    // Every matte exists: the new folder takes the old one's place in one step.
+    detail::replace_folder(staging, out);
+  } catch (const fs::filesystem_error& e) {
+    clean_up();
+    throw Error(out.string() + ": cannot write the mattes: " + e.code().message());
   } catch (...) {
     clean_up();
     throw;
   }
-  std::error_code ignore;
-  fs::remove_all(staging, ignore);
   return report;
 }
 
@@ -343,7 +353,7 @@ constexpr const char* kMatteUsage =
     "usage: lfedit matte IMAGES_DIR --plates PLATES_DIR -o MATTES_DIR\n"
     "                    [--method bayes|triangulation|difference] [--trimap DIR]\n"
     "                    [--noise SIGMA] [--window N] [--clusters N] [--iterations N]\n"
-    "                    [--bits 8|16] [--quiet]\n"
+    "                    [--bits 8|16] [--force] [--quiet]\n"
     "       lfedit matte IMAGES1,IMAGES2 --plates PLATES1,PLATES2 -o MATTES_DIR\n"
     "  pulls a matte from each camera image against its clean plate (the same camera\n"
     "  without the object). Images, plates and trimaps are paired by file name without\n"
@@ -351,7 +361,8 @@ constexpr const char* kMatteUsage =
     "  Writes MATTES_DIR/NAME.png for every image: RGBA, straight alpha, the colour the\n"
     "  recovered foreground (sRGB), ready as views for 'lfedit ingest grid' or 'ingest rig'\n"
     "  with \"alpha\": \"straight\"; and MATTES_DIR/matte.json (method, parameters, summary).\n"
-    "  Nothing is written unless every image succeeds.\n"
+    "  Nothing is written unless every image succeeds; the new MATTES_DIR takes the old one's\n"
+    "  place in one step, once whole.\n"
     "  --method      bayes (default with one plate folder): known-background Bayesian\n"
     "                matting; triangulation (default with two): the object over two\n"
     "                different plates, exact per pixel; difference: keying on the plate\n"
@@ -363,7 +374,9 @@ constexpr const char* kMatteUsage =
     "  --window N    bayes: neighbourhood side in pixels, odd (default 25)\n"
     "  --clusters N  bayes: foreground colour clusters at most (default 5)\n"
     "  --iterations N bayes: alternating F/alpha solves per pixel at most (default 20)\n"
-    "  --bits        PNG depth (default: 16 when an input has more than 8 bits, else 8)\n";
+    "  --bits        PNG depth (default: 16 when an input has more than 8 bits, else 8)\n"
+    "  --force       replace a MATTES_DIR that holds files (an earlier matte's, perhaps\n"
+    "                touched up by hand: refused without it)\n";
 
 std::vector<fs::path> folder_list(const std::string& text, const std::string& what) {
   std::vector<fs::path> out;
@@ -385,7 +398,7 @@ int run_matte(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"-o", "--output", "--plates", "--method", "--trimap", "--noise", "--window",
                    "--clusters", "--iterations", "--bits"},
-                  {});
+                  {"--force"});
   MatteJob job;
   job.quiet = args.flag("--quiet");
   job.image_dirs =
@@ -397,6 +410,7 @@ int run_matte(const std::vector<std::string>& argv) {
   if (!out) out = args.value("--output");
   if (!out) throw Error("missing option -o MATTES_DIR (where to write the mattes)");
   job.out_dir = *out;
+  job.force = args.flag("--force");
 
   if (auto m = args.value("--method")) {
     if (*m == "bayes")

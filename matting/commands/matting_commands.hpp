@@ -27,6 +27,9 @@ struct MatteJob {
   matting::DifferenceOptions difference;
   int bits = 0;  // PNG sample depth, 8 or 16; 0: 16 when an input is deeper than 8 bits
   bool quiet = false;
+  // Replace an existing MATTES_DIR that holds files (mattes a user may have touched up are
+  // refused without it).
+  bool force = false;
 };
 
 struct MatteJobImage {

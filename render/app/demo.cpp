@@ -161,6 +161,7 @@ void matte_demo_spheres(const std::filesystem::path& dir, const CaptureOptions& 
   job.plate_dirs = {dir / "matting" / "plates"};
   job.out_dir = dir / "matting" / "mattes";
   job.quiet = quiet;
+  job.force = true;  // the demo re-makes everything in OUTDIR
   const MatteJobReport report = run_matte_job(job);
   size_t unknown = 0, ill = 0, pixels = 0;
   for (const MatteJobImage& m : report.images) {

@@ -32,12 +32,19 @@ Vec3 parse_vec3(const std::string& text, const std::string& option) {
   return v;
 }
 
-void check_lut_output(const std::filesystem::path& out) {
+void check_lut_output(const std::filesystem::path& out, bool force) {
   if (out.extension() != ".lut")
     throw Error("-o " + out.string() + ": a ray table is written as FILE.lut");
   const auto parent = out.parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent))
     throw Error("-o " + out.string() + ": the folder " + parent.string() + " does not exist");
+  // A table can take minutes to trace (4096^2 positions): an existing one is replaced only
+  // with --force, refused before any work.
+  std::error_code ec;
+  if (std::filesystem::is_directory(out, ec))
+    throw Error("-o " + out.string() + ": is a folder");
+  if (!force && std::filesystem::exists(std::filesystem::symlink_status(out, ec)))
+    throw Error(out.string() + " exists; --force replaces it");
 }
 
 std::string vec_text(const Vec3& v) {
@@ -51,7 +58,7 @@ std::string vec_text(const Vec3& v) {
 const char* const kLutUsageText =
     "usage: lfedit lut sphere --center X,Y,Z --radius R --ior N [--reflect]\n"
     "                         [--resolution N | --resolution NPOS,NSLOPE] [--max-angle DEG]\n"
-    "                         [--toward X,Y,Z] -o FILE.lut [--quiet]\n"
+    "                         [--toward X,Y,Z] -o FILE.lut [--force] [--quiet]\n"
     "  traces a 4D ray-to-ray table through an analytic sphere for the language's lut(\"FILE\")\n"
     "  warp: each incoming ray (indexed by where it crosses two planes facing --toward) maps to\n"
     "  the ray that leaves the sphere. The format: include/lf/raytable.hpp.\n"
@@ -65,12 +72,13 @@ const char* const kLutUsageText =
     "                     (0 < DEG <= 80; default 30)\n"
     "  --toward X,Y,Z     the viewer: the table's z axis points from the centre toward it\n"
     "                     (default the origin, the canonical pinhole's eye)\n"
-    "  -o FILE.lut        the table, written atomically\n";
+    "  -o FILE.lut        the table, written atomically\n"
+    "  --force            replace an existing FILE.lut (refused without it)\n";
 
 int run_lut(const std::vector<std::string>& argv) {
   const Args args(
       argv, {"--center", "--radius", "--ior", "--resolution", "--max-angle", "--toward", "-o"},
-      {"--reflect"});
+      {"--reflect", "--force"});
   const std::string& what = args.need(0, "what to build the table of (sphere)");
   if (what != "sphere") throw Error("lut: unknown table '" + what + "'; available: sphere");
   if (args.positional().size() > 1)
@@ -101,7 +109,7 @@ int run_lut(const std::vector<std::string>& argv) {
   if (const auto a = args.value("--max-angle")) o.max_angle_deg = parse_number(*a, "--max-angle");
   if (const auto t = args.value("--toward")) o.toward = parse_vec3(*t, "--toward");
   const std::string out = args.need_value("-o");
-  check_lut_output(out);
+  check_lut_output(out, args.flag("--force"));
   o.check();  // before any work: a bad option writes nothing
 
   const bool quiet = args.flag("--quiet");

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "args.hpp"
+#include "files.hpp"
 #include "gpu_context.hpp"
 #include "ingest_commands.hpp"
 #include "lf/error.hpp"
@@ -121,6 +122,7 @@ int run_render(const std::vector<std::string>& argv) {
     for (int k = 0; k < repeat; ++k) gpu.draw(&stats);
   }
   if (out) {
+    detail::remove_stale_temporaries(*out);  // what a killed render left beside OUT
     write_image(*out, image);
     if (!options.quiet)
       std::fprintf(stderr, "wrote %s (%dx%d, %s backend)\n", out->c_str(), options.width,

@@ -163,6 +163,7 @@ void write_ray_table(const fs::path& file, const RayTable& table) {
   put_f64(header + kOffIor, table.ior);
   put_u64(header + kOffPayload, uint64_t(table.payload_bytes()));
 
+  detail::remove_stale_temporaries(file);
   const fs::path tmp = detail::temp_sibling(file, /*keep_extension=*/false);
   auto fail = [&](const char* what) {
     const std::string why = std::strerror(errno);
