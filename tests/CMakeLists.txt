@@ -143,7 +143,8 @@ gtest_discover_tests(test_figures DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "L
 # no temporary inside it; stale temporaries removed by the next run; --force refusals.
 add_executable(test_nothing_lost ingest/nothing_lost_test.cpp)
 target_link_libraries(test_nothing_lost PRIVATE
-  lf_readers lf_pack lf_base_private lf_matting_synth lf_calib_synth nlohmann_json::nlohmann_json
+  lf_render lf_readers lf_pack lf_base_private lf_matting_synth lf_calib_synth
+  nlohmann_json::nlohmann_json
   lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_nothing_lost lfedit)
 gtest_discover_tests(test_nothing_lost DISCOVERY_TIMEOUT 60

@@ -34,7 +34,10 @@ std::string process_tag(const char* kind) {
   static std::atomic<unsigned> counter{0};
   std::string tag(1, '.');
   tag += kind;
-  tag += "-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
+  tag += '-';
+  tag += std::to_string(::getpid());
+  tag += '-';
+  tag += std::to_string(counter.fetch_add(1));
   return tag;
 }
 
@@ -96,7 +99,9 @@ bool starts_with(const std::string& s, const std::string& prefix) {
 int clear_stale(const fs::path& file, const fs::path* target) {
   std::error_code ec;
   const std::string name = file.filename().string();
-  if (target && starts_with(name, "." + target->filename().string() + ".old-") &&
+  std::string backup(1, '.');
+  if (target) backup.append(target->filename().string()).append(".old-");
+  if (target && starts_with(name, backup) &&
       !fs::exists(fs::symlink_status(*target, ec))) {
     fs::rename(file, *target, ec);
     return ec ? 0 : 1;
@@ -113,8 +118,11 @@ int remove_stale_temporaries(const std::filesystem::path& target) {
   const fs::path dir = t.parent_path().empty() ? fs::path(".") : t.parent_path();
   // ".NAME.EXT.tmp-...", ".NAME.EXT.FILE.tmp-..." and ".NAME.EXT.old-..." start ".NAME.EXT.";
   // temp_sibling with the extension kept writes ".NAME.tmp-PID-N.EXT".
-  const std::string whole = "." + filename + ".";
-  const std::string kept = "." + t.stem().string() + ".tmp-";
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) about "." + std::string.
+  std::string whole(1, '.'), kept(1, '.');
+  whole.append(filename).push_back('.');
+  kept.append(t.stem().string()).append(".tmp-");
+  const std::string backup = whole + "old-";
   std::vector<fs::path> stale;
   std::error_code ec;
   for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
@@ -122,7 +130,7 @@ int remove_stale_temporaries(const std::filesystem::path& target) {
     const std::string name = it->path().filename().string();
     if (!starts_with(name, whole) && !starts_with(name, kept)) continue;
     // A backup is only ever this target's (".NAME.EXT.old-"), never a longer name's.
-    if (name.find(".old-") != std::string::npos && !starts_with(name, whole + "old-")) continue;
+    if (name.find(".old-") != std::string::npos && !starts_with(name, backup)) continue;
     if (process_gone(lfedit_temporary_pid(name))) stale.push_back(it->path());
   }
   int done = 0;

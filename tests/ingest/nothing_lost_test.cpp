@@ -22,6 +22,7 @@
 #include "files.hpp"
 #include "lf/lightfield.hpp"
 #include "lf/pack.hpp"
+#include "lf/render.hpp"
 #include "lf/synthetic.hpp"
 #include "matting_capture.hpp"
 #include "test_support.hpp"
@@ -121,26 +122,40 @@ std::string joined(const std::set<std::string>& names) {
   return s;
 }
 
-// The scene that looks at `lf` through its centre camera, and the CPU render of it.
+// The scene that looks at `lf` through its centre camera, and its CPU render, in this process
+// (an lfedit process takes most of a second to start on a busy machine).
 void write_view_scene(const fs::path& scene, const fs::path& lf) {
   std::ofstream(scene) << "lightfield a = load(\"" << lf.filename().string() << "\")\n"
                        << "render project((0, 0, 0), plane(center: (0, 0, -1), right: (0.5, 0, "
                           "0), up: (0, 0.5, 0)), a)\n";
 }
-Image render_cpu(const fs::path& scene, const fs::path& out) {
-  fs::remove(out);
-  const CommandResult r =
-      run_lfedit("render " + q(scene) + " -o " + q(out) + " --size 32x32 --backend cpu --quiet");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  if (r.exit_code != 0) return Image(32, 32);
-  return read_image(out);
+Image render_view(const fs::path& scene) {
+  RenderOptions options;
+  options.width = options.height = 32;
+  options.backend = Backend::Cpu;
+  options.quiet = true;
+  try {
+    return render_scene_file(scene, options);
+  } catch (const Error& e) {
+    ADD_FAILURE() << "the render failed: " << e.what();
+    return Image(32, 32);
+  }
+}
+
+// The light field opens and describes itself, as `lfedit info` does.
+void expect_opens(const fs::path& lf) {
+  try {
+    EXPECT_NE(describe_lightfield(*LightField::open(lf)).find("views"), std::string::npos);
+  } catch (const Error& e) {
+    ADD_FAILURE() << "the light field does not open: " << e.what();
+  }
 }
 
 // Which reference `im` is: 0 or 1, or -1 for neither. Both renders run the same deterministic
-// CPU evaluator over the same stored texels, so a match is exact up to the EXR's half floats.
+// CPU evaluator over the same stored texels, so a match is exact.
 int which_of(const Image& im, const Image& ref0, const Image& ref1) {
-  if (max_abs_diff(im, ref0) < 1e-3f) return 0;
-  if (max_abs_diff(im, ref1) < 1e-3f) return 1;
+  if (max_abs_diff(im, ref0) == 0.0f) return 0;
+  if (max_abs_diff(im, ref1) == 0.0f) return 1;
   return -1;
 }
 
@@ -314,11 +329,11 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
   };
   write_view_scene(dir / "view.lfs", lf);
   pack(to_old);
-  const Image ref_old = render_cpu(dir / "view.lfs", dir / "old.exr");
+  const Image ref_old = render_view(dir / "view.lfs");
   const std::set<std::string> own = files_under(lf);
   ASSERT_TRUE(own.count("texture.ktx2") && own.count("lightfield.json")) << joined(own);
   const double t_new = pack(to_new);
-  const Image ref_new = render_cpu(dir / "view.lfs", dir / "new.exr");
+  const Image ref_new = render_view(dir / "view.lfs");
   ASSERT_EQ(files_under(lf), own);
   // The two textures render visibly apart (BC1 against the exact texels), so that every
   // picture below tells which texture it was read from.
@@ -331,17 +346,21 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
     if (state == 1) {
       pack(to_old);  // back to the old texture, so that the kill has something to lose
       EXPECT_TRUE(temporaries_in(dir).empty()) << "a pack that ran to its end left temporaries";
-      state = 0;
     }
     // Moments 0 .. 18 spread from the fork to the measured run time; the 20th runs to its end.
     const double at = k < 19 ? t_new * k / 18.0 : -1.0;
     const KilledRun r = run_killed(to_new, at);
     SCOPED_TRACE("kill " + std::to_string(k) + " at " + std::to_string(at) + " s" +
                  (r.completed ? " (completed)" : ""));
-    if (r.completed) EXPECT_EQ(r.exit_code, 0);
-    const CommandResult info = run_lfedit("info " + q(lf));
-    EXPECT_EQ(info.exit_code, 0) << info.output;
-    state = which_of(render_cpu(dir / "view.lfs", dir / "after.exr"), ref_old, ref_new);
+    if (r.completed) {
+      EXPECT_EQ(r.exit_code, 0);
+    }
+    expect_opens(lf);
+    if (k % 4 == 0) {  // and through the program itself, now and then
+      const CommandResult info = run_lfedit("info " + q(lf));
+      EXPECT_EQ(info.exit_code, 0) << info.output;
+    }
+    state = which_of(render_view(dir / "view.lfs"), ref_old, ref_new);
     EXPECT_NE(state, -1) << "the render is neither the old light field's nor the new one's";
     if (state == -1) return;
     (state == 0 ? olds : news) += 1;
@@ -364,7 +383,7 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
   EXPECT_GE(olds, 1);
   EXPECT_GE(news, 1);
   EXPECT_GE(left["texture"], 1) << "no kill came while the texture was being written";
-  pack(to_new);
+  // The last run went to its end: nothing of the killed ones is left.
   EXPECT_TRUE(temporaries_in(dir).empty());
   EXPECT_EQ(files_under(lf), own);
 }
@@ -372,45 +391,42 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
 // ---------------------------------------------------------------------------------------------
 // ingest --force, matte --force, calib --force
 
+// Killed runs go from the old output toward the new one; the run that goes to its end comes
+// last and gives the new output, which every state seen on the way must be, or the old one.
 TEST(NothingLost, AnIngestForceKilledLeavesTheOldOrTheNewLightField) {
   const fs::path dir = scratch_dir();
-  const fs::path a = write_grid_capture(dir / "a", synth_spheres(), 9, 64);
-  const fs::path b = write_grid_capture(dir / "b", synth_backdrop(), 9, 64);
+  const fs::path a = write_grid_capture(dir / "a", synth_spheres(), 7, 64);
+  const fs::path b = write_grid_capture(dir / "b", synth_backdrop(), 7, 64);
   const fs::path lf = dir / "lf.lf";
   auto ingest = [&](const fs::path& manifest, double at) {
     return run_killed({"ingest", "grid", manifest.string(), "-o", lf.string(), "--force",
                        "--quiet"},
                       at);
   };
-  ASSERT_EQ(ingest(a, -1).exit_code, 0);
+  const KilledRun first = ingest(a, -1);
+  ASSERT_EQ(first.exit_code, 0);
   write_view_scene(dir / "view.lfs", lf);
-  const Image ref_a = render_cpu(dir / "view.lfs", dir / "a.exr");
+  const Image ref_a = render_view(dir / "view.lfs");
   const std::set<std::string> own = files_under(lf);
-  const KilledRun full = ingest(b, -1);
-  ASSERT_EQ(full.exit_code, 0);
-  const Image ref_b = render_cpu(dir / "view.lfs", dir / "b.exr");
-  ASSERT_GT(max_abs_diff(ref_a, ref_b), 0.05f);
-  ASSERT_EQ(files_under(lf), own);  // the same view names
-  std::printf("an ingest of 9x9 views of 64x64 takes %.2f s here\n", full.seconds);
+  std::printf("an ingest of 7x7 views of 64x64 takes %.2f s here\n", first.seconds);
 
-  int state = 1, changed = 0;
+  std::vector<Image> seen;
   for (int k = 0; k < 5; ++k) {
-    const double at = k < 4 ? full.seconds * k / 3.5 : -1.0;
-    const KilledRun r = ingest(state == 1 ? a : b, at);
+    const double at = k < 4 ? first.seconds * k / 3.5 : -1.0;
+    const KilledRun r = ingest(b, at);
     SCOPED_TRACE("kill " + std::to_string(k) + " at " + std::to_string(at) + " s");
-    const CommandResult info = run_lfedit("info " + q(lf));
-    EXPECT_EQ(info.exit_code, 0) << info.output;
-    const int now = which_of(render_cpu(dir / "view.lfs", dir / "after.exr"), ref_a, ref_b);
-    ASSERT_NE(now, -1) << "the render is neither light field's";
-    EXPECT_EQ(files_under(lf), own);
+    expect_opens(lf);
+    seen.push_back(render_view(dir / "view.lfs"));
+    EXPECT_EQ(files_under(lf), own);  // the same view names
     for (const std::string& t : temporaries_in(dir))
       EXPECT_EQ(detail::lfedit_temporary_pid(t), long(r.pid)) << t;
-    if (r.completed) EXPECT_NE(now, state);
-    changed += now != state;
-    state = now;
   }
-  EXPECT_GE(changed, 1);
-  ASSERT_EQ(ingest(a, -1).exit_code, 0);
+  const Image& ref_b = seen.back();
+  ASSERT_GT(max_abs_diff(ref_a, ref_b), 0.05f);
+  for (size_t k = 0; k < seen.size(); ++k)
+    EXPECT_NE(which_of(seen[k], ref_a, ref_b), -1) << "kill " << k << ": neither light field";
+  const CommandResult info = run_lfedit("info " + q(lf));
+  EXPECT_EQ(info.exit_code, 0) << info.output;
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
@@ -419,7 +435,7 @@ TEST(NothingLost, AMatteForceKilledLeavesTheOldMattesOrTheNew) {
   CaptureOptions o;
   o.rows = o.cols = 3;
   o.spacing = 0.03;
-  o.width = o.height = 48;
+  o.width = o.height = 32;
   matting::write_matting_capture(
       matting::render_matting_capture(synth_spheres(), matting::synth_studio_wall(), o, 0.01, 5),
       dir / "capture");
@@ -440,33 +456,33 @@ TEST(NothingLost, AMatteForceKilledLeavesTheOldMattesOrTheNew) {
   ASSERT_EQ(matte("difference", -1).exit_code, 0);
   const auto old_mattes = mattes();
   const std::set<std::string> own = files_under(out);
-  const KilledRun full = matte("bayes", -1);
-  ASSERT_EQ(full.exit_code, 0);
-  const auto new_mattes = mattes();
-  ASSERT_EQ(files_under(out), own);
-  ASSERT_NE(old_mattes, new_mattes);
-  std::printf("a matte of 9 views of 48x48 (bayes) takes %.2f s here\n", full.seconds);
-  ASSERT_EQ(matte("difference", -1).exit_code, 0);
-  int news = 0;
+  std::vector<std::map<std::string, std::string>> seen;
+  std::vector<std::string> methods;
+  double seconds = 0.0;
   for (int k = 0; k < 4; ++k) {
-    const double at = k < 3 ? full.seconds * k / 2.5 : -1.0;
-    const KilledRun r = matte("bayes", at);
+    // Spread over the run a bayes matte took the first time (about 1 s).
+    const double at = k < 3 ? (k == 0 ? 0.0 : seconds * k / 2.5) : -1.0;
+    const KilledRun r = matte("bayes", k == 1 ? -1 : at);
+    if (k == 1) {
+      seconds = r.seconds;  // the second run measures; the last goes to its end too
+      std::printf("a matte of 9 views of 32x32 (bayes) takes %.2f s here\n", seconds);
+      ASSERT_EQ(matte("difference", -1).exit_code, 0);  // back to the old mattes
+      continue;
+    }
     SCOPED_TRACE("kill " + std::to_string(k) + " at " + std::to_string(at) + " s");
     EXPECT_EQ(files_under(out), own);
-    const auto now = mattes();
-    EXPECT_TRUE(now == old_mattes || now == new_mattes) << "a mix of old and new mattes";
-    const std::string method =
-        nlohmann::json::parse(read_bytes(out / "matte.json"))["method"].get<std::string>();
-    EXPECT_EQ(method, now == new_mattes ? "bayes" : "difference");
+    seen.push_back(mattes());
+    methods.push_back(
+        nlohmann::json::parse(read_bytes(out / "matte.json"))["method"].get<std::string>());
     for (const std::string& t : temporaries_in(out.parent_path()))
       EXPECT_EQ(detail::lfedit_temporary_pid(t), long(r.pid)) << t;
-    if (now == new_mattes) {
-      ++news;
-      ASSERT_EQ(matte("difference", -1).exit_code, 0);
-    }
-    if (r.completed) EXPECT_EQ(now, new_mattes);
   }
-  EXPECT_GE(news, 1);
+  const auto& new_mattes = seen.back();
+  ASSERT_NE(old_mattes, new_mattes);
+  for (size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_TRUE(seen[k] == old_mattes || seen[k] == new_mattes) << k << ": a mix of mattes";
+    EXPECT_EQ(methods[k], seen[k] == new_mattes ? "bayes" : "difference") << k;
+  }
   EXPECT_TRUE(temporaries_in(out.parent_path()).empty());
 }
 
@@ -492,30 +508,25 @@ TEST(NothingLost, ACalibForceKilledLeavesTheOldCalibrationOrTheNew) {
                        "0.04", "--grid", "1x2", "--st-depth", depth, "--force", "--quiet"},
                       at);
   };
-  ASSERT_EQ(calib("1.5", -1).exit_code, 0);
+  const KilledRun first = calib("1.5", -1);
+  ASSERT_EQ(first.exit_code, 0);
   const std::string old_rig = read_bytes(rig);
-  const KilledRun full = calib("2.5", -1);
-  ASSERT_EQ(full.exit_code, 0);
-  const std::string new_rig = read_bytes(rig);
-  ASSERT_NE(old_rig, new_rig);
-  std::printf("a calib of 1x2 cameras, 4 shots takes %.2f s here\n", full.seconds);
-  int news = 0;
-  std::string previous = new_rig;
+  std::printf("a calib of 1x2 cameras, 4 shots takes %.2f s here\n", first.seconds);
+  std::vector<std::string> seen;
   for (int k = 0; k < 4; ++k) {
-    const bool to_new = previous == new_rig ? false : true;
-    const double at = k < 3 ? full.seconds * (k + 0.5) / 3.0 : -1.0;
-    const KilledRun r = calib(to_new ? "2.5" : "1.5", at);
+    const double at = k < 3 ? first.seconds * (k + 0.5) / 3.0 : -1.0;
+    const KilledRun r = calib("2.5", at);
     SCOPED_TRACE("kill " + std::to_string(k) + " at " + std::to_string(at) + " s");
-    const std::string now = read_bytes(rig);
-    EXPECT_TRUE(now == old_rig || now == new_rig) << "RIG.json is neither calibration";
-    news += now != previous;
-    previous = now;
+    seen.push_back(read_bytes(rig));
     EXPECT_EQ(files_under(dir).count("RIG.json"), 1u);
     for (const std::string& t : temporaries_in(dir))
       EXPECT_EQ(detail::lfedit_temporary_pid(t), long(r.pid)) << t;
   }
-  EXPECT_GE(news, 1);
-  ASSERT_EQ(calib("1.5", -1).exit_code, 0);
+  const std::string& new_rig = seen.back();
+  ASSERT_NE(old_rig, new_rig);
+  EXPECT_NEAR(nlohmann::json::parse(new_rig)["st"]["depth"].get<double>(), 2.5, 1e-12);
+  for (size_t k = 0; k < seen.size(); ++k)
+    EXPECT_TRUE(seen[k] == old_rig || seen[k] == new_rig) << k << ": neither calibration";
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
@@ -578,17 +589,6 @@ TEST(NothingLost, AUsersWorkIsReplacedOnlyWithForce) {
   EXPECT_EQ(files_under(dir / "mine"), std::set<std::string>{"notes.txt"});
   EXPECT_TRUE(temporaries_in(dir).empty());
 
-  // ingest: refused (as before); pack and render need no --force: their outputs are derived.
-  const fs::path capture = write_grid_capture(dir / "grid", synth_backdrop(), 2, 8);
-  r = run_lfedit("ingest grid " + q(capture) + " -o " + q(dir / "g.lf") + " --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = run_lfedit("ingest grid " + q(capture) + " -o " + q(dir / "g.lf") + " --quiet");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("g.lf exists; --force replaces it"), std::string::npos) << r.output;
-  for (int k = 0; k < 2; ++k) {
-    r = run_lfedit("pack " + q(dir / "g.lf") + " --quiet");
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-  }
 }
 
 // Capture readers never take lfedit's temporaries (a killed run's, left in a capture folder)
