@@ -101,8 +101,7 @@ int clear_stale(const fs::path& file, const fs::path* target) {
   const std::string name = file.filename().string();
   std::string backup(1, '.');
   if (target) backup.append(target->filename().string()).append(".old-");
-  if (target && starts_with(name, backup) &&
-      !fs::exists(fs::symlink_status(*target, ec))) {
+  if (target && starts_with(name, backup) && !fs::exists(fs::symlink_status(*target, ec))) {
     fs::rename(file, *target, ec);
     return ec ? 0 : 1;
   }

@@ -65,7 +65,9 @@ constexpr const char* kPackUsage =
     "  squish-range and squish-cluster within 1 dB of the best on a sample of the views' blocks\n"
     "  (stb-hq on the data measured so far); the slow fits only when named. Progress (views,\n"
     "  Mpix/s, time left) goes to stderr, a plain line every few seconds when it is not a\n"
-    "  terminal; --quiet silences it.\n";
+    "  terminal; --quiet silences it. Both files are written beside NAME.lf and renamed into\n"
+    "  it, the texture first: a pack killed at any moment leaves the old light field or the\n"
+    "  new one, whole. No --force: the texture is rebuilt from the views, never touched.\n";
 
 }  // namespace
 

@@ -266,8 +266,8 @@ MatteJobReport run_matte_job(const MatteJob& job) {
   if (out.has_parent_path()) {
     fs::create_directories(out.parent_path(), ec);
     if (ec)
-      throw Error(out.string() + ": cannot create the folder " + out.parent_path().string() +
-                  ": " + ec.message());
+      throw Error(out.string() + ": cannot create the folder " + out.parent_path().string() + ": " +
+                  ec.message());
   }
   const fs::path staging = detail::temp_sibling(out, /*keep_extension=*/false);
   fs::create_directory(staging, ec);

@@ -41,8 +41,7 @@ void check_lut_output(const std::filesystem::path& out, bool force) {
   // A table can take minutes to trace (4096^2 positions): an existing one is replaced only
   // with --force, refused before any work.
   std::error_code ec;
-  if (std::filesystem::is_directory(out, ec))
-    throw Error("-o " + out.string() + ": is a folder");
+  if (std::filesystem::is_directory(out, ec)) throw Error("-o " + out.string() + ": is a folder");
   if (!force && std::filesystem::exists(std::filesystem::symlink_status(out, ec)))
     throw Error(out.string() + " exists; --force replaces it");
 }

@@ -196,8 +196,10 @@ TEST(NothingLost, TemporaryNamesCarryTheProcessAndAreRecognised) {
   EXPECT_EQ(t.parent_path(), fs::path("out"));
   EXPECT_EQ(t.filename().string().rfind(".cotton.lf.texture.ktx2.tmp-" + pid + "-", 0), 0u) << t;
   EXPECT_EQ(detail::lfedit_temporary_pid(t.filename().string()), long(::getpid()));
-  EXPECT_EQ(detail::temp_beside("a/x.lf/", "views/r000_c000.png").filename().string().rfind(
-                ".x.lf.views.r000_c000.png.tmp-", 0),
+  EXPECT_EQ(detail::temp_beside("a/x.lf/", "views/r000_c000.png")
+                .filename()
+                .string()
+                .rfind(".x.lf.views.r000_c000.png.tmp-", 0),
             0u);
   EXPECT_EQ(detail::lfedit_temporary_pid(".view.tmp-123-4.png"), 123);
   EXPECT_EQ(detail::lfedit_temporary_pid(".x.lf.old-77-0"), 77);
@@ -297,6 +299,17 @@ TEST(NothingLost, TheNewTextureBesideTheOldManifestIsTheNewLightField) {
     EXPECT_EQ(info.exit_code, 0) << info.output;
     EXPECT_NE(info.output.find("bc1"), std::string::npos) << c.what << "\n" << info.output;
   }
+  // The GPU backend uploads the texture by the description taken (llvmpipe where there is no
+  // GPU): the same picture as from the light field with its own manifest.
+  if (gpu_description().find("GPU: none") == std::string::npos) {
+    write_view_scene(dir / "view.lfs", lf);
+    RenderOptions gpu;
+    gpu.width = gpu.height = 32;
+    gpu.quiet = true;
+    const Image interrupted = render_scene_file(dir / "view.lfs", gpu);
+    pack_lightfield(lf, bc1);
+    EXPECT_EQ(max_abs_diff(interrupted, render_scene_file(dir / "view.lfs", gpu)), 0.0f);
+  }
 
   // A texture that another light field's pack made (its manifest is not this one's) is not
   // taken for this light field's: its manifest's "texture" object stays in force.
@@ -377,9 +390,10 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
       EXPECT_TRUE(temps.empty());
     }
   }
-  std::printf("20 kills: %d left the old light field, %d the new one; %d left a temporary "
-              "beside it (texture %d, manifest %d)\n",
-              olds, news, with_temporaries, left["texture"], left["manifest"]);
+  std::printf(
+      "20 kills: %d left the old light field, %d the new one; %d left a temporary "
+      "beside it (texture %d, manifest %d)\n",
+      olds, news, with_temporaries, left["texture"], left["manifest"]);
   EXPECT_GE(olds, 1);
   EXPECT_GE(news, 1);
   EXPECT_GE(left["texture"], 1) << "no kill came while the texture was being written";
@@ -399,9 +413,8 @@ TEST(NothingLost, AnIngestForceKilledLeavesTheOldOrTheNewLightField) {
   const fs::path b = write_grid_capture(dir / "b", synth_backdrop(), 7, 64);
   const fs::path lf = dir / "lf.lf";
   auto ingest = [&](const fs::path& manifest, double at) {
-    return run_killed({"ingest", "grid", manifest.string(), "-o", lf.string(), "--force",
-                       "--quiet"},
-                      at);
+    return run_killed(
+        {"ingest", "grid", manifest.string(), "-o", lf.string(), "--force", "--quiet"}, at);
   };
   const KilledRun first = ingest(a, -1);
   ASSERT_EQ(first.exit_code, 0);
@@ -588,7 +601,6 @@ TEST(NothingLost, AUsersWorkIsReplacedOnlyWithForce) {
   EXPECT_NE(r.output.find("not a matte folder"), std::string::npos) << r.output;
   EXPECT_EQ(files_under(dir / "mine"), std::set<std::string>{"notes.txt"});
   EXPECT_TRUE(temporaries_in(dir).empty());
-
 }
 
 // Capture readers never take lfedit's temporaries (a killed run's, left in a capture folder)
