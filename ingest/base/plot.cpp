@@ -46,6 +46,7 @@ std::string gnuplot_png(const fs::path& png, const std::string& data, const std:
                         int width, int height) {
   if (!on_path("gnuplot")) return "plot skipped: gnuplot is not on PATH";
   const fs::path target = without_trailing_slash(png);
+  remove_stale_temporaries(target);  // what a killed plot left
   const fs::path data_file = temp_sibling(target, /*keep_extension=*/false).string() + ".dat";
   const fs::path script = temp_sibling(target, /*keep_extension=*/false).string() + ".gp";
   const fs::path tmp_png = temp_sibling(target, /*keep_extension=*/true);
