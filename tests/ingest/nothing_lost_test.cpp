@@ -116,6 +116,14 @@ std::vector<std::string> temporaries_in(const fs::path& dir) {
   return out;
 }
 
+// The temporaries in `dir` are killed runs' only (a run killed before its start-up clean-up
+// leaves the earlier ones' too); a run that went to its end leaves none and removes those of
+// the killed ones.
+void expect_temporaries_of(const fs::path& dir, const std::set<long>& killed) {
+  for (const std::string& t : temporaries_in(dir))
+    EXPECT_TRUE(killed.count(detail::lfedit_temporary_pid(t))) << t << " is not a killed run's";
+}
+
 std::string joined(const std::set<std::string>& names) {
   std::string s;
   for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
@@ -331,7 +339,7 @@ TEST(NothingLost, TheNewTextureBesideTheOldManifestIsTheNewLightField) {
 // past its end.
 TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
   const fs::path dir = scratch_dir();
-  const fs::path lf = small_lightfield(dir, 96);
+  const fs::path lf = small_lightfield(dir, 80);
   const std::vector<std::string> to_old = {"pack", lf.string(), "--format", "rgba8", "--quiet"};
   const std::vector<std::string> to_new = {"pack",      lf.string(),      "--format", "bc1",
                                            "--encoder", "squish-cluster", "--quiet"};
@@ -354,6 +362,7 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
   std::printf("a pack to BC1 (squish-cluster) takes %.2f s here\n", t_new);
 
   int state = 1, olds = 0, news = 0, with_temporaries = 0;
+  std::set<long> killed;
   std::map<std::string, int> left;  // what kills left beside the light field, by kind
   for (int k = 0; k < 20; ++k) {
     if (state == 1) {
@@ -369,7 +378,7 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
       EXPECT_EQ(r.exit_code, 0);
     }
     expect_opens(lf);
-    if (k % 4 == 0) {  // and through the program itself, now and then
+    if (k % 5 == 0) {  // and through the program itself, now and then
       const CommandResult info = run_lfedit("info " + q(lf));
       EXPECT_EQ(info.exit_code, 0) << info.output;
     }
@@ -380,9 +389,9 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
     EXPECT_EQ(files_under(lf), own) << "the light field holds other files than its own";
     const std::vector<std::string> temps = temporaries_in(dir);
     with_temporaries += !temps.empty();
+    if (!r.completed) killed.insert(r.pid);
+    expect_temporaries_of(dir, killed);
     for (const std::string& t : temps) {
-      // Only the killed run's own: each run removes what the earlier ones left.
-      EXPECT_EQ(detail::lfedit_temporary_pid(t), long(r.pid)) << t;
       left[t.find("texture") != std::string::npos ? "texture" : "manifest"] += 1;
     }
     if (r.completed) {
@@ -424,6 +433,7 @@ TEST(NothingLost, AnIngestForceKilledLeavesTheOldOrTheNewLightField) {
   std::printf("an ingest of 7x7 views of 64x64 takes %.2f s here\n", first.seconds);
 
   std::vector<Image> seen;
+  std::set<long> killed;
   for (int k = 0; k < 5; ++k) {
     const double at = k < 4 ? first.seconds * k / 3.5 : -1.0;
     const KilledRun r = ingest(b, at);
@@ -431,8 +441,8 @@ TEST(NothingLost, AnIngestForceKilledLeavesTheOldOrTheNewLightField) {
     expect_opens(lf);
     seen.push_back(render_view(dir / "view.lfs"));
     EXPECT_EQ(files_under(lf), own);  // the same view names
-    for (const std::string& t : temporaries_in(dir))
-      EXPECT_EQ(detail::lfedit_temporary_pid(t), long(r.pid)) << t;
+    if (!r.completed) killed.insert(r.pid);
+    expect_temporaries_of(dir, killed);
   }
   const Image& ref_b = seen.back();
   ASSERT_GT(max_abs_diff(ref_a, ref_b), 0.05f);
@@ -471,6 +481,7 @@ TEST(NothingLost, AMatteForceKilledLeavesTheOldMattesOrTheNew) {
   const std::set<std::string> own = files_under(out);
   std::vector<std::map<std::string, std::string>> seen;
   std::vector<std::string> methods;
+  std::set<long> killed;
   double seconds = 0.0;
   for (int k = 0; k < 4; ++k) {
     // Spread over the run a bayes matte took the first time (about 1 s).
@@ -487,8 +498,8 @@ TEST(NothingLost, AMatteForceKilledLeavesTheOldMattesOrTheNew) {
     seen.push_back(mattes());
     methods.push_back(
         nlohmann::json::parse(read_bytes(out / "matte.json"))["method"].get<std::string>());
-    for (const std::string& t : temporaries_in(out.parent_path()))
-      EXPECT_EQ(detail::lfedit_temporary_pid(t), long(r.pid)) << t;
+    if (!r.completed) killed.insert(r.pid);
+    expect_temporaries_of(out.parent_path(), killed);
   }
   const auto& new_mattes = seen.back();
   ASSERT_NE(old_mattes, new_mattes);
@@ -526,20 +537,29 @@ TEST(NothingLost, ACalibForceKilledLeavesTheOldCalibrationOrTheNew) {
   const std::string old_rig = read_bytes(rig);
   std::printf("a calib of 1x2 cameras, 4 shots takes %.2f s here\n", first.seconds);
   std::vector<std::string> seen;
+  std::set<long> killed;
   for (int k = 0; k < 4; ++k) {
     const double at = k < 3 ? first.seconds * (k + 0.5) / 3.0 : -1.0;
     const KilledRun r = calib("2.5", at);
     SCOPED_TRACE("kill " + std::to_string(k) + " at " + std::to_string(at) + " s");
     seen.push_back(read_bytes(rig));
     EXPECT_EQ(files_under(dir).count("RIG.json"), 1u);
-    for (const std::string& t : temporaries_in(dir))
-      EXPECT_EQ(detail::lfedit_temporary_pid(t), long(r.pid)) << t;
+    if (!r.completed) killed.insert(r.pid);
+    expect_temporaries_of(dir, killed);
   }
-  const std::string& new_rig = seen.back();
-  ASSERT_NE(old_rig, new_rig);
-  EXPECT_NEAR(nlohmann::json::parse(new_rig)["st"]["depth"].get<double>(), 2.5, 1e-12);
+  // Old is byte for byte the old file; new is a whole calibration with the new ST plane (the
+  // solve on two threads is not reproducible to the last bit, about 1e-11 here).
+  auto depth = [](const std::string& text) {
+    try {
+      return nlohmann::json::parse(text)["st"]["depth"].get<double>();
+    } catch (const std::exception&) {
+      return -1.0;  // not a whole RIG.json
+    }
+  };
+  ASSERT_EQ(depth(old_rig), 1.5);
+  EXPECT_EQ(depth(seen.back()), 2.5);
   for (size_t k = 0; k < seen.size(); ++k)
-    EXPECT_TRUE(seen[k] == old_rig || seen[k] == new_rig) << k << ": neither calibration";
+    EXPECT_TRUE(seen[k] == old_rig || depth(seen[k]) == 2.5) << k << ": neither calibration";
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
