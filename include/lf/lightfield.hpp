@@ -165,6 +165,9 @@ struct DiskReads {
 class LightField {
  public:
   // Reads and validates NAME.lf/lightfield.json. Views are not decoded until load_views().
+  // A texture.ktx2 that a killed `lfedit pack` put in place without its manifest (the texture
+  // carries the manifest it was packed with, and that describes these very views) is taken
+  // with its own description: info().texture is then the texture's, not lightfield.json's.
   static std::shared_ptr<LightField> open(const std::filesystem::path& dir);
   // The same, but the views always come from the view files, as if the light field were not
   // packed (info().texture is empty): what `lfedit pack` compresses, since packing a decoded

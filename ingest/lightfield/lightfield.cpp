@@ -293,7 +293,7 @@ std::optional<PackedTexture> texture_of_interrupted_pack(const fs::path& dir,
     if (manifest_to_json(a) != manifest_to_json(b)) return std::nullopt;
     if (info.texture && manifest_to_json(info) == manifest_to_json(packed)) return std::nullopt;
     return packed.texture;
-  } catch (const Error&) {
+  } catch (const std::exception&) {  // lf::Error, or a bad_alloc on a hostile file
     return std::nullopt;
   }
 }
