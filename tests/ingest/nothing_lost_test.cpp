@@ -391,9 +391,9 @@ TEST(NothingLost, APackKilledAtTwentyMomentsLeavesALightFieldThatRenders) {
     with_temporaries += !temps.empty();
     if (!r.completed) killed.insert(r.pid);
     expect_temporaries_of(dir, killed);
-    for (const std::string& t : temps) {
-      left[t.find("texture") != std::string::npos ? "texture" : "manifest"] += 1;
-    }
+    for (const std::string& t : temps)  // what this run was writing when it was killed
+      if (detail::lfedit_temporary_pid(t) == long(r.pid))
+        left[t.find("texture") != std::string::npos ? "texture" : "manifest"] += 1;
     if (r.completed) {
       EXPECT_EQ(state, 1);
       EXPECT_TRUE(temps.empty());
