@@ -165,6 +165,9 @@ struct DiskReads {
 class LightField {
  public:
   // Reads and validates NAME.lf/lightfield.json. Views are not decoded until load_views().
+  // A texture.ktx2 that a killed `lfedit pack` put in place without its manifest (the texture
+  // carries the manifest it was packed with, and that describes these very views) is taken
+  // with its own description: info().texture is then the texture's, not lightfield.json's.
   static std::shared_ptr<LightField> open(const std::filesystem::path& dir);
   // The same, but the views always come from the view files, as if the light field were not
   // packed (info().texture is empty): what `lfedit pack` compresses, since packing a decoded
@@ -238,6 +241,8 @@ class LightField {
 
 // Reads and validates a manifest; every error names the file and the JSON field.
 LightFieldInfo read_manifest(const std::filesystem::path& manifest_file);
+// The same on a manifest's text; `name_for_errors` stands for the file in messages.
+LightFieldInfo parse_manifest(const std::string& text, const std::string& name_for_errors);
 std::string manifest_to_json(const LightFieldInfo& info);
 
 // "view 7 (row 2, col 1)": how errors name a view of a light field.
