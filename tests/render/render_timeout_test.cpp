@@ -359,10 +359,11 @@ TEST(CliTimeout, GlslLoopWithoutEndExitsWithCodeOneTheMessageAndNoOutput) {
 TEST(CliTimeout, LongFiniteRenderWithATinyTimeoutStopsBetweenPasses) {
   const auto dir = scratch_dir();
   lightfield_on_disk(dir);
-  // 1024 x 1024 pixels of a slow GLSL body: 16 passes of 256 x 256 by default, each about 0.1 s
-  // on llvmpipe (2 cores), far less than the watchdog's grace (1 s): the render stops between
-  // two passes. Start-up takes some 0.4 s of the second.
-  const std::string text = std::string(kDiskDecl) + slow_apply(40) +
+  // 1024 x 1024 pixels of a slow GLSL body: 16 passes of 256 x 256 by default, each about 0.2 s
+  // on llvmpipe (2 cores, quiet), less than the watchdog's grace (1 s), and some 3 s in all: the
+  // render stops between two passes, before the last has begun or before it has started the
+  // one after it. Start-up takes some 0.4 s of the second.
+  const std::string text = std::string(kDiskDecl) + slow_apply(120) +
                            "render apply(slow, project((0.01, 0, 0), st, S), project(S))\n";
   const auto scene = write_file(dir / "slow.lfs", text);
   const auto out = dir / "out.png";
@@ -377,7 +378,7 @@ TEST(CliTimeout, LongFiniteRenderWithATinyTimeoutStopsBetweenPasses) {
       std::regex(R"(slow\.lfs: render did not finish within 1 s \(pass ([0-9]+) of 16\); )"
                  R"(a GLSL body may loop without end)")))
       << r.output;
-  EXPECT_LT(std::stoi(m[1]), 16) << r.output;
+  EXPECT_LE(std::stoi(m[1]), 16) << r.output;  // pass K had not started
   std::printf("[ stopped  ] before pass %s of 16, %.2f s in all\n", m[1].str().c_str(), r.seconds);
   EXPECT_LT(r.seconds, 10.0);
   EXPECT_FALSE(std::filesystem::exists(out));
