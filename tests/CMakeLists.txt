@@ -137,3 +137,12 @@ target_link_libraries(test_figures PRIVATE
   lf_demo_figures lf_render lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_figures lfedit)
 gtest_discover_tests(test_figures DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+
+# The bad-input corpus (issue 13): each case breaks one synthetic input, runs lfedit on it as a
+# child process and checks the exit, the error line, that nothing is left behind, the time and
+# the peak memory (tests/README.md lists the cases and their messages).
+add_executable(test_bad_input bad_input/bad_input_test.cpp bad_input/bad_input_fixtures.cpp)
+target_link_libraries(test_bad_input PRIVATE
+  lf_pack lf_lightfield OpenImageIO::OpenImageIO lf_test_support GTest::gtest_main lf_warnings)
+add_dependencies(test_bad_input lfedit)
+gtest_discover_tests(test_bad_input DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")

@@ -15,6 +15,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 
 #include "files.hpp"
@@ -83,6 +84,56 @@ std::string lower_extension(const fs::path& file) {
   return ext;
 }
 
+// A PNG whose chunks run past the end of the file, or that ends before IEND: what a half-copied
+// file looks like. Found by walking the chunk headers (a few reads) before libpng decodes it,
+// which would print its own text on stderr and fail with it. "" when the chunks are whole (or
+// the file is no PNG: the decoder says what it is).
+std::string png_truncation(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char sig[8];
+  if (!in.read(sig, 8) || std::memcmp(sig, "\x89PNG\r\n\x1a\n", 8) != 0) return "";
+  std::error_code ec;
+  const uint64_t size = fs::file_size(file, ec);
+  if (ec) return "";
+  uint64_t at = 8;
+  while (true) {
+    unsigned char head[8];
+    in.seekg(std::streamoff(at));
+    if (at + 8 > size || !in.read(reinterpret_cast<char*>(head), 8))
+      return "the file is truncated: it ends at byte " + std::to_string(size) +
+             " without the PNG's IEND chunk";
+    const uint64_t length = uint64_t(head[0]) << 24 | uint64_t(head[1]) << 16 |
+                            uint64_t(head[2]) << 8 | uint64_t(head[3]);
+    const std::string type(reinterpret_cast<const char*>(head) + 4, 4);
+    const uint64_t end = at + 12 + length;  // length, type, data, CRC
+    if (end > size)
+      return "the file is truncated: its " + type + " chunk at byte " + std::to_string(at) +
+             " needs " + std::to_string(end) + " bytes but the file has " + std::to_string(size);
+    if (type == "IEND") return "";
+    at = end;
+  }
+}
+
+// Why `file` cannot be an image before any decoder sees it ("" when it may be): missing, a
+// dangling symbolic link or a loop of them, a folder, or empty.
+std::string unreadable_reason(const fs::path& file) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(file, ec);
+  if (ec && ec.value() == ELOOP) return "a loop of symbolic links";
+  if (ec || !fs::exists(st)) {
+    std::error_code lec;
+    if (fs::is_symlink(fs::symlink_status(file, lec))) {
+      const fs::path target = fs::read_symlink(file, lec);
+      return "a symbolic link to " + target.string() + ", which does not exist";
+    }
+    return "no such file";
+  }
+  if (fs::is_directory(st)) return "it is a folder";
+  if (fs::is_regular_file(st) && fs::file_size(file, ec) == 0 && !ec)
+    return "the file is empty (0 bytes)";
+  return png_truncation(file);
+}
+
 bool is_floating(const OIIO::TypeDesc& t) {
   return t.basetype == OIIO::TypeDesc::HALF || t.basetype == OIIO::TypeDesc::FLOAT ||
          t.basetype == OIIO::TypeDesc::DOUBLE;
@@ -101,9 +152,7 @@ uint8_t linear_to_srgb8(float linear) {
 Image read_image(const fs::path& file, const ReadOptions& options) {
   const std::string name = file.string();
   auto fail = [&](const std::string& why) { return Error(name + ": cannot read image: " + why); };
-  std::error_code ec;
-  if (!fs::exists(file, ec)) throw fail("no such file");
-  if (fs::is_directory(file, ec)) throw fail("it is a folder");
+  if (const std::string why = unreadable_reason(file); !why.empty()) throw fail(why);
 
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
@@ -214,9 +263,7 @@ bool is_image_file(const fs::path& file) {
 ImageHeader read_image_header(const fs::path& file) {
   const std::string name = file.string();
   auto fail = [&](const std::string& why) { return Error(name + ": cannot read image: " + why); };
-  std::error_code ec;
-  if (!fs::exists(file, ec)) throw fail("no such file");
-  if (fs::is_directory(file, ec)) throw fail("it is a folder");
+  if (const std::string why = unreadable_reason(file); !why.empty()) throw fail(why);
   auto in = OIIO::ImageInput::open(name);
   if (!in) throw fail(one_line(OIIO::geterror()));
   const OIIO::ImageSpec& spec = in->spec();
@@ -232,8 +279,9 @@ void rename_into_place(const fs::path& tmp, const fs::path& file) {
   std::error_code ec;
   fs::rename(tmp, file, ec);
   if (ec) {
+    const std::string why = ec.message();  // before remove() overwrites ec
     fs::remove(tmp, ec);
-    throw Error(file.string() + ": cannot write: " + ec.message());
+    throw Error(file.string() + ": cannot write: " + why);
   }
 }
 
@@ -257,7 +305,20 @@ void write_image(const fs::path& file, const Image& image, const WriteOptions& o
                 "-bit PNG asked for; 8 or 16");
   }
   const bool sixteen = tiff || (ext == ".png" && options.png_bits == 16);
+  std::error_code dir_ec;
+  if (fs::is_directory(file, dir_ec)) throw Error(name + ": cannot write image: it is a folder");
   const fs::path tmp = detail::temp_sibling(file, /*keep_extension=*/true);
+  // Whether the folder takes a new file, asked of the system first: the encoder's own message
+  // would name the temporary file instead of the folder and the reason.
+  if (const int probe = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+      probe < 0) {
+    const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
+    throw Error(name + ": cannot write image: cannot create a file in " + folder.string() + ": " +
+                std::strerror(errno));
+  } else {
+    ::close(probe);
+    ::unlink(tmp.c_str());
+  }
   auto out = OIIO::ImageOutput::create(tmp.string());
   if (!out) throw Error(name + ": cannot write image: " + one_line(OIIO::geterror()));
 

@@ -5,6 +5,35 @@
 
 namespace lf {
 
+namespace {
+
+// "at line 7, column 15" of the byte offset `at` (0-based) in `text`.
+std::string place(const std::string& text, size_t at) {
+  const size_t line = 1 + size_t(std::count(text.begin(), text.begin() + long(at), '\n'));
+  const size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
+  const size_t column = line_start == std::string::npos || at == 0 ? at + 1 : at - line_start;
+  return "at line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// The non-JSON number a hand-edited file may hold (NaN, Infinity, -inf, ...) starting at or
+// just before the parser's last byte, or "".
+std::string non_finite_word(const std::string& text, size_t byte, size_t* start) {
+  static const char* const words[] = {"-Infinity", "Infinity", "-inf", "inf", "NaN", "nan",
+                                      "-NaN",      "-nan"};
+  for (size_t back = 0; back < 2 && back + 1 <= byte; ++back) {
+    const size_t at = byte - 1 - back;
+    for (const char* w : words) {
+      const std::string word(w);
+      if (text.compare(at, word.size(), word) != 0) continue;
+      *start = at;
+      return word;
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
 std::string json_error_text(const std::string& text, const std::string& what, size_t byte) {
   std::string why = what;
   if (const size_t close = why.find("] ");
@@ -18,11 +47,15 @@ std::string json_error_text(const std::string& text, const std::string& what, si
     const std::string what_is =
         "the number " + number + " does not fit a double (JSON numbers must be finite)";
     if (at == std::string::npos) return what_is;
-    const size_t line = 1 + size_t(std::count(text.begin(), text.begin() + long(at), '\n'));
-    const size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
-    const size_t column = line_start == std::string::npos || at == 0 ? at + 1 : at - line_start;
-    return "at line " + std::to_string(line) + ", column " + std::to_string(column) + ": " +
-           what_is;
+    return place(text, at) + ": " + what_is;
+  }
+  // A hand-edited NaN or Infinity, which JSON does not have: said so, at its place, instead of
+  // the parser's "invalid literal".
+  size_t start = 0;
+  if (byte > 0 && byte <= text.size() && why.rfind("parse error", 0) == 0) {
+    if (const std::string word = non_finite_word(text, byte, &start); !word.empty())
+      return place(text, start) + ": " + word +
+             " is not a JSON number (JSON numbers must be finite; write a finite value)";
   }
   return "at byte " + std::to_string(byte) + ": " + why;
 }

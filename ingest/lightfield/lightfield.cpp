@@ -215,6 +215,12 @@ void LightFieldInfo::validate(const std::string& where) const {
     fail("view_size: width and height must be at least 1, got " + std::to_string(width) + "x" +
          std::to_string(height));
   }
+  if (width > kMaxImageSide || height > kMaxImageSide ||
+      size_t(width) * size_t(height) > kMaxImagePixels) {
+    fail("view_size: " + std::to_string(width) + "x" + std::to_string(height) +
+         " is larger than lfedit reads (views of at most " + std::to_string(kMaxImageSide) +
+         " texels a side and " + std::to_string(kMaxImagePixels) + " in all)");
+  }
   check_rect(where, "uv", uv);
   check_rect(where, "st", st);
   const size_t expected = size_t(rows) * size_t(cols);

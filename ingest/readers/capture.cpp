@@ -1,6 +1,7 @@
 #include "capture.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -101,6 +102,16 @@ LightFieldInfo grid_geometry(int rows, int cols, const GridPositions& positions,
   return info;
 }
 
+std::string broken_link(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_symlink(fs::symlink_status(file, ec))) return "";
+  (void)fs::status(file, ec);
+  if (ec && ec.value() == ELOOP) return "a loop of symbolic links";
+  if (!fs::exists(file, ec))
+    return "a symbolic link to " + fs::read_symlink(file, ec).string() + ", which does not exist";
+  return "";
+}
+
 Image read_view(const fs::path& file, const ReadOptions& read, const fs::path& matte_file) {
   if (matte_file.empty()) return read_image(file, read);
   ReadOptions colour = read;
@@ -123,6 +134,37 @@ Image read_view(const fs::path& file, const ReadOptions& read, const fs::path& m
   return view;
 }
 
+namespace {
+
+// A view's texels must be what the light field stores: linear views go to half-float EXR (0 to
+// 65504), sRGB views to 8 bits (0 to 1), alpha is a coverage (0 to 1). Wider files (16-bit, float)
+// within that are converted; a value outside it (a float view holding negative light, or more
+// than its storage holds) is refused by its file and pixel rather than clipped.
+void check_view_range(const fs::path& file, const Image& view, ColorSpace space) {
+  const float colour_top = space == ColorSpace::Srgb ? 1.0f : 65504.0f;
+  const size_t width = size_t(std::max(view.width, 1));
+  for (size_t i = 0; i < view.pixels.size(); ++i) {
+    for (int c = 0; c < 4; ++c) {
+      const float v = view.pixels[i][c];
+      const float top = c == 3 ? 1.0f : colour_top;
+      if (v >= 0.0f && v <= top * (1.0f + 1e-5f)) continue;
+      char value[32];
+      std::snprintf(value, sizeof value, "%g", double(v));
+      const std::string range = c == 3 ? "alpha is a coverage from 0 to 1"
+                                : space == ColorSpace::Srgb
+                                    ? "an sRGB light field holds colours from 0 to 1 (8-bit "
+                                      "views); a linear one (color_space linear) keeps more"
+                                    : "a linear light field holds colours from 0 to 65504 "
+                                      "(half-float views)";
+      throw Error(file.string() + ": pixel (" + std::to_string(i % width) + ", " +
+                  std::to_string(i / width) + ") channel " + "RGBA"[c] + " is " + value +
+                  ", outside what the view can be: " + range);
+    }
+  }
+}
+
+}  // namespace
+
 LightFieldInfo write_capture(const fs::path& out, LightFieldInfo info,
                              const std::vector<fs::path>& files, const ReadOptions& read,
                              const fs::path& alpha_dir, bool quiet) {
@@ -131,8 +173,10 @@ LightFieldInfo write_capture(const fs::path& out, LightFieldInfo info,
   std::vector<fs::path> mattes;
   for (size_t i = 0; i < files.size(); ++i) {
     if (!fs::is_regular_file(files[i], ec)) {
+      const std::string link = broken_link(files[i]);
       throw Error(files[i].string() + ": missing view (row " + std::to_string(info.views[i].row) +
-                  ", col " + std::to_string(info.views[i].col) + ")");
+                  ", col " + std::to_string(info.views[i].col) + ")" +
+                  (link.empty() ? "" : ": " + link));
     }
     if (!alpha_dir.empty()) {
       mattes.push_back(alpha_dir / files[i].filename());
@@ -141,7 +185,9 @@ LightFieldInfo write_capture(const fs::path& out, LightFieldInfo info,
     }
   }
   auto load = [&](size_t i) {
-    return read_view(files[i], read, alpha_dir.empty() ? fs::path() : mattes[i]);
+    Image view = read_view(files[i], read, alpha_dir.empty() ? fs::path() : mattes[i]);
+    check_view_range(files[i], view, info.color_space);
+    return view;
   };
   // The first view is decoded twice (here for its size, later by a worker): a small price for
   // keeping only a few views in memory.

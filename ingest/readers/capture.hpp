@@ -48,6 +48,10 @@ LightFieldInfo grid_geometry(int rows, int cols, const GridPositions& positions,
                              double fallback_spacing, const StPlane& st, int width, int height,
                              const std::string& where);
 
+// What is wrong with `file` when it is a symbolic link that leads nowhere: "a symbolic link to
+// T, which does not exist" or "a loop of symbolic links"; "" otherwise.
+std::string broken_link(const std::filesystem::path& file);
+
 // Reads one view, premultiplied linear. With a non-empty `matte_file` the colour is read as
 // opaque and its alpha is the matte's red channel read linearly (coverage 0..1).
 Image read_view(const std::filesystem::path& file, const ReadOptions& read,

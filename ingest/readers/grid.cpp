@@ -231,8 +231,10 @@ void check_named_files(const JsonFields& f, const char* field, const std::vector
     for (size_t i = 0; i < check.missing.size() && i < 20; ++i) {
       const size_t k =
           size_t(std::find(files.begin(), files.end(), check.missing[i]) - files.begin());
+      const std::string link = detail::broken_link(check.missing[i]);
       list += (i ? ", " : "") + check.missing[i].filename().string() + " (row " +
-              std::to_string(k / size_t(cols)) + ", col " + std::to_string(k % size_t(cols)) + ")";
+              std::to_string(k / size_t(cols)) + ", col " + std::to_string(k % size_t(cols)) +
+              (link.empty() ? "" : ": " + link) + ")";
     }
     if (check.missing.size() > 20)
       list += " and " + std::to_string(check.missing.size() - 20) + " more";

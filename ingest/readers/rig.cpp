@@ -407,7 +407,10 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
   const json& size = f.object(root, "", "view_size");
   const int full_w = f.integer(f.field(size, "view_size", "width"), "view_size.width", 1);
   const int full_h = f.integer(f.field(size, "view_size", "height"), "view_size.height", 1);
-  if (int64_t(full_w) * full_h > (int64_t(1) << 28)) f.fail("view_size", "too large");
+  if (int64_t(full_w) * full_h > (int64_t(1) << 28))
+    f.fail("view_size", std::to_string(full_w) + "x" + std::to_string(full_h) + " is " +
+                            std::to_string(int64_t(full_w) * full_h) +
+                            " texels a view, more than the 268435456 (2^28) lfedit rectifies");
   int filter = cv::INTER_LANCZOS4;
   if (f.has(root, "filter")) {
     const std::string name = f.string(root["filter"], "filter");

@@ -43,7 +43,14 @@ std::vector<StanfordView> list_views(const fs::path& dir, std::vector<std::strin
   for (const auto& e : fs::directory_iterator(dir)) {
     std::smatch m;
     const std::string name = e.path().filename().string();
-    if (!e.is_regular_file()) continue;
+    std::error_code ec;
+    if (!e.is_regular_file(ec)) {
+      // A view's name on a link that leads nowhere is a view that cannot be read, not a hole.
+      if (const std::string link = detail::broken_link(e.path());
+          !link.empty() && std::regex_match(name, m, kName))
+        throw Error(e.path().string() + ": " + link);
+      continue;
+    }
     if (!std::regex_match(name, m, kName)) {
       if (is_image_file(e.path())) other->push_back(name);
       continue;

@@ -13,6 +13,7 @@
 #include "field_program.hpp"
 #include "lf/error.hpp"
 #include "lf/render.hpp"
+#include "memory_budget.hpp"
 #include "parallel.hpp"
 
 namespace lf {
@@ -531,9 +532,14 @@ void reject_cpu_unsupported(const EvalContext& cx, const Node& render) {
 }  // namespace detail
 
 void RenderOptions::check() const {
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
   if (width < 1 || height < 1 || width > 65536 || height > 65536)
-    throw Error("render size must be between 1x1 and 65536x65536, got " + std::to_string(width) +
-                "x" + std::to_string(height));
+    throw Error("render size must be between 1x1 and 65536x65536, got " + size);
+  // The output image alone is float RGBA on either backend (the GPU's frame is read back into
+  // one): refused here, before any view is read, when even that cannot be held.
+  check_memory("--size " + size, uint64_t(width) * uint64_t(height) * sizeof(Rgba),
+               "the output image, " + std::to_string(sizeof(Rgba)) + " bytes a pixel",
+               "render a smaller --size");
 }
 
 }  // namespace lf

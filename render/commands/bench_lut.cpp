@@ -217,6 +217,14 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     throw Error("bench lut: unexpected argument '" + args.positional()[0] + "'");
   int w = 256, h = 256;
   if (const auto s = args.value("--size")) parse_size(*s, "--size", &w, &h);
+  {
+    // The size's range and its images' memory, before any work (an absurd --size was a
+    // std::bad_alloc).
+    RenderOptions size;
+    size.width = w;
+    size.height = h;
+    size.check();
+  }
   const std::vector<Resolution> sizes = parse_sizes(args.value("--sizes").value_or(
       "8,12,16,24,32,48,64x16,16x64,96x8,96x10,96x12,128x12,160x16"));
   const bool quiet = args.flag("--quiet");

@@ -36,8 +36,14 @@ void check_lut_output(const std::filesystem::path& out) {
   if (out.extension() != ".lut")
     throw Error("-o " + out.string() + ": a ray table is written as FILE.lut");
   const auto parent = out.parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent))
+  std::error_code ec;
+  if (!parent.empty() && std::filesystem::exists(parent, ec) &&
+      !std::filesystem::is_directory(parent, ec))
+    throw Error("-o " + out.string() + ": " + parent.string() + " is a file, not a folder");
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw Error("-o " + out.string() + ": the folder " + parent.string() + " does not exist");
+  if (std::filesystem::is_directory(out, ec))
+    throw Error("-o " + out.string() + ": is a folder; -o names the table file to write");
 }
 
 std::string vec_text(const Vec3& v) {

@@ -22,8 +22,14 @@ void check_output_name(const std::filesystem::path& out) {
     throw Error(out.string() + ": unsupported output format '" + ext +
                 "': use .png (sRGB), .exr (linear) or .tif");
   auto parent = out.parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent))
+  std::error_code ec;
+  if (!parent.empty() && std::filesystem::exists(parent, ec) &&
+      !std::filesystem::is_directory(parent, ec))
+    throw Error(out.string() + ": " + parent.string() + " is a file, not a folder");
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw Error(out.string() + ": the folder " + parent.string() + " does not exist");
+  if (std::filesystem::is_directory(out, ec))
+    throw Error(out.string() + ": is a folder; -o names the image file to write");
 }
 
 constexpr const char* kRenderUsage =

@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "lf/error.hpp"
 #include "lf/image.hpp"
@@ -25,6 +27,28 @@ struct CommandResult {
 };
 // Runs the built lfedit with `args` (a shell-quoted string) and captures its output.
 CommandResult run_lfedit(const std::string& args);
+
+// How a child process ended, with its output kept apart and what it cost.
+struct ProcessResult {
+  bool exited = false;  // it returned from main or called exit (not ended by a signal)
+  int exit_code = -1;   // when exited
+  int signal = 0;       // the signal that ended it, when not exited
+  bool timed_out = false;  // killed (SIGKILL) by run_process after its time limit
+  std::string out, err;    // stdout, stderr
+  double wall_s = 0.0;     // from spawn to reaping
+  // ru_maxrss from wait4, in bytes. Linux carries the parent's high-water mark into the child
+  // at fork and exec, so this is an upper bound on the child's own peak (this test process is
+  // small); peak_bytes is the child's own VmHWM where lfedit wrote it (LFEDIT_PEAK_FILE), else 0.
+  uint64_t maxrss_bytes = 0;
+  uint64_t peak_bytes = 0;
+  // "exit 1", "signal 11 (Segmentation fault)", "killed after 60 s": for failure messages.
+  std::string how() const;
+};
+// Runs the built lfedit with `args` (one argument each, no shell) by posix_spawn, reading its
+// stdout and stderr apart and reaping it with wait4; SIGKILL after `timeout_s`. `env` adds
+// NAME=VALUE entries to this process's environment for the child alone.
+ProcessResult run_lfedit_argv(const std::vector<std::string>& args, double timeout_s = 60.0,
+                              const std::vector<std::string>& env = {});
 
 // Largest absolute difference over all channels.
 float max_abs_diff(const Image& a, const Image& b);
