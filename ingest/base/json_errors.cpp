@@ -18,9 +18,12 @@ std::string place(const std::string& text, size_t at) {
 // The non-JSON number a hand-edited file may hold (NaN, Infinity, -inf, ...) starting at or
 // just before the parser's last byte, or "".
 std::string non_finite_word(const std::string& text, size_t byte, size_t* start) {
-  static const char* const words[] = {"-Infinity", "Infinity", "-inf", "inf", "NaN", "nan",
-                                      "-NaN",      "-nan"};
-  for (size_t back = 0; back < 2 && back + 1 <= byte; ++back) {
+  static const char* const words[] = {"-Infinity", "Infinity", "-inf", "inf",
+                                      "NaN",       "nan",      "-NaN", "-nan"};
+  // The parser stops on the word's first letter, or on the letter after its sign: the sign
+  // first, so that -Infinity is not taken for Infinity.
+  for (size_t back : {size_t(1), size_t(0)}) {
+    if (back + 1 > byte) continue;
     const size_t at = byte - 1 - back;
     for (const char* w : words) {
       const std::string word(w);
@@ -57,6 +60,11 @@ std::string json_error_text(const std::string& text, const std::string& what, si
       return place(text, start) + ": " + word +
              " is not a JSON number (JSON numbers must be finite; write a finite value)";
   }
+  // A file cut short (a half-copied or half-written manifest): said in words, with its place.
+  if (why.find("unexpected end of input") != std::string::npos && byte > 0 &&
+      byte <= text.size() + 1)
+    return "at byte " + std::to_string(byte) + " (" + place(text, byte - 1).substr(3) +
+           "): the file ends before its JSON is complete (is it cut short?)";
   return "at byte " + std::to_string(byte) + ": " + why;
 }
 

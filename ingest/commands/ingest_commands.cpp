@@ -206,7 +206,9 @@ int run_info_lightfield(const std::vector<std::string>& argv) {
   const auto lf = LightField::open(dir);
   // A packed texture's header and index are read and checked against the manifest (no layer
   // is read): a corrupt texture.ktx2 is named here rather than at the first render.
-  if (lf->packed()) lf->read_packed_layers({}, [](int, const std::vector<uint8_t>&) {}, false);
+  if (lf->packed())
+    lf->read_packed_layers(
+        {}, [](int, const std::vector<uint8_t>&) {}, false);
   std::cout << describe_lightfield(*lf);
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -273,8 +274,15 @@ std::string view_file_name(int row, int col, ColorSpace color_space) {
 std::shared_ptr<LightField> LightField::open(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
+    const bool loop = ec.value() == ELOOP;
+    const bool dangling = !loop && fs::is_symlink(fs::symlink_status(dir, ec));
     throw Error(dir.string() + ": not a light field folder (" +
-                (fs::exists(dir, ec) ? "it is a file" : "no such folder") + ")");
+                (loop       ? "a loop of symbolic links"
+                 : dangling ? "a symbolic link to " + fs::read_symlink(dir, ec).string() +
+                                  ", which does not exist"
+                 : fs::exists(dir, ec) ? "it is a file"
+                                       : "no such folder") +
+                ")");
   }
   const fs::path manifest = dir / "lightfield.json";
   if (!fs::exists(manifest, ec)) {

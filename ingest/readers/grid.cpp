@@ -278,7 +278,10 @@ LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
     const json& grid = f.object(root, "", "grid");
     rows = f.integer(f.field(grid, "grid", "rows"), "grid.rows", 1);
     cols = f.integer(f.field(grid, "grid", "cols"), "grid.cols", 1);
-    if (int64_t(rows) * cols > 1 << 20) f.fail("grid", "more than 2^20 views");
+    if (int64_t(rows) * cols > 1 << 20)
+      f.fail("grid", std::to_string(rows) + "x" + std::to_string(cols) + " is " +
+                         std::to_string(int64_t(rows) * cols) +
+                         " views, more than the 2^20 (1048576) lfedit takes");
   }
   const Axes axes = read_axes(f, root);
 

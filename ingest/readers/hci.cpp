@@ -95,8 +95,10 @@ HciConfig parse_hci_config(const fs::path& cfg) {
   auto count = [&](const char* key) -> std::optional<int> {
     const auto v = positive(key);
     if (!v) return std::nullopt;
-    if (v->first != std::floor(v->first) || v->first > 1e6)
+    if (v->first != std::floor(v->first))
       throw Error(v->second + ": expected a whole number, got " + values[key].text);
+    if (v->first > 1e6)
+      throw Error(v->second + ": expected at most 1000000, got " + values[key].text);
     return int(v->first);
   };
 

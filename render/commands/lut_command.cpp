@@ -9,6 +9,7 @@
 #include "args.hpp"
 #include "lf/error.hpp"
 #include "lf/raytable.hpp"
+#include "memory_budget.hpp"
 #include "parallel.hpp"
 #include "render_commands.hpp"
 
@@ -109,6 +110,13 @@ int run_lut(const std::vector<std::string>& argv) {
   const std::string out = args.need_value("-o");
   check_lut_output(out);
   o.check();  // before any work: a bad option writes nothing
+  // Within the format's limit but maybe not within this machine: the table is built in memory.
+  const uint64_t table_bytes = uint64_t(o.position_resolution) * o.position_resolution *
+                               o.slope_resolution * o.slope_resolution * kRayTableFloatsPerNode *
+                               sizeof(float);
+  check_memory("--resolution " + std::to_string(o.position_resolution) + "," +
+                   std::to_string(o.slope_resolution),
+               table_bytes, "the ray table, built in memory", "use a lower --resolution");
 
   const bool quiet = args.flag("--quiet");
   const auto t0 = std::chrono::steady_clock::now();

@@ -66,7 +66,8 @@ fs::path write_grid_capture(const fs::path& dir, const Capture& cap, const std::
   const std::string space = ext == "exr" ? "linear" : "srgb";
   write_text_file(dir / "capture.json", R"({
   "format": "lfedit-grid",
-  "images": "views/img_{row:02}_{col:02}.)" + ext + R"(",
+  "images": "views/img_{row:02}_{col:02}.)" +
+                                            ext + R"(",
   "grid": {"rows": )" + std::to_string(cap.info.rows) +
                                             R"(, "cols": )" + std::to_string(cap.info.cols) +
                                             R"(},
@@ -88,14 +89,14 @@ std::string hci_view_name(int index) {
 fs::path write_hci_capture(const fs::path& dir, const Capture& cap) {
   const fs::path scene = dir / "scene";
   fs::create_directories(scene);
-  write_text_file(scene / "parameters.cfg",
-                  "[intrinsics]\nfocal_length_mm = 50.0\nimage_resolution_x_px = " +
-                      std::to_string(cap.info.width) +
-                      "\nimage_resolution_y_px = " + std::to_string(cap.info.height) +
-                      "\nsensor_size_mm = 36.0\n\n[extrinsics]\nnum_cams_x = " +
-                      std::to_string(cap.info.cols) + "\nnum_cams_y = " +
-                      std::to_string(cap.info.rows) +
-                      "\nbaseline_mm = 10.0\nfocus_distance_m = 2.0\n");
+  write_text_file(
+      scene / "parameters.cfg",
+      "[intrinsics]\nfocal_length_mm = 50.0\nimage_resolution_x_px = " +
+          std::to_string(cap.info.width) +
+          "\nimage_resolution_y_px = " + std::to_string(cap.info.height) +
+          "\nsensor_size_mm = 36.0\n\n[extrinsics]\nnum_cams_x = " + std::to_string(cap.info.cols) +
+          "\nnum_cams_y = " + std::to_string(cap.info.rows) +
+          "\nbaseline_mm = 10.0\nfocus_distance_m = 2.0\n");
   for (int v = 0; v < cap.info.view_count(); ++v)
     write_image(scene / hci_view_name(v), cap.views[size_t(v)]);
   return scene;
@@ -131,14 +132,14 @@ RigFiles write_rig_capture(const fs::path& dir, const Capture& cap) {
                   v ? ",\n    " : "", name.c_str(), name.c_str(), view.row, view.col, eye.x, eye.y);
     cameras += text;
   }
-  write_text_file(rf.rig, "{\"format\": \"lfedit-rig\", \"grid\": {\"rows\": " +
-                              std::to_string(cap.info.rows) +
-                              ", \"cols\": " + std::to_string(cap.info.cols) +
-                              "},\n  \"st\": {\"depth\": 1.0, \"half_width\": 0.5, "
-                              "\"half_height\": 0.375},\n  \"view_size\": {\"width\": " +
-                              std::to_string(cap.info.width) +
-                              ", \"height\": " + std::to_string(cap.info.height) +
-                              "},\n  \"cameras\": [\n    " + cameras + "]}\n");
+  write_text_file(
+      rf.rig, "{\"format\": \"lfedit-rig\", \"grid\": {\"rows\": " + std::to_string(cap.info.rows) +
+                  ", \"cols\": " + std::to_string(cap.info.cols) +
+                  "},\n  \"st\": {\"depth\": 1.0, \"half_width\": 0.5, "
+                  "\"half_height\": 0.375},\n  \"view_size\": {\"width\": " +
+                  std::to_string(cap.info.width) +
+                  ", \"height\": " + std::to_string(cap.info.height) +
+                  "},\n  \"cameras\": [\n    " + cameras + "]}\n");
   return rf;
 }
 
@@ -223,7 +224,8 @@ void write_float_exr(const fs::path& file, int w, int h, float (*value)(int x, i
   std::vector<float> pixels(size_t(w) * size_t(h) * 3);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      for (int c = 0; c < 3; ++c) pixels[(size_t(y) * size_t(w) + size_t(x)) * 3 + size_t(c)] = value(x, y, c);
+      for (int c = 0; c < 3; ++c)
+        pixels[(size_t(y) * size_t(w) + size_t(x)) * 3 + size_t(c)] = value(x, y, c);
   auto out = OIIO::ImageOutput::create(file.string());
   ASSERT_TRUE(out) << OIIO::geterror();
   const OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::FLOAT);
@@ -235,8 +237,8 @@ void write_float_exr(const fs::path& file, int w, int h, float (*value)(int x, i
 std::vector<std::string> tree_listing(const fs::path& dir) {
   std::vector<std::string> out;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(
-           dir, fs::directory_options::skip_permission_denied, ec);
+  for (auto it =
+           fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     out.push_back(it->path().lexically_relative(dir).string());
     // Symlinks are listed, never followed (loops are part of the corpus).

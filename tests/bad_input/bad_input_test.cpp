@@ -26,15 +26,15 @@ namespace fs = std::filesystem;
 constexpr uint64_t kMiB = 1ULL << 20;
 
 struct Refusal {
-  std::vector<std::string> args;       // after "lfedit"
-  std::vector<std::string> mentions;   // each must be in the error line (file, field, numbers)
-  std::vector<fs::path> absent;        // outputs that must not exist afterwards
-  fs::path unchanged;                  // a folder whose tree must be the same afterwards
+  std::vector<std::string> args;      // after "lfedit"
+  std::vector<std::string> mentions;  // each must be in the error line (file, field, numbers)
+  std::vector<fs::path> absent;       // outputs that must not exist afterwards
+  fs::path unchanged;                 // a folder whose tree must be the same afterwards
   int code = 1;
-  int max_lines = 6;                   // the error line and its context
+  int max_lines = 6;              // the error line and its context
   uint64_t max_rss = 384 * kMiB;  // lfedit's own start-up is about 125 MiB
   double max_wall_s = 20.0;
-  std::vector<std::string> env;        // NAME=VALUE for the child alone
+  std::vector<std::string> env;  // NAME=VALUE for the child alone
 };
 
 // The largest peak a case has reached, for the suite's summary.
@@ -67,8 +67,7 @@ std::string expect_refused(const Refusal& c) {
   const std::string prefix = "lfedit " + c.args[0] + ": ";
   EXPECT_EQ(first.rfind(prefix, 0), 0u) << "the error line starts otherwise: " << r.err;
   for (const std::string& m : c.mentions)
-    EXPECT_NE(first.find(m), std::string::npos) << "the error line lacks '" << m << "':\n"
-                                                << r.err;
+    EXPECT_NE(first.find(m), std::string::npos) << "the error line lacks '" << m << "':\n" << r.err;
   EXPECT_EQ(r.err.find("[json.exception"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
   for (const fs::path& p : c.absent) EXPECT_FALSE(fs::exists(fs::symlink_status(p))) << p;
@@ -158,11 +157,11 @@ TEST(BadImages, ZeroByteViewOfALightFieldAtRender) {
   const fs::path lf = write_small_lf(dir);
   write_text_file(lf / "views" / "r001_c001.png", "");
   const fs::path scene = write_scene(dir, "s", "s.lf", "project(s)");
-  const std::string line = expect_refused({{"render", s(scene), "-o", s(dir / "out.png"),
-                                            "--size", "8x8", "--backend", "cpu"},
-                                           {"r001_c001.png", "empty"},
-                                           {dir / "out.png"},
-                                           dir});
+  const std::string line = expect_refused(
+      {{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8", "--backend", "cpu"},
+       {"r001_c001.png", "empty"},
+       {dir / "out.png"},
+       dir});
   (void)line;
 }
 
@@ -242,8 +241,12 @@ void expect_ingests_like_8_bit(const std::string& ext, int png_bits) {
               ext.c_str(), double(max_diff_to_8_bit(dir / "wide.lf", cap)), 1.0 / 255.0);
 }
 
-TEST(WideViews, SixteenBitPngViewsIngestAsTheirEightBitValues) { expect_ingests_like_8_bit("png", 16); }
-TEST(WideViews, SixteenBitTiffViewsIngestAsTheirEightBitValues) { expect_ingests_like_8_bit("tif", 8); }
+TEST(WideViews, SixteenBitPngViewsIngestAsTheirEightBitValues) {
+  expect_ingests_like_8_bit("png", 16);
+}
+TEST(WideViews, SixteenBitTiffViewsIngestAsTheirEightBitValues) {
+  expect_ingests_like_8_bit("tif", 8);
+}
 TEST(WideViews, HalfFloatExrViewsInZeroOneIngestAsTheirEightBitValues) {
   expect_ingests_like_8_bit("exr", 8);
 }
@@ -309,11 +312,11 @@ TEST(GridShape, StanfordViewsOfMixedSizesNameTheOddView) {
     if (e.path().filename().string().rfind("out_01_02_", 0) == 0) odd = e.path();
   ASSERT_FALSE(odd.empty());
   write_image(odd, Image(20, 10, Rgba(0.5f, 0.5f, 0.5f, 1.0f)));
-  expect_refused({{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm",
-                   "--st-depth", "1"},
-                  {odd.filename().string(), "20x10"},
-                  {dir / "out.lf"},
-                  dir});
+  expect_refused(
+      {{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm", "--st-depth", "1"},
+       {odd.filename().string(), "20x10"},
+       {dir / "out.lf"},
+       dir});
 }
 
 TEST(GridShape, ADuplicateFileInAGridManifestNamesBothPositions) {
@@ -355,11 +358,11 @@ TEST(GridShape, AStanfordHoleIsNamed) {
   const fs::path in = write_stanford_capture(dir, bad_input_capture());
   for (const auto& e : fs::directory_iterator(in))
     if (e.path().filename().string().rfind("out_00_01_", 0) == 0) fs::remove(e.path());
-  expect_refused({{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm",
-                   "--st-depth", "1"},
-                  {s(in), "misses 1 view: out_00_01_*"},
-                  {dir / "out.lf"},
-                  dir});
+  expect_refused(
+      {{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm", "--st-depth", "1"},
+       {s(in), "misses 1 view: out_00_01_*"},
+       {dir / "out.lf"},
+       dir});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -371,8 +374,7 @@ struct Edit {
 };
 
 void expect_each_edit_refused(const fs::path& dir, const fs::path& file,
-                              const std::vector<Edit>& edits,
-                              const std::vector<std::string>& args,
+                              const std::vector<Edit>& edits, const std::vector<std::string>& args,
                               const std::vector<fs::path>& absent) {
   const std::string good = read_text_file(file);
   for (const Edit& e : edits) {
@@ -419,7 +421,9 @@ TEST(BadNumbers, GridManifest) {
   const fs::path m = write_grid_capture(dir / "grid", bad_input_capture());
   const std::vector<Edit> edits = {
       {R"("rows": 2)", R"("rows": 0)", {"grid.rows"}},
-      {R"("rows": 2, "cols": 3)", R"("rows": 31623, "cols": 31623)", {"grid", "2^20 views"}},
+      {R"("rows": 2, "cols": 3)",
+       R"("rows": 31623, "cols": 31623)",
+       {"grid: 31623x31623 is 1000014129 views, more than the 2^20"}},
       {R"("spacing": 0.05)", R"("spacing": -0.05)", {"spacing"}},
       {R"("spacing": 0.05)", R"("spacing": 1e999)", {"line 5, column ", "1e999"}},
       {R"("spacing": 0.05)", R"("spacing": NaN)", {"line 5, column ", "NaN"}},
@@ -437,12 +441,13 @@ TEST(BadNumbers, RigJson) {
       {R"("width": 16, "height": 12)", R"("width": 2000000000, "height": 1)", {"view_size"}},
       {R"("depth": 1.0)", R"("depth": NaN)", {"line 2, column ", "NaN"}},
       {R"([[1, 0, 0], [0, 1, 0])", R"([[1, 0, 0], [0, 1e999, 0])", {"line 5, column 151", "1e999"}},
-      {R"([[1, 0, 0], [0, 1, 0], [0, 0, 1]])", R"([[0, 0, 0], [0, 0, 0], [0, 0, 0]])",
+      {R"([[1, 0, 0], [0, 1, 0], [0, 0, 1]])",
+       R"([[0, 0, 0], [0, 0, 0], [0, 0, 0]])",
        {"cam0", "homography"}},
   };
-  expect_each_edit_refused(
-      dir, rig.rig, edits,
-      {"ingest", "rig", s(rig.rig), s(rig.images), "-o", s(dir / "out.lf")}, {dir / "out.lf"});
+  expect_each_edit_refused(dir, rig.rig, edits,
+                           {"ingest", "rig", s(rig.rig), s(rig.images), "-o", s(dir / "out.lf")},
+                           {dir / "out.lf"});
 }
 
 TEST(BadNumbers, HciParametersCfg) {
@@ -450,7 +455,9 @@ TEST(BadNumbers, HciParametersCfg) {
   const fs::path scene = write_hci_capture(dir, bad_input_capture());
   const std::vector<Edit> edits = {
       {"num_cams_x = 3", "num_cams_x = 0", {"parameters.cfg", "num_cams_x"}},
-      {"num_cams_x = 3", "num_cams_x = 1000000000", {"parameters.cfg", "num_cams_x"}},
+      {"num_cams_x = 3",
+       "num_cams_x = 1000000000",
+       {"parameters.cfg:8: num_cams_x: expected at most 1000000"}},
       {"baseline_mm = 10.0", "baseline_mm = nan", {"parameters.cfg", "baseline_mm"}},
   };
   const std::string good = read_text_file(scene / "parameters.cfg");
@@ -458,10 +465,8 @@ TEST(BadNumbers, HciParametersCfg) {
     SCOPED_TRACE(e.to);
     write_text_file(scene / "parameters.cfg", good);
     replace_in_file(scene / "parameters.cfg", e.from, e.to);
-    expect_refused({{"ingest", "hci", s(scene), "-o", s(dir / "out.lf")},
-                    e.mentions,
-                    {dir / "out.lf"},
-                    dir});
+    expect_refused(
+        {{"ingest", "hci", s(scene), "-o", s(dir / "out.lf")}, e.mentions, {dir / "out.lf"}, dir});
   }
 }
 
@@ -524,10 +529,8 @@ TEST(Symlinks, GridViewLinkLoop) {
   fs::remove(b);
   fs::create_symlink(b.filename(), a);
   fs::create_symlink(a.filename(), b);
-  expect_refused({{"ingest", "grid", s(m), "-o", s(dir / "out.lf")},
-                  {"img_00_0"},
-                  {dir / "out.lf"},
-                  dir});
+  expect_refused(
+      {{"ingest", "grid", s(m), "-o", s(dir / "out.lf")}, {"img_00_0"}, {dir / "out.lf"}, dir});
 }
 
 TEST(Symlinks, GridMatchFolderThatIsALinkLoop) {
@@ -552,25 +555,32 @@ TEST(Symlinks, StanfordDanglingLinkAndLinkLoop) {
   ASSERT_FALSE(victim.empty());
   fs::remove(victim);
   fs::create_symlink(dir / "nowhere.png", victim);
-  expect_refused({{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm",
-                   "--st-depth", "1"},
-                  {victim.filename().string()},
-                  {dir / "out.lf"},
-                  dir});
+  expect_refused(
+      {{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm", "--st-depth", "1"},
+       {victim.filename().string()},
+       {dir / "out.lf"},
+       dir});
   fs::remove(victim);
   fs::create_symlink(victim.filename(), victim);
-  expect_refused({{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm",
-                   "--st-depth", "1"},
-                  {victim.filename().string()},
-                  {dir / "out.lf"},
-                  dir});
+  expect_refused(
+      {{"ingest", "stanford", s(in), "-o", s(dir / "out.lf"), "--units", "mm", "--st-depth", "1"},
+       {victim.filename().string()},
+       {dir / "out.lf"},
+       dir});
 }
 
-TEST(Symlinks, LightFieldFolderThatIsALinkLoop) {
+TEST(Symlinks, LightFieldFolderThatIsALinkLoopOrDangling) {
   const fs::path dir = scratch_dir();
   fs::create_directory_symlink("b.lf", dir / "a.lf");
   fs::create_directory_symlink("a.lf", dir / "b.lf");
-  expect_refused({{"info", s(dir / "a.lf")}, {s(dir / "a.lf")}, {}, dir});
+  expect_refused(
+      {{"info", s(dir / "a.lf")}, {s(dir / "a.lf"), "a loop of symbolic links"}, {}, dir});
+  fs::create_directory_symlink("gone.lf", dir / "c.lf");
+  const fs::path scene = write_scene(dir, "s", "c.lf");
+  expect_refused({{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8"},
+                  {"s.lfs:1:", "c.lf", "a symbolic link to gone.lf, which does not exist"},
+                  {dir / "out.png"},
+                  dir});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -632,7 +642,8 @@ TEST(BadScenes, ACorruptLightFieldIsNamedAtItsLoad) {
   write_text_file(lf / "lightfield.json", "{\"format\": \"lfedit-lightfield\", \"version\": ");
   const fs::path scene = write_scene(dir, "corrupt", "s.lf");
   expect_refused({{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8"},
-                  {"corrupt.lfs:1:", s(lf / "lightfield.json"), "invalid JSON"},
+                  {"corrupt.lfs:1:", s(lf / "lightfield.json"), "invalid JSON at byte 44",
+                   "the file ends before its JSON is complete"},
                   {dir / "out.png"},
                   dir});
 }
@@ -662,10 +673,11 @@ TEST(OutputSize, RenderSizeBeyondTheMemoryIsRefusedWithTheNumbers) {
                     {dir / "out.png"},
                     dir});
   }
-  Refusal c{{"render", s(scene), "-o", s(dir / "out.png"), "--size", "4096x4096"},
-            {"--size 4096x4096", "needs 256 MiB", "but 64.0 MiB is available (LFEDIT_MEMORY_LIMIT)"},
-            {dir / "out.png"},
-            dir};
+  Refusal c{
+      {"render", s(scene), "-o", s(dir / "out.png"), "--size", "4096x4096"},
+      {"--size 4096x4096", "needs 256 MiB", "but 64.0 MiB is available (LFEDIT_MEMORY_LIMIT)"},
+      {dir / "out.png"},
+      dir};
   c.env = {"LFEDIT_MEMORY_LIMIT=64M"};
   expect_refused(c);
 }
@@ -702,10 +714,15 @@ TEST(OutputSize, DemoAndLutSizesBeyondTheirLimitsAreRefused) {
                   {"--resolution 4096,4096", "GB"},
                   {dir / "t.lut"},
                   dir});
-  expect_refused({{"bench", "lut", "--size", "200000x200000"},
-                  {"200000x200000"},
-                  {},
-                  dir});
+  // Within the format's limit, beyond the memory: 64^2 x 16^2 nodes of 32 bytes are 32 MiB.
+  Refusal c{{"lut", "sphere", "--center", "0,0,-1", "--radius", "0.1", "--ior", "1.5",
+             "--resolution", "64,16", "-o", s(dir / "t.lut")},
+            {"--resolution 64,16: needs 32.0 MiB", "16.0 MiB is available (LFEDIT_MEMORY_LIMIT)"},
+            {dir / "t.lut"},
+            dir};
+  c.env = {"LFEDIT_MEMORY_LIMIT=16M"};
+  expect_refused(c);
+  expect_refused({{"bench", "lut", "--size", "200000x200000"}, {"200000x200000"}, {}, dir});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -746,8 +763,7 @@ TEST(BadOutputs, Ingest) {
   const fs::path m = write_grid_capture(dir / "grid", bad_input_capture());
   for (const BadOutput& o : bad_outputs(dir, "out.lf")) {
     // An existing folder is --force's part; a missing parent folder ingest creates.
-    if (std::string(o.what) == "a folder" || std::string(o.what) == "in a missing folder")
-      continue;
+    if (std::string(o.what) == "a folder" || std::string(o.what) == "in a missing folder") continue;
     SCOPED_TRACE(o.what);
     expect_refused({{"ingest", "grid", s(m), "-o", s(o.out)}, o.mentions, {}, dir});
   }
@@ -785,11 +801,11 @@ void expect_ktx2_refused(const std::function<void(const fs::path&)>& corrupt,
   const fs::path scene = write_scene(dir, "s", "p.lf");
   for (const char* backend : {"gpu", "cpu"}) {
     SCOPED_TRACE(backend);
-    expect_refused({{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8", "--backend",
-                     backend},
-                    info_mentions,
-                    {dir / "out.png"},
-                    dir});
+    expect_refused(
+        {{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8", "--backend", backend},
+         info_mentions,
+         {dir / "out.png"},
+         dir});
   }
 }
 

@@ -30,9 +30,9 @@ CommandResult run_lfedit(const std::string& args);
 
 // How a child process ended, with its output kept apart and what it cost.
 struct ProcessResult {
-  bool exited = false;  // it returned from main or called exit (not ended by a signal)
-  int exit_code = -1;   // when exited
-  int signal = 0;       // the signal that ended it, when not exited
+  bool exited = false;     // it returned from main or called exit (not ended by a signal)
+  int exit_code = -1;      // when exited
+  int signal = 0;          // the signal that ended it, when not exited
   bool timed_out = false;  // killed (SIGKILL) by run_process after its time limit
   std::string out, err;    // stdout, stderr
   double wall_s = 0.0;     // from spawn to reaping
