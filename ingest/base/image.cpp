@@ -14,6 +14,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -199,12 +200,23 @@ Image read_image(const fs::path& file, const ReadOptions& options) {
   in->close();
   if (in->has_error()) throw fail(one_line(in->geterror()));
 
+  // A float file read as sRGB-encoded holds codes: outside [0, 1] it is no such file, and the
+  // decode would clip silently (alpha, never encoded, is not held to it here).
+  const bool float_srgb = is_floating(spec.format) && space == ColorSpace::Srgb;
   for (size_t i = 0; i < raw.size(); ++i) {
-    if (!std::isfinite(raw[i])) {
-      const size_t p = i / size_t(nread);
-      throw Error(name + ": pixel (" + std::to_string(p % size_t(spec.width)) + ", " +
-                  std::to_string(p / size_t(spec.width)) + ") channel " +
-                  channel_name(spec, int(i % size_t(nread))) + " is " + nonfinite_name(raw[i]));
+    const size_t p = i / size_t(nread);
+    const int c = int(i % size_t(nread));
+    auto where = [&] {
+      return name + ": pixel (" + std::to_string(p % size_t(spec.width)) + ", " +
+             std::to_string(p / size_t(spec.width)) + ") channel " + channel_name(spec, c);
+    };
+    if (!std::isfinite(raw[i])) throw Error(where() + " is " + nonfinite_name(raw[i]));
+    if (float_srgb && c < colour_channels && !(raw[i] >= 0.0f && raw[i] <= 1.0f)) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%g", double(raw[i]));
+      throw Error(where() + " is " + value +
+                  ", outside 0 to 1: an sRGB-encoded value cannot be (a float file holding more is "
+                  "linear: read it as linear, e.g. color_space linear)");
     }
   }
 

@@ -280,6 +280,21 @@ TEST(WideViews, ANegativePixelIsRefusedByFileAndPixel) {
   expect_float_view_refused(negative_at_2_3, "pixel (2, 3) channel R is -4");
 }
 
+// A float view brighter than 1 read as sRGB-encoded (the capture says srgb) would be clipped:
+// refused, with what to do instead.
+TEST(WideViews, AFloatViewAboveOneInAnSrgbCaptureIsRefused) {
+  const fs::path dir = scratch_dir();
+  const fs::path m = write_grid_capture(dir / "grid", bad_input_capture(), "exr");
+  replace_in_file(m, R"("color_space": "linear")", R"("color_space": "srgb")");
+  const fs::path view = grid_view(dir / "grid", 0, 1, "exr");
+  write_float_exr(view, 16, 12, [](int x, int y, int) { return x == 4 && y == 4 ? 1.5f : 0.5f; });
+  expect_refused(
+      {{"ingest", "grid", s(m), "-o", s(dir / "out.lf")},
+       {s(view) + ": pixel (4, 4) channel R is 1.5, outside 0 to 1", "color_space linear"},
+       {dir / "out.lf"},
+       dir});
+}
+
 // ---------------------------------------------------------------------------------------------
 // Views of mixed sizes; duplicate and missing grid positions.
 
@@ -412,6 +427,25 @@ TEST(BadNumbers, LightfieldJson) {
                   {"s.lfs:1:", s(manifest), "grid is 1000000000x3"},
                   {dir / "out.png"},
                   dir});
+}
+
+// A view of 50000x40000 (2e9 texels, within what a manifest may say) that a render would read:
+// refused before any view is decoded, with the numbers, on both backends.
+TEST(BadNumbers, ATwoBillionTexelViewIsRefusedAtRenderWithTheNumbers) {
+  const fs::path dir = scratch_dir();
+  const fs::path lf = write_small_lf(dir);
+  replace_in_file(lf / "lightfield.json", "\"width\": 8", "\"width\": 50000");
+  replace_in_file(lf / "lightfield.json", "\"height\": 8", "\"height\": 40000");
+  const fs::path scene = write_scene(dir, "s", "s.lf");
+  expect_refused({{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8"},
+                  {"light field 's'", "50000x40000", "the GPU allows"},
+                  {dir / "out.png"},
+                  dir});
+  expect_refused(
+      {{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8", "--backend", "cpu"},
+       {"render --backend cpu: needs 67.1 GiB (1 decoded view of 50000x40000", "is available"},
+       {dir / "out.png"},
+       dir});
 }
 
 TEST(BadNumbers, GridManifest) {
