@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -216,6 +217,12 @@ void LightFieldInfo::validate(const std::string& where) const {
     fail("view_size: width and height must be at least 1, got " + std::to_string(width) + "x" +
          std::to_string(height));
   }
+  if (width > kMaxImageSide || height > kMaxImageSide ||
+      size_t(width) * size_t(height) > kMaxImagePixels) {
+    fail("view_size: " + std::to_string(width) + "x" + std::to_string(height) +
+         " is larger than lfedit reads (views of at most " + std::to_string(kMaxImageSide) +
+         " texels a side and " + std::to_string(kMaxImagePixels) + " in all)");
+  }
   check_rect(where, "uv", uv);
   check_rect(where, "st", st);
   const size_t expected = size_t(rows) * size_t(cols);
@@ -303,8 +310,15 @@ std::optional<PackedTexture> texture_of_interrupted_pack(const fs::path& dir,
 std::shared_ptr<LightField> LightField::open(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
+    const bool loop = ec.value() == ELOOP;
+    const bool dangling = !loop && fs::is_symlink(fs::symlink_status(dir, ec));
     throw Error(dir.string() + ": not a light field folder (" +
-                (fs::exists(dir, ec) ? "it is a file" : "no such folder") + ")");
+                (loop       ? "a loop of symbolic links"
+                 : dangling ? "a symbolic link to " + fs::read_symlink(dir, ec).string() +
+                                  ", which does not exist"
+                 : fs::exists(dir, ec) ? "it is a file"
+                                       : "no such folder") +
+                ")");
   }
   const fs::path manifest = dir / "lightfield.json";
   if (!fs::exists(manifest, ec)) {

@@ -232,8 +232,10 @@ void check_named_files(const JsonFields& f, const char* field, const std::vector
     for (size_t i = 0; i < check.missing.size() && i < 20; ++i) {
       const size_t k =
           size_t(std::find(files.begin(), files.end(), check.missing[i]) - files.begin());
+      const std::string link = detail::broken_link(check.missing[i]);
       list += (i ? ", " : "") + check.missing[i].filename().string() + " (row " +
-              std::to_string(k / size_t(cols)) + ", col " + std::to_string(k % size_t(cols)) + ")";
+              std::to_string(k / size_t(cols)) + ", col " + std::to_string(k % size_t(cols)) +
+              (link.empty() ? "" : ": " + link) + ")";
     }
     if (check.missing.size() > 20)
       list += " and " + std::to_string(check.missing.size() - 20) + " more";
@@ -277,7 +279,10 @@ LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
     const json& grid = f.object(root, "", "grid");
     rows = f.integer(f.field(grid, "grid", "rows"), "grid.rows", 1);
     cols = f.integer(f.field(grid, "grid", "cols"), "grid.cols", 1);
-    if (int64_t(rows) * cols > 1 << 20) f.fail("grid", "more than 2^20 views");
+    if (int64_t(rows) * cols > 1 << 20)
+      f.fail("grid", std::to_string(rows) + "x" + std::to_string(cols) + " is " +
+                         std::to_string(int64_t(rows) * cols) +
+                         " views, more than the 2^20 (1048576) lfedit takes");
   }
   const Axes axes = read_axes(f, root);
 

@@ -9,6 +9,7 @@
 #include "args.hpp"
 #include "lf/error.hpp"
 #include "lf/raytable.hpp"
+#include "memory_budget.hpp"
 #include "parallel.hpp"
 #include "render_commands.hpp"
 
@@ -36,12 +37,16 @@ void check_lut_output(const std::filesystem::path& out, bool force) {
   if (out.extension() != ".lut")
     throw Error("-o " + out.string() + ": a ray table is written as FILE.lut");
   const auto parent = out.parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent))
+  std::error_code ec;
+  if (!parent.empty() && std::filesystem::exists(parent, ec) &&
+      !std::filesystem::is_directory(parent, ec))
+    throw Error("-o " + out.string() + ": " + parent.string() + " is a file, not a folder");
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw Error("-o " + out.string() + ": the folder " + parent.string() + " does not exist");
+  if (std::filesystem::is_directory(out, ec))
+    throw Error("-o " + out.string() + ": is a folder; -o names the table file to write");
   // A table can take minutes to trace (4096^2 positions): an existing one is replaced only
   // with --force, refused before any work.
-  std::error_code ec;
-  if (std::filesystem::is_directory(out, ec)) throw Error("-o " + out.string() + ": is a folder");
   if (!force && std::filesystem::exists(std::filesystem::symlink_status(out, ec)))
     throw Error(out.string() + " exists; --force replaces it");
 }
@@ -110,6 +115,13 @@ int run_lut(const std::vector<std::string>& argv) {
   const std::string out = args.need_value("-o");
   check_lut_output(out, args.flag("--force"));
   o.check();  // before any work: a bad option writes nothing
+  // Within the format's limit but maybe not within this machine: the table is built in memory.
+  const uint64_t table_bytes = uint64_t(o.position_resolution) * o.position_resolution *
+                               o.slope_resolution * o.slope_resolution * kRayTableFloatsPerNode *
+                               sizeof(float);
+  check_memory("--resolution " + std::to_string(o.position_resolution) + "," +
+                   std::to_string(o.slope_resolution),
+               table_bytes, "the ray table, built in memory", "use a lower --resolution");
 
   const bool quiet = args.flag("--quiet");
   const auto t0 = std::chrono::steady_clock::now();
