@@ -7,6 +7,8 @@
 #include "lf/image.hpp"
 
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
