@@ -113,7 +113,12 @@ target_compile_definitions(test_matting_bayes PRIVATE LF_SOURCE_DIR="${PROJECT_S
 gtest_discover_tests(test_matting_bayes DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
 
-add_subdirectory(bench)
+if(LF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(LF_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # The matting core and `lfedit matte`.
 add_executable(test_matting matting/matting_core_test.cpp matting/matting_cli_test.cpp)

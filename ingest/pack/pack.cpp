@@ -514,7 +514,10 @@ void pack_views(const LightField& lf, LightField* loader, const PackOptions& opt
   Progress progress("pack: views", size_t(n), style);
   std::vector<std::pair<double, double>> errors(size_t(L.layers));
   std::vector<uint8_t> encoded;  // the batch's layers
-  for (const auto& [first, last] : layer_batches) {
+  for (const auto& first_last : layer_batches) {
+    // Plain names, not a structured binding: the lambdas below use them, which clang before 16
+    // cannot capture.
+    const int first = first_last.first, last = first_last.second;
     std::vector<int> batch;
     for (int layer = first; layer < last; ++layer)
       for (int v : layer_views[size_t(layer)]) batch.push_back(v);
