@@ -13,7 +13,7 @@
 namespace fs = std::filesystem;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  setenv("LFEDIT_MEMORY_LIMIT", "512M", 1);
+  setenv("LFEDIT_MEMORY_LIMIT", "64M", 1);  // refused by lfedit's check, not the fuzzer's limit
   setenv("LFEDIT_THREADS", "1", 1);
   const fs::path views = lf::fuzz::scratch() / "views";
   fs::create_directories(views);

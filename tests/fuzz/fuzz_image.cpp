@@ -16,7 +16,9 @@ const char* const kExtensions[] = {".png", ".jpg", ".exr", ".hdr", ".tif", ".bmp
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  setenv("LFEDIT_MEMORY_LIMIT", "512M", 1);  // the memory check refuses huge headers cheaply
+  // lfedit's memory check refuses headers beyond this before anything is allocated; small, so
+  // that the fuzzer spends its time on decoding rather than on allocating what a header claims.
+  setenv("LFEDIT_MEMORY_LIMIT", "32M", 1);
   return 0;
 }
 

@@ -7,7 +7,9 @@
 #include "lf/image.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  setenv("LFEDIT_MEMORY_LIMIT", "512M", 1);  // the memory check refuses huge headers cheaply
+  // lfedit's memory check refuses headers beyond this before anything is allocated; small, so
+  // that the fuzzer spends its time on decoding rather than on allocating what a header claims.
+  setenv("LFEDIT_MEMORY_LIMIT", "32M", 1);
   return 0;
 }
 

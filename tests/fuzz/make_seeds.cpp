@@ -1,8 +1,8 @@
 // Writes the generated part of the seed corpora (tests/fuzz/corpus/) with lfedit's own writers:
 // KTX2 textures (encode_ktx2), ray tables (build_sphere_table + write_ray_table), light field
 // manifests (write_lightfield of a synthetic capture), view images of every format the view
-// loader reads (write_image, OpenImageIO's writers) and PFM files (PFM has no lfedit writer: the
-// header and floats are written here, one of them through OpenImageIO). A one-off: run
+// loader reads (write_image, OpenImageIO's writers) and PFM files (neither lfedit nor this
+// OpenImageIO writes PFM: the header and floats are written here). A one-off: run
 //   build-fuzz/fuzz/fuzz_make_seeds tests/fuzz/corpus
 // and commit the files; the hand-written seeds (scenes, grid and rig manifests, parameters.cfg)
 // are committed as they are.
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/ktx2.hpp"
 #include "lf/lightfield.hpp"
@@ -73,6 +74,7 @@ void ktx2_seeds(const fs::path& dir) {
 void lut_seeds(const fs::path& dir) {
   lf::SphereTableOptions o;
   o.sphere.radius = 0.5;
+  o.sphere.center = lf::Vec3(0.0, 0.0, -2.0);
   o.position_resolution = 2;
   o.slope_resolution = 2;
   fs::create_directories(dir);
@@ -105,7 +107,7 @@ void pfm_seeds(const fs::path& dir) {
   std::string cut = pfm(true, 2, 2, true, 0.0f);
   cut.resize(cut.size() - 5);
   write_bytes(dir / "truncated.pfm", cut);
-  lf::write_image(dir / "oiio_4x3.pfm", test_image(4, 3, false));
+  write_bytes(dir / "grey_be_1x3.pfm", pfm(false, 1, 3, false, 0.75f));
 }
 
 // fuzz_image's inputs: byte 0 the extension (its list, in order), byte 1 the read options.
@@ -127,6 +129,7 @@ void image_seeds(const fs::path& dir, const fs::path& scratch) {
                   prefix + read_bytes(file));
     }
   }
+  write_bytes(dir / "rgb_le.pfm", std::string{char(8), char(0)} + pfm(true, 3, 2, true, 0.1f));
   // 16-bit PNG, read as 8-bit views.
   const fs::path file = scratch / "v16.png";
   lf::WriteOptions w;
