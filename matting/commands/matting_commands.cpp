@@ -94,7 +94,11 @@ std::vector<Pair> pair_inputs(const MatteJob& job, int* max_bits) {
 
   *max_bits = 8;
   std::vector<Pair> pairs;
-  for (const auto& [name, file] : images[0]) {
+  for (const auto& entry : images[0]) {
+    // Plain names, not a structured binding: the lambda below uses them (clang before 16 cannot
+    // capture a binding).
+    const std::string& name = entry.first;
+    const fs::path& file = entry.second;
     Pair p;
     p.name = name;
     p.image = file;
