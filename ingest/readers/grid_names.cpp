@@ -90,7 +90,11 @@ NamePattern compile_name_pattern(const std::string& p, const std::string& where)
   if (!g.row || !g.col) fail("the groups (?<row>...) and (?<col>...) are both needed");
   if (bool(g.x) != bool(g.y)) fail("the groups (?<x>...) and (?<y>...) come together");
   try {
-    g.regex = std::regex(out, std::regex::ECMAScript);
+    // libstdc++'s polynomial mode (its breadth-first executor): the default depth-first one
+    // backtracks exponentially on nested repetitions such as ((a*)*)* (a 40-byte pattern took
+    // minutes on a folder of short names) and recurses once per character. Polynomial mode
+    // refuses back-references (error_complexity, reported below).
+    g.regex = std::regex(out, std::regex::ECMAScript | std::regex_constants::__polynomial);
   } catch (const std::regex_error& e) {
     fail(std::string("not a regular expression std::regex accepts (") + e.what() + ")");
   }

@@ -10,7 +10,7 @@
 
 namespace {
 
-const char* const kExtensions[] = {".png", ".jpg", ".exr", ".hdr", ".tif", ".bmp",
+const char* const kExtensions[] = {".png", ".jpg",  ".exr", ".hdr", ".tif",  ".bmp",
                                    ".tga", ".webp", ".pfm", ".ppm", ".jpeg", ".tiff"};
 
 }  // namespace

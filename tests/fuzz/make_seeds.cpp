@@ -112,7 +112,7 @@ void pfm_seeds(const fs::path& dir) {
 
 // fuzz_image's inputs: byte 0 the extension (its list, in order), byte 1 the read options.
 void image_seeds(const fs::path& dir, const fs::path& scratch) {
-  const char* const exts[] = {".png", ".jpg", ".exr", ".hdr", ".tif", ".bmp",
+  const char* const exts[] = {".png", ".jpg",  ".exr", ".hdr", ".tif",  ".bmp",
                               ".tga", ".webp", ".pfm", ".ppm", ".jpeg", ".tiff"};
   for (int e = 0; e < 12; ++e) {
     for (bool alpha : {false, true}) {

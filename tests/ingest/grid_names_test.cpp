@@ -4,6 +4,7 @@
 // read back from the light field's texels.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -440,6 +441,34 @@ TEST(GridNamesTest, BadMatchExpressionsNameTheField) {
              R"({"match": "x", "images": "y", "st": {"depth": 1, "half_width": 1}})");
   EXPECT_TRUE(has(error_of([&] { ingest_grid(dir / "m.json", dir / "out.lf", quiet_options()); }),
                   "expected exactly one of the fields \"images\", \"files\" or \"match\""));
+}
+
+// Found with fuzz_grid (a hand-made input run through it): nested repetitions made std::regex's
+// default (backtracking) executor take exponential time, about ten times longer per extra letter of
+// a file name that fails to match (17 s for seven letters here, minutes for a folder of ordinary
+// names). The expression is now matched in polynomial time; back-references, which that cannot do,
+// are refused by name.
+TEST(GridNamesTest, MatchExpressionsRunInPolynomialTime) {
+  const fs::path dir = scratch_dir();
+  write_tagged(dir / "v_1_2_aaaaaaa.png", 0);
+  write_text(dir / "m.json", R"({"match": "v_(?<row>\\d+)_(?<col>\\d+)_((a*)*)*b\\.png",
+                                 "spacing": 0.01, "st": {"depth": 1, "half_width": 1}})");
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string msg =
+      error_of([&] { ingest_grid(dir / "m.json", dir / "out.lf", quiet_options()); });
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 1.0);
+  EXPECT_TRUE(has(msg, (dir / "m.json").string() + ": match: no file in ")) << msg;
+  // The same names still match an ordinary expression, groups and all.
+  write_text(dir / "m.json", R"({"match": "v_(?<row>\\d+)_(?<col>\\d+)_a+\\.png",
+                                 "spacing": 0.01, "st": {"depth": 1, "half_width": 1}})");
+  EXPECT_EQ(ingest_grid(dir / "m.json", dir / "out.lf", quiet_options()).views.size(), 1u);
+  write_text(dir / "m.json", R"({"match": "v_(?<row>\\d+)_(?<col>\\d+)_(a)\\3+\\.png",
+                                 "spacing": 0.01, "st": {"depth": 1, "half_width": 1}})");
+  const std::string backref =
+      error_of([&] { ingest_grid(dir / "m.json", dir / "out2.lf", quiet_options()); });
+  EXPECT_TRUE(has(backref, "match: not a regular expression std::regex accepts")) << backref;
 }
 
 // The real Lytro decode: view_R_C.png with R, C = 1..7, unpadded. A pattern with offsets and a

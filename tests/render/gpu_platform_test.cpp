@@ -385,7 +385,8 @@ TEST(GpuLayout, EveryLayoutKeepsItsPromisesOrIsImpossible) {
   for (int n : {1, 2, 5, 9, 17, 40}) {
     for (int max_layers : {1, 2, 3, 8}) {
       for (int max_size : {20, 45, 100, 300}) {
-        for (auto [w, h] : {std::pair{8, 8}, std::pair{30, 6}, std::pair{5, 17}}) {
+        for (const auto& size : {std::pair{8, 8}, std::pair{30, 6}, std::pair{5, 17}}) {
+          const int w = size.first, h = size.second;  // not a binding: a lambda uses them
           std::vector<int> views;
           for (int i = 0; i < n; ++i) views.push_back(2 * i);  // every other view of 2n
           const int fit = (max_size / (w + 4)) * (max_size / (h + 4));
