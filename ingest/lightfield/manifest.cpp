@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "files.hpp"
 #include "json_errors.hpp"
@@ -205,6 +206,9 @@ std::string pretty_json(const ordered_json& j, int indent) {
 
 // The optional "texture" object: every field is checked alone and against the light field, so a
 // renderer can address the texture from the manifest without opening it.
+// The largest texture layer side a manifest may give.
+constexpr long long kMaxLayerSide = 65536;
+
 PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
                                   const LightFieldInfo& info) {
   const std::string at = "texture";
@@ -250,23 +254,37 @@ PackedTexture read_texture_layout(const ManifestReader& r, const json& t,
   // Consistency with the views: each tile holds a view and its gutters, the layers hold every
   // view and no layer is empty.
   auto n = [](long long v) { return std::to_string(v); };
-  if (tex.tile_width < info.width + 2 * tex.gutter) {
+  // Sums and products in 64 bits: every field may be up to 2^31 - 1 in a hand-edited file.
+  if (tex.tile_width < info.width + 2LL * tex.gutter) {
     r.fail("texture.tile_width", n(tex.tile_width) + " cannot hold a view of width " +
                                      n(info.width) + " with a gutter of " + n(tex.gutter));
   }
-  if (tex.tile_height < info.height + 2 * tex.gutter) {
+  if (tex.tile_height < info.height + 2LL * tex.gutter) {
     r.fail("texture.tile_height", n(tex.tile_height) + " cannot hold a view of height " +
                                       n(info.height) + " with a gutter of " + n(tex.gutter));
   }
-  if (tex.layer_width != tex.tiles_x * tex.tile_width) {
+  if (tex.layer_width != (long long)tex.tiles_x * tex.tile_width) {
     r.fail("texture.layer_width",
-           "expected tiles_x * tile_width = " + n(tex.tiles_x * tex.tile_width) + ", got " +
-               n(tex.layer_width));
+           "expected tiles_x * tile_width = " + n((long long)tex.tiles_x * tex.tile_width) +
+               ", got " + n(tex.layer_width));
   }
-  if (tex.layer_height != tex.tiles_y * tex.tile_height) {
+  if (tex.layer_height != (long long)tex.tiles_y * tex.tile_height) {
     r.fail("texture.layer_height",
-           "expected tiles_y * tile_height = " + n(tex.tiles_y * tex.tile_height) + ", got " +
-               n(tex.layer_height));
+           "expected tiles_y * tile_height = " + n((long long)tex.tiles_y * tex.tile_height) +
+               ", got " + n(tex.layer_height));
+  }
+  // No GPU takes a layer beyond 65536 texels a side; the bound also keeps slots_per_layer() (an
+  // int) exact.
+  for (const auto& [key, v] :
+       {std::pair{"layer_width", tex.layer_width}, std::pair{"layer_height", tex.layer_height}}) {
+    if (v > kMaxLayerSide) {
+      r.fail(ManifestReader::join(at, key),
+             n(v) + " texels; a texture layer has at most " + n(kMaxLayerSide));
+    }
+  }
+  if ((long long)tex.tiles_x * tex.tiles_y > (1LL << 24)) {
+    r.fail("texture",
+           n((long long)tex.tiles_x * tex.tiles_y) + " tiles per layer; lfedit reads at most 2^24");
   }
   const long long per_layer = tex.slots_per_layer();
   const long long needed = (info.view_count() + per_layer - 1) / per_layer;

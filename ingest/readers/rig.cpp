@@ -399,6 +399,7 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
   const json& grid = f.object(root, "", "grid");
   const int rows = f.integer(f.field(grid, "grid", "rows"), "grid.rows", 1);
   const int cols = f.integer(f.field(grid, "grid", "cols"), "grid.cols", 1);
+  if (int64_t(rows) * cols > 1 << 20) f.fail("grid", "more than 2^20 cameras");
   const json& st_json = f.object(root, "", "st");
   detail::StPlane st;
   st.depth = f.positive(f.field(st_json, "st", "depth"), "st.depth");

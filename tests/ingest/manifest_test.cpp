@@ -173,6 +173,51 @@ TEST(Manifest, ANumberBeyondADoubleNamesTheFileAndItsPlace) {
   EXPECT_EQ(msg.find("[json.exception"), std::string::npos) << msg;
 }
 
+// Found with fuzz_manifest under UBSan (hand-made inputs near the int limit): the texture
+// layout's checks added and multiplied its fields in int, which overflowed for a gutter or a tile
+// count of 2^31 - 1 and let a wrapped sum pass. Now every such layout is an error naming the
+// field, with the true product.
+TEST(Manifest, TextureLayoutNumbersNearTheIntLimitNameTheField) {
+  const fs::path dir = scratch_dir();
+  const fs::path lf = small_lf(dir);  // 3x3 views of 4x2
+  const std::string file = (lf / "lightfield.json").string();
+  const std::string unpacked = read_text(lf / "lightfield.json");
+  const std::string layout =
+      R"("texture": {"file": "texture.ktx2", "format": "rgba8", "encoder": "none", "layers": 9,
+         "tiles_x": 1, "tiles_y": 1, "tile_width": 4, "tile_height": 2, "gutter": 0,
+         "layer_width": 4, "layer_height": 2}, "views": [)";
+  std::string good = unpacked;
+  good.replace(good.find("\"views\": ["), 10, layout);
+  write_text(lf / "lightfield.json", good);
+  ASSERT_TRUE(read_manifest(lf / "lightfield.json").texture.has_value());
+  struct Case {
+    std::string from, to, message;
+  };
+  const std::vector<Case> cases = {
+      {"\"gutter\": 0", "\"gutter\": 2147483647",
+       file + ": texture.tile_width: 4 cannot hold a view of width 4 with a gutter of 2147483647"},
+      {"\"tiles_x\": 1", "\"tiles_x\": 2147483647",
+       file + ": texture.layer_width: expected tiles_x * tile_width = 8589934588, got 4"},
+      {"\"tiles_y\": 1", "\"tiles_y\": 2147483647",
+       file + ": texture.layer_height: expected tiles_y * tile_height = 4294967294, got 2"},
+      {"\"tiles_x\": 1, \"tiles_y\": 1, \"tile_width\": 4, \"tile_height\": 2, \"gutter\": 0,\n"
+       "         \"layer_width\": 4, \"layer_height\": 2",
+       "\"tiles_x\": 16384, \"tiles_y\": 32768, \"tile_width\": 4, \"tile_height\": 2, "
+       "\"gutter\": 0, \"layer_width\": 65536, \"layer_height\": 65536",
+       file + ": texture: 536870912 tiles per layer; lfedit reads at most 2^24"},
+      {"\"tiles_x\": 1, \"tiles_y\": 1, \"tile_width\": 4, \"tile_height\": 2, \"gutter\": 0,\n"
+       "         \"layer_width\": 4",
+       "\"tiles_x\": 32768, \"tiles_y\": 1, \"tile_width\": 4, \"tile_height\": 2, "
+       "\"gutter\": 0, \"layer_width\": 131072",
+       file + ": texture.layer_width: 131072 texels; a texture layer has at most 65536"},
+  };
+  for (const Case& c : cases) {
+    write_text(lf / "lightfield.json", good);
+    const std::string msg = manifest_error(lf, c.from, c.to);
+    EXPECT_EQ(msg.substr(0, c.message.size()), c.message) << "replacing " << c.from << "\n" << msg;
+  }
+}
+
 TEST(Manifest, OpenNeedsALightFieldFolder) {
   const fs::path dir = scratch_dir();
   EXPECT_THROW(LightField::open(dir / "nothing.lf"), Error);

@@ -375,6 +375,20 @@ TEST(RigGuard, ImagesRigJsonDoesNotNameAreAWarningNamingThem) {
   EXPECT_EQ(info.cols, 2);
 }
 
+// Found with fuzz_rig under UBSan: a grid of 10^6 x 10^6 cameras overflowed int while the
+// camera count was being compared and reported. The grid is bounded as the grid reader's is.
+TEST(RigGuard, AGridOfAbsurdlyManyCamerasIsAnErrorNamingTheGrid) {
+  const fs::path dir = scratch_dir();
+  const fs::path images = dir / "images";
+  const fs::path rig = rig_files(dir, images);
+  std::string json = read_text(rig);
+  json.replace(json.find(R"("rows": 2, "cols": 2)"), 20, R"("rows": 1000000, "cols": 1000000)");
+  write_text(rig, json);
+  EXPECT_EQ(error_of([&] { ingest_rig(rig, images, dir / "out.lf", quiet_with(nullptr)); }),
+            rig.string() + ": grid: more than 2^20 cameras");
+  EXPECT_FALSE(fs::exists(dir / "out.lf"));
+}
+
 // Provenance records the input as given: relative stays relative (lexically normal), never the
 // machine's absolute path.
 TEST(ProvenanceSource, RecordsTheInputAsTheUserGaveIt) {
