@@ -3,7 +3,7 @@
 # target links libFuzzer's driver with -fsanitize=fuzzer. Usually together with LF_SANITIZE=ON.
 add_library(lf_fuzz_support STATIC fuzz_support.cpp)
 target_include_directories(lf_fuzz_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lf_fuzz_support PUBLIC lf_base PRIVATE lf_warnings)
+target_link_libraries(lf_fuzz_support PUBLIC lf_base PRIVATE lf_lightfield lf_warnings)
 
 set(lf_fuzz_targets)
 function(lf_fuzz_target name)

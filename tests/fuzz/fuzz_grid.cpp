@@ -43,6 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   lf::fuzz::expect_errors_only([&] {
     lf::GridReport report;
     (void)lf::ingest_grid(manifest, lf::fuzz::scratch() / "out.lf", options, &report);
+    lf::fuzz::expect_readable_lightfield(lf::fuzz::scratch() / "out.lf");
   });
   return 0;
 }

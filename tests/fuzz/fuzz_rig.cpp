@@ -37,6 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     lf::RigReport report;
     (void)lf::ingest_rig(rig, lf::fuzz::scratch() / "images", lf::fuzz::scratch() / "out.lf",
                          options, &report);
+    lf::fuzz::expect_readable_lightfield(lf::fuzz::scratch() / "out.lf");
   });
   return 0;
 }

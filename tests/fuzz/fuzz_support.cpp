@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "lf/lightfield.hpp"
+
 namespace lf::fuzz {
 
 namespace fs = std::filesystem;
@@ -47,6 +49,17 @@ fs::path write_input(const std::string& name, const uint8_t* data, size_t size) 
 
 fs::path write_input(const std::string& name, std::string_view text) {
   return write_input(name, reinterpret_cast<const uint8_t*>(text.data()), text.size());
+}
+
+void expect_readable_lightfield(const fs::path& dir) {
+  try {
+    (void)read_manifest(dir / "lightfield.json");
+  } catch (const lf::Error& e) {
+    std::fprintf(stderr,
+                 "fuzz: the ingest succeeded but wrote a light field that does not open: %s\n",
+                 e.what());
+    std::abort();
+  }
 }
 
 }  // namespace lf::fuzz

@@ -22,6 +22,10 @@ const std::filesystem::path& scratch();
 std::filesystem::path write_input(const std::string& name, const uint8_t* data, size_t size);
 std::filesystem::path write_input(const std::string& name, std::string_view text);
 
+// After an ingest that succeeded: the light field written at `dir` must open again (its manifest
+// reads back and validates: no NaN or Inf, a consistent grid). Aborts, a finding, otherwise.
+void expect_readable_lightfield(const std::filesystem::path& dir);
+
 // Runs `body`, catching lf::Error only.
 template <typename Body>
 void expect_errors_only(Body&& body) {
