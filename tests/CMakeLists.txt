@@ -73,7 +73,9 @@ target_link_libraries(test_calib PRIVATE
 
 foreach(suite test_ingest test_render test_calib)
   add_dependencies(${suite} lfedit)
-  gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+  # Labelled by executable: .ci/sanitize picks the input-facing ones by label.
+  gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2" LABELS ${suite})
 endforeach()
 
 # Plane + parallax calibration (calib/parallax/) and `lfedit calib --plane-parallax`.
@@ -133,7 +135,8 @@ gtest_discover_tests(test_matting DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "L
 add_executable(test_lut render/lut_test.cpp)
 target_link_libraries(test_lut PRIVATE lf_lut lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_lut lfedit)
-gtest_discover_tests(test_lut DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+gtest_discover_tests(test_lut DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2" LABELS test_lut)
 
 # The paper's figures as scenes (render/examples/, render/app/demo_figures.cpp): every figure on
 # both backends, what each shows, and `lfedit demo OUTDIR --figure NAME`.
@@ -162,4 +165,5 @@ add_executable(test_bad_input bad_input/bad_input_test.cpp bad_input/bad_input_f
 target_link_libraries(test_bad_input PRIVATE
   lf_pack lf_lightfield OpenImageIO::OpenImageIO lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_bad_input lfedit)
-gtest_discover_tests(test_bad_input DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+gtest_discover_tests(test_bad_input DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2" LABELS test_bad_input)
