@@ -571,15 +571,17 @@ Level parse_header(const Parser& p, Ktx2Texture& tex) {
   if (sgd_len != 0) {
     p.fail("sgdByteLength", "supercompression global data without supercompression", 0, sgd_len);
   }
-  if (level_len != level_raw) {
-    p.fail("level 0 uncompressedByteLength", "disagrees with byteLength", level_len, level_raw);
-  }
   const uint64_t want_len = uint64_t(tex.layer_bytes()) * uint64_t(tex.layers);
   if (level_len != want_len) {
     std::ostringstream what;
     what << "level size disagrees with its format (" << format_name(tex.format) << ", " << width
          << "x" << height << ", " << tex.layers << " layers)";
     p.fail("level 0 byteLength", what.str(), want_len, level_len);
+  }
+  // byteLength first, against the format: a corrupt byteLength is then named as such, and
+  // uncompressedByteLength is compared with a byteLength known to be right.
+  if (level_len != level_raw) {
+    p.fail("level 0 uncompressedByteLength", "disagrees with byteLength", level_len, level_raw);
   }
   if (level_at >= end && level_at % level_alignment(tex.format) == 0 && level_at <= p.size() &&
       level_len > p.size() - level_at) {
