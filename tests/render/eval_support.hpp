@@ -43,16 +43,17 @@ inline std::shared_ptr<LightField> constant_lightfield(const Rgba& c) {
   return make_lightfield(2, 2, 4, 4, [c](int, int, int) { return c; });
 }
 
-// A capture of a synthetic scene, in memory, stored as float (linear) texels.
-inline std::shared_ptr<LightField> synthetic_lightfield(const SynthScene& scene, int grid,
-                                                        int res) {
+// A capture of a synthetic scene, in memory, cameras 2 cm apart: float (linear) texels, or 8-bit
+// sRGB as ingest writes them.
+inline std::shared_ptr<LightField> synthetic_lightfield(const SynthScene& scene, int grid, int res,
+                                                        ColorSpace space = ColorSpace::Linear) {
   CaptureOptions c;
   c.rows = c.cols = grid;
   c.width = c.height = res;
   c.spacing = 0.02;
   c.st_depth = 1.0;
   c.st_half_width = c.st_half_height = 0.5;
-  c.color_space = ColorSpace::Linear;
+  c.color_space = space;
   Capture cap = render_capture(scene, c);
   return LightField::from_views(cap.info, cap.views);
 }

@@ -19,13 +19,7 @@ namespace {
 
 // 8-bit sRGB, as ingest writes them: spheres over clear (alpha varies), 5 x 5 cameras 2 cm apart.
 std::shared_ptr<LightField> capture(int grid, int res) {
-  CaptureOptions c;
-  c.rows = c.cols = grid;
-  c.width = c.height = res;
-  c.spacing = 0.02;
-  c.color_space = ColorSpace::Srgb;
-  Capture cap = render_capture(synth_spheres(), c);
-  return LightField::from_views(cap.info, cap.views);
+  return synthetic_lightfield(synth_spheres(), grid, res, ColorSpace::Srgb);
 }
 
 struct Drawn {

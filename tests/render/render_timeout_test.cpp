@@ -97,13 +97,7 @@ TEST(RenderDeadline, WatchdogCallsOnHangOnlyForAPassStillRunningAfterTheGrace) {
 // ---- the GPU: bands equal one pass; a slow body stops between passes --------------------------
 
 std::shared_ptr<LightField> capture(int grid, int res) {
-  CaptureOptions c;
-  c.rows = c.cols = grid;
-  c.width = c.height = res;
-  c.spacing = 0.02;
-  c.color_space = ColorSpace::Srgb;
-  Capture cap = render_capture(synth_spheres(), c);
-  return LightField::from_views(cap.info, cap.views);
+  return synthetic_lightfield(synth_spheres(), grid, res, ColorSpace::Srgb);
 }
 
 const char* kDecl =
