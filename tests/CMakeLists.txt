@@ -5,6 +5,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Every suite is registered with CTest test by test, labelled by its executable (ctest -L), and
+# listed in tests/suites.txt with the environment its tests run in: .ci/suites runs each
+# executable once per shard instead of once per test, which spares the ~280 shared libraries'
+# start-up of every test (most of a sanitized test's time).
+set(LF_TEST_ENVIRONMENT "LFEDIT_THREADS=2")
+function(lf_test_suite suite)
+  gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "${LF_TEST_ENVIRONMENT}" LABELS ${suite})
+  set_property(GLOBAL APPEND PROPERTY LF_TEST_SUITES ${suite})
+endfunction()
+
 add_library(lf_test_support STATIC support/test_support.cpp)
 target_include_directories(lf_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(lf_test_support PUBLIC lf_base GTest::gtest PRIVATE lf_warnings)
@@ -43,15 +54,14 @@ target_link_libraries(test_render PRIVATE
 add_executable(test_editing render/editing_test.cpp)
 target_include_directories(test_editing PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_link_libraries(test_editing PRIVATE lf_render lf_analysis_private lf_test_support GTest::gtest_main lf_warnings)
-gtest_discover_tests(test_editing DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_editing)
 
 # The render benchmark's peers (render/commands/bench_taps.cpp): the OpenCV shift-and-sum's
 # homography against the renderer's rays, its image against render_cpu, the tap-limit program.
 add_executable(test_bench_shift render/bench_shift_test.cpp)
 target_link_libraries(test_bench_shift PRIVATE
   lf_render_commands lf_render lf_analysis_private lf_test_support GTest::gtest_main lf_warnings)
-gtest_discover_tests(test_bench_shift DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_bench_shift)
 
 # The calibration solver: links Ceres for the cost functors' Jacobian test, OpenCV to compare
 # with calibrateCamera.
@@ -61,7 +71,7 @@ add_executable(test_calib_solve calib/solve_test.cpp)
 target_link_libraries(test_calib_solve PRIVATE
   lf_calib_solve lf_calib_solve_private Ceres::ceres opencv_core opencv_calib3d
   GTest::gtest_main lf_warnings)
-gtest_discover_tests(test_calib_solve DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_calib_solve)
 
 # The calibration pipeline: synthetic shots, detection, the rig frame, RIG.json, `lfedit calib`.
 add_executable(test_calib
@@ -73,9 +83,7 @@ target_link_libraries(test_calib PRIVATE
 
 foreach(suite test_ingest test_render test_calib)
   add_dependencies(${suite} lfedit)
-  # Labelled by executable: .ci/sanitize picks the input-facing ones by label.
-  gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2" LABELS ${suite})
+  lf_test_suite(${suite})
 endforeach()
 
 # Plane + parallax calibration (calib/parallax/) and `lfedit calib --plane-parallax`.
@@ -83,8 +91,7 @@ add_executable(test_calib_parallax calib/parallax_test.cpp)
 target_link_libraries(test_calib_parallax PRIVATE
   lf_calib_parallax lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_calib_parallax lfedit)
-gtest_discover_tests(test_calib_parallax DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_calib_parallax)
 
 # Matting evaluation: the synthetic problems (matting/synth/), difference keying and
 # triangulation (matting/keying/), the error measures (matting/metrics/).
@@ -93,8 +100,7 @@ add_executable(test_matting_eval
 target_link_libraries(test_matting_eval PRIVATE
   lf_matting_synth lf_matting_keying lf_matting_metrics lf_test_support GTest::gtest_main
   lf_warnings)
-gtest_discover_tests(test_matting_eval DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_matting_eval)
 
 # Acceptance of the matting methods on the standard composites, with OpenCV's infoFlow as the
 # peer (tests/matting/quality_test.cpp).
@@ -103,8 +109,7 @@ target_link_libraries(test_matting_quality PRIVATE
   lf_matting_bench lf_matting_synth lf_matting_keying lf_matting_bayes lf_matting_metrics
   lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_matting_quality lfedit)
-gtest_discover_tests(test_matting_quality DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_matting_quality)
 
 # Known-background Bayesian matting (matting/bayes/): synthetic composites with known answers,
 # the GT mattes of ../shared/data/alphamatting_gt where present, the numerical edge cases.
@@ -112,8 +117,7 @@ add_executable(test_matting_bayes matting/bayes_test.cpp)
 target_link_libraries(test_matting_bayes PRIVATE lf_matting_bayes lf_matting_synth GTest::gtest_main
   lf_warnings)
 target_compile_definitions(test_matting_bayes PRIVATE LF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(test_matting_bayes DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_matting_bayes)
 
 if(LF_BUILD_BENCH)
   add_subdirectory(bench)
@@ -128,15 +132,14 @@ target_link_libraries(test_matting PRIVATE
   lf_matting_core lf_matting_synth lf_lightfield lf_base_private lf_test_support
   nlohmann_json::nlohmann_json GTest::gtest_main lf_warnings)
 add_dependencies(test_matting lfedit)
-gtest_discover_tests(test_matting DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_matting)
 
 # Ray tables (render/lut/): the sphere trace against Snell's law, the table against the trace,
 # the .lut file and its refusals, `lfedit lut sphere`.
 add_executable(test_lut render/lut_test.cpp)
 target_link_libraries(test_lut PRIVATE lf_lut lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_lut lfedit)
-gtest_discover_tests(test_lut DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2" LABELS test_lut)
+lf_test_suite(test_lut)
 
 # The paper's figures as scenes (render/examples/, render/app/demo_figures.cpp): every figure on
 # both backends, what each shows, and `lfedit demo OUTDIR --figure NAME`.
@@ -144,7 +147,7 @@ add_executable(test_figures test_figures.cpp)
 target_link_libraries(test_figures PRIVATE
   lf_demo_figures lf_render lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_figures lfedit)
-gtest_discover_tests(test_figures DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_figures)
 
 # Nothing lost (issue 13): lfedit's writers killed with SIGKILL at moments over their run (pack
 # at 20, ingest --force, matte --force, calib --force), the old or the new output left whole and
@@ -155,8 +158,7 @@ target_link_libraries(test_nothing_lost PRIVATE
   nlohmann_json::nlohmann_json
   lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_nothing_lost lfedit)
-gtest_discover_tests(test_nothing_lost DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2")
+lf_test_suite(test_nothing_lost)
 
 # The bad-input corpus (issue 13): each case breaks one synthetic input, runs lfedit on it as a
 # child process and checks the exit, the error line, that nothing is left behind, the time and
@@ -165,5 +167,13 @@ add_executable(test_bad_input bad_input/bad_input_test.cpp bad_input/bad_input_f
 target_link_libraries(test_bad_input PRIVATE
   lf_pack lf_lightfield OpenImageIO::OpenImageIO lf_test_support GTest::gtest_main lf_warnings)
 add_dependencies(test_bad_input lfedit)
-gtest_discover_tests(test_bad_input DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "LFEDIT_THREADS=2" LABELS test_bad_input)
+lf_test_suite(test_bad_input)
+
+# One line per suite: the executable, then the environment (.ci/suites runs them from here, the
+# folder CTest runs them from).
+get_property(lf_suites GLOBAL PROPERTY LF_TEST_SUITES)
+set(lf_suite_lines "")
+foreach(suite IN LISTS lf_suites)
+  string(APPEND lf_suite_lines "$<TARGET_FILE:${suite}> ${LF_TEST_ENVIRONMENT}\n")
+endforeach()
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/suites.txt CONTENT "${lf_suite_lines}")

@@ -28,7 +28,8 @@ CalibRun calibrate_shots(const std::filesystem::path& shots_dir, const BoardSpec
   run.solution = solve_rig(run.problem, solve);
   run.rig = fit_rig_frame(run.problem, run.solution, rows, cols, frame);
   write_rig_json(rig_json, run.rig);
-  for (const auto* list : {&init.warnings, &run.solution.warnings, &run.rig.warnings})
+  // The rig frame carries the solution's warnings and its own.
+  for (const auto* list : {&init.warnings, &run.rig.warnings})
     run.warnings.insert(run.warnings.end(), list->begin(), list->end());
   return run;
 }
@@ -157,6 +158,11 @@ int run_calib(const std::vector<std::string>& argv) {
   const CalibProblem& problem = run.problem;
   const CalibSolution& solution = run.solution;
   const RigFrame& rig = run.rig;
+  // --quiet: the warnings alone (on stderr), no report.
+  if (quiet) {
+    for (const std::string& w : run.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    return 0;
+  }
   std::printf(
       "calibrated %dx%d cameras from %zu shots (%zu board detections): RMS %.3f px, "
       "%d iterations, %.2f s (%s)\n",

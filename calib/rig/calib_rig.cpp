@@ -34,27 +34,21 @@ void scatter(const std::vector<Vec3>& p, const Vec3& mean, cv::Vec3d* values, cv
   *vecs = cv::Matx33d(vec);
 }
 
-// The camera's undistorted image bounds: the normalized points of its image edge.
-std::vector<cv::Point2f> ideal_bounds(const CameraModel& cam, int width, int height) {
-  std::vector<cv::Point2f> poly;
-  const int n = 32;
-  auto add = [&](double u, double v) {
-    const auto p = undistort(cam.distortion, to_normalized(cam.intrinsics, Vec2(u, v)));
-    if (p) poly.emplace_back(float(p->x), float(p->y));
-  };
-  const double x0 = -0.5, y0 = -0.5, x1 = width - 0.5, y1 = height - 0.5;
-  for (int i = 0; i < n; ++i) add(x0 + (x1 - x0) * i / n, y0);
-  for (int i = 0; i < n; ++i) add(x1, y0 + (y1 - y0) * i / n);
-  for (int i = 0; i < n; ++i) add(x1 - (x1 - x0) * i / n, y1);
-  for (int i = 0; i < n; ++i) add(x0, y1 - (y1 - y0) * i / n);
-  return poly;
-}
-
-bool sees(const CameraModel& cam, const std::vector<cv::Point2f>& bounds, const Vec3& p) {
-  const auto c = to_camera(cam, p);
-  if (!c) return false;
-  return cv::pointPolygonTest(bounds, cv::Point2f(float(c->x / c->z), float(c->y / c->z)), false) >=
-         0;
+// Whether camera `e` sees rig point `p`: in front of it, its projection inside the image, and
+// the distortion model invertible there (undistort() finds the same point again). A model that
+// the shots do not constrain toward the image's corners (a large k3 from a few shots) can fold
+// over there; a point whose image lies in the fold is not seen, one elsewhere is, however the
+// rest of the border behaves.
+bool sees(const RigCameraEntry& e, const Vec3& p) {
+  const auto c = to_camera(e.model, p);
+  if (!c || !(c->z > 0.0)) return false;
+  const Vec2 n(c->x / c->z, c->y / c->z);
+  const Vec2 d = distort(e.model.distortion, n);
+  const Vec2 px = to_pixel(e.model.intrinsics, d);
+  if (!(px.x >= -0.5 && px.x <= e.width - 0.5 && px.y >= -0.5 && px.y <= e.height - 0.5))
+    return false;
+  const auto back = undistort(e.model.distortion, d);
+  return back && glm::length(*back - n) <= 1e-6 * (1.0 + glm::length(n));
 }
 
 void put(std::ostringstream& s, double v) {
@@ -221,10 +215,8 @@ RigFrame fit_rig_frame(const CalibProblem& problem, const CalibSolution& solutio
 
   // The ST rectangle: the largest centred one (the view's aspect) inside every camera's view.
   const double aspect = double(rig.view_width) / rig.view_height;
-  std::vector<std::vector<cv::Point2f>> bounds;
   for (const RigCameraEntry& e : rig.cameras) {
-    bounds.push_back(ideal_bounds(e.model, e.width, e.height));
-    if (!sees(e.model, bounds.back(), Vec3(0, 0, -rig.st_depth))) {
+    if (!sees(e, Vec3(0, 0, -rig.st_depth))) {
       throw Error("camera " + e.name + " does not see the centre of the ST plane (z = -" +
                   std::to_string(rig.st_depth) + " m in the rig frame)");
     }
@@ -236,9 +228,9 @@ RigFrame fit_rig_frame(const CalibProblem& problem, const CalibSolution& solutio
       const double a = -1.0 + 2.0 * i / m;
       const Vec3 pts[4] = {Vec3(a * hw, hh, -rig.st_depth), Vec3(a * hw, -hh, -rig.st_depth),
                            Vec3(hw, a * hh, -rig.st_depth), Vec3(-hw, a * hh, -rig.st_depth)};
-      for (size_t c = 0; c < rig.cameras.size(); ++c)
+      for (const RigCameraEntry& e : rig.cameras)
         for (const Vec3& p : pts)
-          if (!sees(rig.cameras[c].model, bounds[c], p)) return false;
+          if (!sees(e, p)) return false;
     }
     return true;
   };

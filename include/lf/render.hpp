@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/lightfield.hpp"
 #include "lf/raytable.hpp"
@@ -80,6 +81,9 @@ struct LightFieldNeeds {
   // Whether an operator reads its alpha (over, in, composite with alpha factors, *, GLSL, …);
   // false when alpha is only carried to the output.
   bool alpha_read_by_operators = false;
+  // Where the scene loads it, for errors found only when its views are read (a corrupt
+  // texture's layer, a view file changed since it was opened).
+  SourceLoc loc;
 };
 
 // A ray table that a lut() of the render expression reads (only those are opened).
@@ -87,6 +91,7 @@ struct RayTableNeeds {
   std::filesystem::path path;       // as the scene's lut() resolves it
   std::shared_ptr<RayTable> table;  // the header after analyze_scene, the nodes once loaded
   bool loaded = false;
+  SourceLoc loc;  // of the scene's lut(), as above
 };
 
 struct SceneNeeds {
@@ -96,6 +101,11 @@ struct SceneNeeds {
   long long lens_samples_per_pixel = 1;      // rays per pixel: lens samples x projections
   bool all_views_reason_warp = false;        // a non-rigid warp forced reading every view
   Backend backend = Backend::Gpu;            // the backend the views are read for
+  // The scene's diagnostic at a place ("FILE:LINE:COLUMN: error: MESSAGE" and the marked line):
+  // errors met while reading views and tables name where the scene asks for them.
+  std::function<std::string(const SourceLoc&, const std::string&)> diagnostic;
+  // lf::Error(diagnostic(loc, what)) where there is a diagnostic, else what is thrown as it is.
+  [[noreturn]] void fail_at(const SourceLoc& loc, const Error& what) const;
 };
 
 // Light fields already in memory, by the path a scene's load() resolves to (tests, benchmarks).

@@ -99,6 +99,10 @@ LightFieldInfo grid_geometry(int rows, int cols, const GridPositions& positions,
       info.views.push_back(v);
     }
   }
+  // Extents each finite on their own can still make a rectangle that is not (a half width of
+  // 1e308 doubled) or degenerate (1e308 by 1e-308): said here, naming the capture, before any
+  // view is read.
+  info.validate(where);
   return info;
 }
 

@@ -257,6 +257,13 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
   options.check();
   SceneNeeds needs;
   needs.backend = options.backend;
+  needs.diagnostic = [file = scene.file, source = scene.source](const SourceLoc& loc,
+                                                                const std::string& message) {
+    Scene copy;
+    copy.file = file;
+    copy.source = source;
+    return copy.diagnostic(loc, message);
+  };
   needs.lightfields.resize(scene.lightfields.size());
   ir::NodePtr root = bind_params(scene, scene.render);
   std::set<int> with_views, any;
@@ -264,6 +271,7 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
   for (size_t i = 0; i < scene.lightfields.size(); ++i) {
     auto& need = needs.lightfields[i];
     need.index = int(i);
+    need.loc = scene.lightfields[i].loc;
     if (!any.count(int(i))) continue;
     try {
       auto found =
@@ -284,6 +292,7 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
   for (const auto& [path, loc] : tables) {
     RayTableNeeds t;
     t.path = path;
+    t.loc = loc;
     try {
       t.table = std::make_shared<RayTable>(read_ray_table(path, true));
     } catch (const Error& e) {
@@ -387,10 +396,19 @@ void check_render_memory(const SceneNeeds& needs) {
 
 }  // namespace
 
+void SceneNeeds::fail_at(const SourceLoc& loc, const Error& what) const {
+  if (!diagnostic) throw what;
+  throw Error(diagnostic(loc, what.what()));
+}
+
 void load_needed_views(SceneNeeds& needs, bool quiet) {
   for (auto& t : needs.tables) {
     if (t.loaded) continue;
-    *t.table = read_ray_table(t.path);
+    try {
+      *t.table = read_ray_table(t.path);
+    } catch (const Error& e) {
+      needs.fail_at(t.loc, e);
+    }
     t.loaded = true;
   }
   // The CPU evaluator needs every view decoded at once: refused before decoding when the
@@ -414,7 +432,11 @@ void load_needed_views(SceneNeeds& needs, bool quiet) {
       const std::vector<int> some(
           need.views.begin() + ptrdiff_t(k),
           need.views.begin() + ptrdiff_t(std::min(need.views.size(), k + batch)));
-      need.lf->load_views(some, need.channels);
+      try {
+        need.lf->load_views(some, need.channels);
+      } catch (const Error& e) {
+        needs.fail_at(need.loc, e);
+      }
       progress.advance(some.size());
     }
   }

@@ -112,6 +112,10 @@ struct GpuRenderer::Impl {
     auto t0 = Clock::now();
     context = gpu::Context::create();
     if (stats) stats->context_ms = ms_since(t0);
+    // The framebuffer first: a size beyond the GPU's limits or its free memory is said before
+    // any texture is uploaded (draw() keeps this target while the size stays).
+    if (options.width > 0 && options.height > 0)
+      target = std::make_unique<gpu::RenderTarget>(options.width, options.height);
 
     // Textures: the views pruning kept, one array texture per light field sampled.
     t0 = Clock::now();
@@ -126,21 +130,10 @@ struct GpuRenderer::Impl {
       auto& b = bindings[i];
       b.lf = need.lf.get();
       b.unit = unit++;
-      if (need.lf->packed()) {
-        // Compressed layers go up as they are, in the pack's tiling.
-        textures.push_back(gpu::ArrayTexture::upload_packed(name, *need.lf, need.views,
-                                                            context->info(), options.quiet));
-        b.layout = textures.back().layout();
-      } else {
-        // Views go up layer by layer, decoded a batch at a time where they are not in memory.
-        b.layout =
-            gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
-        gpu::ArrayTexture::StreamOptions stream;
-        stream.channels = need.channels;
-        stream.quiet = options.quiet;
-        textures.push_back(
-            gpu::ArrayTexture::upload_streamed(name, *need.lf, b.layout, context->info(), stream));
-        b.layout = textures.back().layout();  // the same places, in the format it chose
+      try {
+        upload(need, name, b);
+      } catch (const Error& e) {
+        needs->fail_at(need.loc, e);
       }
       bytes_uploaded += textures.back().bytes_uploaded();
     }
@@ -150,16 +143,44 @@ struct GpuRenderer::Impl {
       b.path = t.path.string();
       b.table = t.table.get();
       b.unit = unit++;
-      table_textures.push_back(gpu::ArrayTexture::upload_table(b.path, *t.table, context->info()));
+      try {
+        table_textures.push_back(
+            gpu::ArrayTexture::upload_table(b.path, *t.table, context->info()));
+      } catch (const Error& e) {
+        needs->fail_at(t.loc, e);
+      }
       bytes_uploaded += table_textures.back().bytes_uploaded();
       table_bindings.push_back(b);
     }
     if (stats) stats->upload_ms = ms_since(t0);
+    compile_program(stats);
+  }
 
-    // The program: user functions checked on their own (errors at their scene place), the whole
-    // program by glslang, then by the driver. Where the direct path draws the first frame, its
-    // program is the one compiled; the general one waits for a frame that needs it.
-    t0 = Clock::now();
+  // One light field's views: a packed one's compressed layers, else its views streamed.
+  void upload(const LightFieldNeeds& need, const std::string& name, gpu::LightFieldBinding& b) {
+    if (need.lf->packed()) {
+      // Compressed layers go up as they are, in the pack's tiling.
+      textures.push_back(gpu::ArrayTexture::upload_packed(name, *need.lf, need.views,
+                                                          context->info(), options.quiet));
+      b.layout = textures.back().layout();
+      return;
+    }
+    // Views go up layer by layer, decoded a batch at a time where they are not in memory.
+    b.layout =
+        gpu::plan_layout_for(name, *need.lf, need.views, context->info(), options.max_layers);
+    gpu::ArrayTexture::StreamOptions stream;
+    stream.channels = need.channels;
+    stream.quiet = options.quiet;
+    textures.push_back(
+        gpu::ArrayTexture::upload_streamed(name, *need.lf, b.layout, context->info(), stream));
+    b.layout = textures.back().layout();  // the same places, in the format it chose
+  }
+
+  // The program: user functions checked on their own (errors at their scene place), the whole
+  // program by glslang, then by the driver. Where the direct path draws the first frame, its
+  // program is the one compiled; the general one waits for a frame that needs it.
+  void compile_program(RenderStats* stats) {
+    const auto t0 = Clock::now();
     detail::EvalContext cx{scene, needs, true};
     if (options.direct_path) {
       direct = gpu::plan_direct(cx, *scene->render);

@@ -7,6 +7,7 @@
 
 #include "lf/error.hpp"
 #include "lf/raytable.hpp"
+#include "memory_budget.hpp"
 #include "parallel.hpp"
 
 namespace lf {
@@ -101,11 +102,12 @@ void SphereTableOptions::check() const {
                 std::to_string(position_resolution) + "," + std::to_string(slope_resolution));
   const double nodes =
       double(position_resolution) * position_resolution * slope_resolution * slope_resolution;
-  const double bytes = nodes * kRayTableFloatsPerNode * sizeof(float);
+  const double bytes = nodes * kRayTableFloatsPerNode * sizeof(float);  // < 2^50: exact
   if (bytes > kMaxRayTableBytes)
     throw Error("--resolution " + std::to_string(position_resolution) + "," +
-                std::to_string(slope_resolution) + " makes a table of " + number(bytes / 1e9) +
-                " GB, more than the " + number(double(kMaxRayTableBytes) / 1e9) + " GB allowed");
+                std::to_string(slope_resolution) + " makes a table of " +
+                gib_text(uint64_t(bytes)) + ", more than the " + gib_text(kMaxRayTableBytes) +
+                " allowed");
   if (!(max_angle_deg > 0.0 && max_angle_deg <= 80.0))
     throw Error("--max-angle must be within (0, 80] degrees, got " + number(max_angle_deg));
   if (!finite(toward)) throw Error("--toward must be finite");

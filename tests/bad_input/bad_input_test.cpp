@@ -157,12 +157,15 @@ TEST(BadImages, ZeroByteViewOfALightFieldAtRender) {
   const fs::path lf = write_small_lf(dir);
   write_text_file(lf / "views" / "r001_c001.png", "");
   const fs::path scene = write_scene(dir, "s", "s.lf", "project(s)");
-  const std::string line = expect_refused(
-      {{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8", "--backend", "cpu"},
-       {"r001_c001.png", "empty"},
-       {dir / "out.png"},
-       dir});
-  (void)line;
+  // Found only when the views are read (the manifest opened fine): named at the scene's load().
+  for (const char* backend : {"cpu", "gpu"}) {
+    SCOPED_TRACE(backend);
+    expect_refused(
+        {{"render", s(scene), "-o", s(dir / "out.png"), "--size", "8x8", "--backend", backend},
+         {s(scene) + ":1:", "r001_c001.png", "empty"},
+         {dir / "out.png"},
+         dir});
+  }
 }
 
 TEST(BadImages, APngHeaderOf100000By100000IsRefusedBeforeAllocating) {
@@ -458,6 +461,13 @@ TEST(BadNumbers, GridManifest) {
        {"grid: 31623x31623 is 1000014129 views, more than the 2^20"}},
       {R"("spacing": 0.05)", R"("spacing": NaN)", {"line 5, column ", "NaN"}},
       {R"("spacing": 0.05)", R"("spacing": -Infinity)", {"line 5, column ", "-Infinity"}},
+      // Each finite, but the ST rectangle they make is not (twice 1e308), nor is its area.
+      {R"("st": {"depth": 1.0, "half_width": 0.5})",
+       R"("st": {"depth": 1e308, "half_width": 1e308, "half_height": 1e-308})",
+       {"st: the rectangle has a coordinate that is not finite"}},
+      {R"("st": {"depth": 1.0, "half_width": 0.5})",
+       R"("st": {"depth": 1.0, "half_width": 1e-170, "half_height": 1e-170})",
+       {"st: the rectangle is degenerate"}},
   };
   expect_each_edit_refused(dir, m, edits, {"ingest", "grid", s(m), "-o", s(dir / "out.lf")},
                            {dir / "out.lf"});
@@ -734,11 +744,12 @@ TEST(OutputSize, DemoAndLutSizesBeyondTheirLimitsAreRefused) {
                   {"--size", "4096", "200000"},
                   {dir / "out"},
                   dir});
-  expect_refused({{"lut", "sphere", "--center", "0,0,-1", "--radius", "0.1", "--ior", "1.5",
-                   "--resolution", "4096", "-o", s(dir / "t.lut")},
-                  {"--resolution 4096,4096", "GB"},
-                  {dir / "t.lut"},
-                  dir});
+  expect_refused(
+      {{"lut", "sphere", "--center", "0,0,-1", "--radius", "0.1", "--ior", "1.5", "--resolution",
+        "4096", "-o", s(dir / "t.lut")},
+       {"--resolution 4096,4096", "makes a table of 8192 TiB, more than the 4.00 GiB allowed"},
+       {dir / "t.lut"},
+       dir});
   // Within the format's limit, beyond the memory: 64^2 x 16^2 nodes of 32 bytes are 32 MiB.
   Refusal c{{"lut", "sphere", "--center", "0,0,-1", "--radius", "0.1", "--ior", "1.5",
              "--resolution", "64,16", "-o", s(dir / "t.lut")},

@@ -171,14 +171,26 @@ std::string calib_error(const fs::path& shots, const std::string& grid = "1x2") 
 TEST(CalibCli, CameraMayLackAShot) {
   const fs::path shots = small_shots(test::scratch_dir());
   fs::remove(shots / "cam_00_01" / "shot_03.png");
+  // Not on a terminal: no progress; without --quiet, the report.
   const auto run =
       test::run_lfedit("calib " + q(shots) + " -o " + q(shots.parent_path() / "r.json") +
-                       " --board 9x6 --square 0.04 --grid 1x2 --quiet");
+                       " --board 9x6 --square 0.04 --grid 1x2");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("from 4 shots (7 board detections)"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("cam_00_01 (row 0, col 1): RMS"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("over 3 shots"), std::string::npos) << run.output;
   EXPECT_TRUE(fs::exists(shots.parent_path() / "r.json"));
+  // --quiet: the RIG.json, and of the output the warnings alone (these few shots have some).
+  const auto quiet =
+      test::run_lfedit("calib " + q(shots) + " -o " + q(shots.parent_path() / "quiet.json") +
+                       " --board 9x6 --square 0.04 --grid 1x2 --quiet");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
+  EXPECT_NE(quiet.output.find("warning: calib: fewer than 5 shots"), std::string::npos)
+      << quiet.output;
+  std::istringstream lines(quiet.output);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_EQ(line.rfind("warning: ", 0), 0u) << line;
+  EXPECT_TRUE(fs::exists(shots.parent_path() / "quiet.json"));
 }
 
 TEST(CalibCli, GridThatDoesNotMatchTheFolders) {

@@ -141,6 +141,43 @@ TEST(CalibRig, GantryTakesItsMissingAxisFromTheViewingDirection) {
   }
 }
 
+// A distortion model the shots do not constrain toward the corners (k3 of -14 from 4 shots of
+// a 1x2 rig, as a clang-built synthetic capture gave) folds over inside the image: undistort()
+// fails on most of the border (the solver warns of the fold). The camera still sees the ST plane's
+// centre, so the frame is fitted, and the ST rectangle keeps to where the model inverts.
+TEST(CalibRig, AModelThatFoldsNearTheCornersStillSeesTheCentre) {
+  synth::SynthRigSpec spec;
+  spec.rows = 1;
+  spec.cols = 2;
+  spec.width = 320;
+  spec.height = 240;
+  spec.focal = 280;
+  TrueCase t = true_case(spec);
+  const RigFrame plain = fit_rig_frame(t.problem, t.solution, 1, 2);
+  t.solution.cameras[0].model.distortion.k = {-0.159, 1.589, 0.0, 0.0, -14.3};
+  RigFrame rig;
+  ASSERT_NO_THROW(rig = fit_rig_frame(t.problem, t.solution, 1, 2));
+  EXPECT_GT(rig.half_height, 0.1 * plain.half_height);
+  EXPECT_LT(rig.half_height, plain.half_height);
+  // Every point of the rectangle: inside camera 0's image and where its model inverts.
+  const RigCameraEntry& e = rig.cameras[0];
+  for (int j = 0; j <= 20; ++j) {
+    for (int i = 0; i <= 20; ++i) {
+      const Vec3 p((-1 + i / 10.0) * rig.half_width * 0.999,
+                   (-1 + j / 10.0) * rig.half_height * 0.999, -rig.st_depth);
+      const auto c = to_camera(e.model, p);
+      ASSERT_TRUE(c && c->z > 0.0);
+      const Vec2 n(c->x / c->z, c->y / c->z);
+      const Vec2 d = distort(e.model.distortion, n);
+      const Vec2 q = to_pixel(e.model.intrinsics, d);
+      EXPECT_TRUE(q.x >= -0.5 && q.y >= -0.5 && q.x <= e.width - 0.5 && q.y <= e.height - 0.5);
+      const auto back = undistort(e.model.distortion, d);
+      ASSERT_TRUE(back.has_value()) << i << ", " << j;
+      EXPECT_LT(glm::length(*back - n), 1e-6);
+    }
+  }
+}
+
 TEST(CalibRig, HomographyMapsIdealPixelsToTheirPlaneTexels) {
   synth::SynthRigSpec spec;
   TrueCase t = true_case(spec);

@@ -6,7 +6,10 @@
 //  - difference keying runs and measures finitely;
 //  - known-background Bayes: SAD below difference keying's on every image; median SAD at most
 //    half of OpenCV infoFlow's given the true trimap; the matte over a new background within
-//    33 dB of the true composite (median); faster per megapixel than infoFlow (at most half).
+//    33 dB of the true composite (median).
+// Speed is not asserted here: `lfedit bench matte` reports each method's s/Mpix beside its
+// errors (README), as the matting benchmark's rows; a unit test's timing would say as much about
+// the machine (and under the sanitizers, where lfedit is instrumented and OpenCV is not, nothing).
 // Errors are over every pixel (lf::matting::matte_errors without a region). Scale 0.5 for the
 // mattes; the comparison with infoFlow at the mattes' own resolution (scale 1), where it holds:
 // downscaled, the bands of mixed pixels are relatively wider and smoother, and the ratio of the
@@ -15,7 +18,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "bench_matte.hpp"
@@ -36,12 +38,6 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double mpix(const Composite& c) { return double(c.image.width) * c.image.height * 1e-6; }
-
 // The composites and each method's matte at one scale, computed once for the suite (Bayes on
 // first use, so that the other methods' tests do not wait for it).
 struct MethodRun {
@@ -49,7 +45,6 @@ struct MethodRun {
   std::vector<Matte> difference;
   bool has_bayes = false;
   std::vector<Matte> bayes;
-  std::vector<double> bayes_seconds;
 };
 
 const MethodRun& run_at(double scale, bool with_bayes) {
@@ -68,9 +63,7 @@ const MethodRun& run_at(double scale, bool with_bayes) {
   }
   if (with_bayes && !r->has_bayes) {
     for (const Composite& c : r->composites) {
-      const auto t0 = std::chrono::steady_clock::now();
       r->bayes.push_back(matte_bayes(c.image, c.plate, BayesOptions{}));
-      r->bayes_seconds.push_back(seconds_since(t0));
     }
     r->has_bayes = true;
   }
@@ -132,25 +125,20 @@ TEST(MattingQuality, BayesOverANewBackgroundMatchesTheTrueComposite) {
 }
 
 // infoFlow is given the true trimap (the truth's unknown band grown by 3 pixels); Bayes only the
-// plate. Both timed here, on the same images, in the same process.
-TEST(MattingQuality, BayesHalvesInfoFlowsErrorInHalfItsTime) {
+// plate.
+TEST(MattingQuality, BayesHasAtMostHalfOfInfoFlowsError) {
   LF_REQUIRE_DATA("alphamatting_gt");
   const MethodRun& r = run_at(1.0, true);
-  std::vector<double> sad_bayes, sad_flow, spm_bayes, spm_flow;
+  std::vector<double> sad_bayes, sad_flow;
   for (size_t k = 0; k < r.composites.size(); ++k) {
     const Composite& c = r.composites[k];
     const Trimap trimap = trimap_from_truth(c.alpha, c.image.width, c.image.height, 3);
-    const auto t0 = std::chrono::steady_clock::now();
     const std::vector<float> flow = infoflow_alpha(c.image, trimap);
-    spm_flow.push_back(seconds_since(t0) / mpix(c));
-    spm_bayes.push_back(r.bayes_seconds[k] / mpix(c));
     sad_flow.push_back(matte_errors(flow, c.alpha, c.image.width, c.image.height).sad);
     sad_bayes.push_back(errors_of(r.bayes[k], c).sad);
   }
   EXPECT_LE(median(sad_bayes), 0.5 * median(sad_flow))
       << "Bayes " << median(sad_bayes) << ", infoFlow " << median(sad_flow);
-  EXPECT_LE(median(spm_bayes), 0.5 * median(spm_flow))
-      << "s/Mpix: Bayes " << median(spm_bayes) << ", infoFlow " << median(spm_flow);
 }
 
 // The true trimap: known where α* is 0 or 1, the unknown band grown by a Euclidean disc.

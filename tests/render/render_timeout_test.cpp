@@ -241,6 +241,14 @@ TEST(CpuTimeout, StopsBetweenTilesNamingTheTileAndOtherwiseChangesNothing) {
       std::string(kDecl) +
       "render sum(i in disk(center: (0, 0, 0), right: (0.04, 0, 0), up: (0, 0.04, 0), samples: "
       "1024)) project(i, st, S)\n";
+  // One tile's time on this machine (a 32 x 32 render is one tile), so that "soon after the
+  // deadline" holds on a slow or instrumented build too: the workers finish the tiles they hold.
+  RenderOptions one;
+  one.width = one.height = 32;
+  one.backend = Backend::Cpu;
+  const auto t1 = Clock::now();
+  draw(slow, lfs, one);
+  const double tile_s = seconds_since(t1);
   RenderOptions o;
   o.width = o.height = 512;
   o.backend = Backend::Cpu;
@@ -248,11 +256,15 @@ TEST(CpuTimeout, StopsBetweenTilesNamingTheTileAndOtherwiseChangesNothing) {
   const auto t0 = Clock::now();
   const std::string e = error_of([&] { draw(slow, lfs, o); });
   const double took = seconds_since(t0);
-  EXPECT_TRUE(std::regex_search(
-      e, std::regex(R"(^/mem/t\.lfs: render did not finish within 0\.3 s \(tile [0-9]+ of 256\); )"
-                    R"(a longer timeout \(0: none\) lets it finish$)")))
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      e, m,
+      std::regex(R"(^/mem/t\.lfs: render did not finish within 0\.3 s \(tile ([0-9]+) of 256\); )"
+                 R"(a longer timeout \(0: none\) lets it finish$)")))
       << e;
-  EXPECT_LT(took, 3.0);
+  EXPECT_LT(std::stoi(m[1]), 256);            // before the end,
+  EXPECT_LT(took, 0.3 + 2.0 * tile_s + 1.0);  // at the tiles after the deadline
+  EXPECT_LT(took, 0.5 * 256.0 * tile_s / 2.0 + 1.0) << "one tile: " << tile_s << " s";
   // A render within its timeout is the render without one.
   const std::string quick = std::string(kDecl) + "render sum(i in cameras(S)) project(i, st, S)\n";
   RenderOptions a;
