@@ -36,7 +36,7 @@ namespace lf::matting {
 
 namespace {
 
-constexpr double kClip = 0.999;
+using bayes::kClip;
 constexpr double kSnap = 2.0;        // α within this many posterior σ of 0 or 1 snaps there,
 constexpr double kMaxSnap = 0.15;    // but never by more than this
 constexpr double kGrowAlpha = 0.75;  // a solved α below this next to the foreground label...

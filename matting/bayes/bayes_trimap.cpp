@@ -23,7 +23,7 @@ namespace lf::matting {
 
 namespace {
 
-constexpr float kClip = 0.999f;
+using bayes::kClip;
 
 // Mean of v over the (2r+1)² box around each pixel, over the pixels inside the image.
 std::vector<double> box_mean(const std::vector<double>& v, int width, int height, int r) {

@@ -8,6 +8,10 @@
 
 namespace lf::matting::bayes {
 
+// A channel at or above this is clipped (the sensor's white): where the image or the plate is
+// clipped, their difference says nothing of α.
+inline constexpr double kClip = 0.999;
+
 struct AutoTrimap {
   Trimap trimap;
   // The significant plate difference, closed, its holes filled: where the object may be. An

@@ -166,7 +166,7 @@ Reference trace_reference(const LightField& bg, int w, int h, double ior, bool r
   return r;
 }
 
-struct Row {
+struct LutRow {
   Resolution res{};
   double mb = 0, build_s = 0, lookup_ms = 0, psnr = 0, psnr_sphere = 0, angle_deg = 0,
          identity_psnr = 0, reflect_psnr = 0, reflect_angle_deg = 0;
@@ -256,9 +256,9 @@ int run_bench_lut(const std::vector<std::string>& argv) {
   for (char c : refraction.hits) sphere_pixels += c != 0;
 
   Progress progress("tables", sizes.size() * 3, quiet);
-  std::vector<Row> rows;
+  std::vector<LutRow> rows;
   for (const Resolution& res : sizes) {
-    Row row;
+    LutRow row;
     row.res = res;
     auto table_for = [&](double ior, bool reflect, double* build_s) {
       SphereTableOptions o;
@@ -337,7 +337,7 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     << std::setw(11) << "refr deg" << std::setw(11) << "ior1 dB" << std::setw(11) << "mirror dB"
     << std::setw(11) << "mirror deg" << std::setw(10) << "cpu ms" << std::setw(9) << "cpu dB"
     << std::setw(10) << "gpu ms" << std::setw(9) << "gpu dB\n";
-  for (const Row& r : rows) {
+  for (const LutRow& r : rows) {
     const std::string name = std::to_string(r.res.positions) + "," + std::to_string(r.res.slopes);
     t << std::setw(10) << name << std::setw(10) << fmt(r.mb, 1) << std::setw(9) << fmt(r.build_s, 2)
       << std::setw(11) << fmt(r.lookup_ms, 1) << std::setw(11) << fmt(r.psnr, 2) << std::setw(12)

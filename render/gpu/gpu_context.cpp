@@ -22,6 +22,12 @@
 
 namespace lf::gpu {
 
+int gl_int(GLenum name) {
+  GLint v = 0;
+  glGetIntegerv(name, &v);
+  return v;
+}
+
 struct Context::State {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
@@ -76,12 +82,6 @@ std::string egl_failure(const char* call) {
 std::string gl_string(GLenum name) {
   const GLubyte* s = glGetString(name);
   return s ? reinterpret_cast<const char*>(s) : "";
-}
-
-int gl_int(GLenum name) {
-  GLint v = 0;
-  glGetIntegerv(name, &v);
-  return v;
 }
 
 bool is_software_renderer(const std::string& renderer) {

@@ -18,6 +18,9 @@
 
 namespace lf::gpu {
 
+// glGetIntegerv of one value (name a GLenum); needs a current context.
+int gl_int(unsigned name);
+
 // What the context runs on, read once when the context is made.
 struct DeviceInfo {
   // How the display was reached: "EGL device (EGL_EXT_platform_device)", "Mesa surfaceless

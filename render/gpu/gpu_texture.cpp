@@ -51,12 +51,6 @@ std::string size_text(long long w, long long h) {
   return std::to_string(w) + "x" + std::to_string(h);
 }
 
-int gl_int(GLenum name) {
-  GLint v = 0;
-  glGetIntegerv(name, &v);
-  return v;
-}
-
 // Pixel transfers read and write tightly packed rows from client memory; anything the rest of
 // the program set (a bound pixel buffer, a row length) would silently reinterpret them.
 void reset_unpack_state() {

@@ -57,7 +57,7 @@ uint64_t get_u64(const uint8_t* p) {
 double get_f64(const uint8_t* p) { return std::bit_cast<double>(get_u64(p)); }
 Vec3 get_vec(const uint8_t* p) { return Vec3(get_f64(p), get_f64(p + 8), get_f64(p + 16)); }
 
-std::string number(double v) {
+std::string exact_number(double v) {
   std::ostringstream s;
   s.precision(17);
   s << v;
@@ -87,7 +87,7 @@ void check_fields(const RayTable& t, Fail fail) {
   for (const NamedVec& nv : vecs)
     for (int c = 0; c < 3; ++c)
       if (!std::isfinite(nv.v[c]))
-        fail(nv.name, nv.offset + 8 * size_t(c), "is " + number(nv.v[c]) + ", not finite");
+        fail(nv.name, nv.offset + 8 * size_t(c), "is " + exact_number(nv.v[c]) + ", not finite");
   const struct {
     const char* name;
     size_t offset;
@@ -97,8 +97,8 @@ void check_fields(const RayTable& t, Fail fail) {
                   {"sphere radius", kOffRadius, t.sphere.radius},
                   {"index of refraction", kOffIor, t.ior}};
   for (const auto& s : scalars) {
-    if (!std::isfinite(s.v)) fail(s.name, s.offset, "is " + number(s.v) + ", not finite");
-    if (!(s.v > 0.0)) fail(s.name, s.offset, "is " + number(s.v) + ", expected > 0");
+    if (!std::isfinite(s.v)) fail(s.name, s.offset, "is " + exact_number(s.v) + ", not finite");
+    if (!(s.v > 0.0)) fail(s.name, s.offset, "is " + exact_number(s.v) + ", expected > 0");
   }
   // Orthonormal and right-handed, to 1e-9.
   const Vec3* axes[3] = {&t.axis_x, &t.axis_y, &t.axis_z};
@@ -108,20 +108,20 @@ void check_fields(const RayTable& t, Fail fail) {
     const double len = glm::length(*axes[a]);
     if (!(std::abs(len - 1.0) <= 1e-9))
       fail(axis_names[a], axis_offsets[a],
-           "has length " + number(len) + ", expected a unit vector (to 1e-9)");
+           "has length " + exact_number(len) + ", expected a unit vector (to 1e-9)");
     for (int b = a + 1; b < 3; ++b) {
       const double d = glm::dot(*axes[a], *axes[b]);
       if (!(std::abs(d) <= 1e-9))
         fail(axis_names[b], axis_offsets[b],
              std::string("is not orthogonal to the ") + axis_names[a] + " (dot product " +
-                 number(d) + ")");
+                 exact_number(d) + ")");
     }
   }
   const double handed = glm::dot(glm::cross(t.axis_x, t.axis_y), t.axis_z);
   if (!(std::abs(handed - 1.0) <= 1e-9))
     fail("z axis", kOffAxisZ,
-         "is not x cross y (the axes must be right-handed; (x cross y) . z = " + number(handed) +
-             ")");
+         "is not x cross y (the axes must be right-handed; (x cross y) . z = " +
+             exact_number(handed) + ")");
 }
 
 [[noreturn]] void field_error(const fs::path& file, const std::string& field, size_t offset,
@@ -305,19 +305,19 @@ RayTable read_ray_table(const fs::path& file, bool header_only) {
     };
     for (int f = 0; f < kRayTableFloatsPerNode; ++f)
       if (!std::isfinite(v[f]))
-        node_fail(f, "float " + std::to_string(f) + " is " + number(v[f]) + ", not finite");
+        node_fail(f, "float " + std::to_string(f) + " is " + exact_number(v[f]) + ", not finite");
     if (v[3] != 0.0f && v[3] != 1.0f)
-      node_fail(3, "the hit flag is " + number(v[3]) + ", expected 0 or 1");
-    if (v[7] != 0.0f) node_fail(7, "float 7 is " + number(v[7]) + ", expected 0");
+      node_fail(3, "the hit flag is " + exact_number(v[3]) + ", expected 0 or 1");
+    if (v[7] != 0.0f) node_fail(7, "float 7 is " + exact_number(v[7]) + ", expected 0");
     if (v[3] == 0.0f) {
       for (int f = 0; f < kRayTableFloatsPerNode; ++f)
         if (v[f] != 0.0f)
           node_fail(f, "a miss node (flag 0) must be all zeros, but float " + std::to_string(f) +
-                           " is " + number(v[f]));
+                           " is " + exact_number(v[f]));
     } else {
       const double len = std::sqrt(double(v[4]) * v[4] + double(v[5]) * v[5] + double(v[6]) * v[6]);
       if (!(std::abs(len - 1.0) <= 1e-3))
-        node_fail(4, "the direction has length " + number(len) + ", expected a unit vector");
+        node_fail(4, "the direction has length " + exact_number(len) + ", expected a unit vector");
     }
   }
   return t;

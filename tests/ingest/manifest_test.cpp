@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Rgba pattern(int v, int x, int y) {
+Rgba manifest_pattern(int v, int x, int y) {
   const float a = 0.2f + 0.1f * ((x + y) % 8);
   return Rgba(0.05f * v * a, 0.3f * a, 0.01f * x * a, a);
 }
@@ -27,7 +27,7 @@ fs::path small_lf(const fs::path& dir, int rows = 3, int cols = 3) {
   info.provenance.tool = "lfedit tests";
   info.provenance.calibration_rms_px = 0.41;
   info.provenance.matting_json = R"({"method":"bayesian","sigma":[1,2]})";
-  write_lightfield(dir / "m.lf", info, make_views(info, pattern));
+  write_lightfield(dir / "m.lf", info, make_views(info, manifest_pattern));
   return dir / "m.lf";
 }
 
@@ -244,7 +244,7 @@ TEST(WriteLightField, WritesViewsAndAManifestThatOpenReads) {
   EXPECT_EQ(opened->info().provenance.matting_json, R"({"method":"bayesian","sigma":[1,2]})");
   opened->load_all_views(Channels::Rgba);
   const LightFieldInfo info = grid_info(2, 3, 4, 2, ColorSpace::Srgb);
-  auto mem = make_lf(info, pattern);
+  auto mem = make_lf(info, manifest_pattern);
   for (int v = 0; v < 6; ++v) {
     EXPECT_LE(max_abs_diff(opened->view_image(v), mem->view_image(v)), 0.006f) << v;
   }
@@ -252,7 +252,7 @@ TEST(WriteLightField, WritesViewsAndAManifestThatOpenReads) {
   const std::string json = read_text(lf / "lightfield.json");
   EXPECT_NE(json.find("\n    {\"row\": 0, \"col\": 1, \"uv\": ["), std::string::npos) << json;
   // Trailing separators are fine.
-  write_lightfield(dir / "slash.lf/", info, make_views(info, pattern));
+  write_lightfield(dir / "slash.lf/", info, make_views(info, manifest_pattern));
   EXPECT_TRUE(fs::exists(dir / "slash.lf" / "lightfield.json"));
   EXPECT_TRUE(hidden_entries(dir).empty());
 }
@@ -272,7 +272,7 @@ TEST(WriteLightField, AFailedWriteLeavesTheOldFolderAndNoTemporaries) {
   EXPECT_TRUE(fs::exists(lf / "views" / "r002_c002.png"));
   EXPECT_TRUE(hidden_entries(dir).empty());
   // A view of the wrong size.
-  std::vector<Image> views = make_views(info, pattern);
+  std::vector<Image> views = make_views(info, manifest_pattern);
   views[7] = Image(3, 2);
   try {
     write_lightfield(lf, info, views);
@@ -286,7 +286,7 @@ TEST(WriteLightField, AFailedWriteLeavesTheOldFolderAndNoTemporaries) {
   EXPECT_EQ(read_text(lf / "lightfield.json"), before);
   EXPECT_TRUE(hidden_entries(dir).empty());
   // A successful write replaces it entirely (no stale view files survive).
-  write_lightfield(lf, info, make_views(info, pattern));
+  write_lightfield(lf, info, make_views(info, manifest_pattern));
   EXPECT_FALSE(fs::exists(lf / "views" / "r000_c000.png"));
   EXPECT_TRUE(fs::exists(lf / "views" / "r000_c000.exr"));
   EXPECT_EQ(read_manifest(lf / "lightfield.json").color_space, ColorSpace::Linear);
@@ -298,7 +298,7 @@ TEST(WriteLightField, RefusesToReplaceWhatIsNotALightField) {
   fs::create_directories(dir / "docs");
   write_text(dir / "docs" / "thesis.tex", "precious");
   const LightFieldInfo info = grid_info(1, 1, 1, 1);
-  const auto views = make_views(info, pattern);
+  const auto views = make_views(info, manifest_pattern);
   EXPECT_THROW(write_lightfield(dir / "docs", info, views), Error);
   EXPECT_EQ(read_text(dir / "docs" / "thesis.tex"), "precious");
   write_text(dir / "file.lf", "x");

@@ -16,7 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string cam_name(int i) {
+std::string guard_cam_name(int i) {
   char name[32];
   std::snprintf(name, sizeof name, "input_Cam%03d.png", i);
   return name;
@@ -46,7 +46,7 @@ fs::path hci_folder(const fs::path& scene, int count, int w, int h, const std::s
     Image im(w, h);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) im.at(x, y) = cam_pixel(i, x, y);
-    write_image(scene / cam_name(i), im);
+    write_image(scene / guard_cam_name(i), im);
   }
   return scene;
 }
@@ -116,7 +116,7 @@ TEST(HciGuard, NineBySevenOverEightyOneViewsListsTheEighteenExtras) {
 TEST(HciGuard, MissingViewsAreListedAllAtOnceAndAllowExtraDoesNotHideThem) {
   const fs::path dir = scratch_dir();
   const fs::path scene = hci_folder(dir / "scene", 9, 4, 3, cfg_text(3, 3, 4, 3));
-  for (int i : {1, 2, 3, 7}) fs::remove(scene / cam_name(i));
+  for (int i : {1, 2, 3, 7}) fs::remove(scene / guard_cam_name(i));
   IngestOptions extra = quiet_with(nullptr);
   extra.allow_extra = true;
   EXPECT_EQ(error_of([&] { ingest_hci(scene, dir / "out.lf", extra); }),
@@ -127,9 +127,9 @@ TEST(HciGuard, MissingViewsAreListedAllAtOnceAndAllowExtraDoesNotHideThem) {
 
   // A view of another size is named before anything is decoded or written.
   hci_folder(scene, 9, 4, 3, "");
-  write_image(scene / cam_name(5), Image(3, 4, Rgba(1.0f)));
+  write_image(scene / guard_cam_name(5), Image(3, 4, Rgba(1.0f)));
   EXPECT_EQ(error_of([&] { ingest_hci(scene, dir / "out.lf", extra); }),
-            (scene / cam_name(5)).string() + ": the view is 3x4 but parameters.cfg says 4x3");
+            (scene / guard_cam_name(5)).string() + ": the view is 3x4 but parameters.cfg says 4x3");
   EXPECT_FALSE(fs::exists(dir / "out.lf"));
   EXPECT_TRUE(hidden_entries(dir).empty());
 }
@@ -263,8 +263,8 @@ TEST(IngestForce, ExistingOutputIsRefusedUnlessForceAndThenReplacedWhole) {
   EXPECT_EQ(read_text(out / "texture.ktx2"), texture);
 
   // --force with a view that cannot be decoded: the old light field stays as it was.
-  const std::string good = read_text(scene / cam_name(8));
-  write_text(scene / cam_name(8), good.substr(0, good.size() / 2));
+  const std::string good = read_text(scene / guard_cam_name(8));
+  write_text(scene / guard_cam_name(8), good.substr(0, good.size() / 2));
   r = run_lfedit(ingest + " --force");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_EQ(read_text(out / "lightfield.json"), manifest);
@@ -272,7 +272,7 @@ TEST(IngestForce, ExistingOutputIsRefusedUnlessForceAndThenReplacedWhole) {
   EXPECT_TRUE(hidden_entries(dir).empty());
 
   // --force with a good capture (another baseline): replaced, the old texture gone.
-  write_text(scene / cam_name(8), good);
+  write_text(scene / guard_cam_name(8), good);
   r = run_lfedit(ingest + " --force --baseline-mm 20");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(fs::exists(out / "texture.ktx2"));

@@ -30,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using Mat3r = std::array<double, 9>;  // row-major
 
-Mat3r mul(const Mat3r& a, const Mat3r& b) {
+Mat3r mul3(const Mat3r& a, const Mat3r& b) {
   Mat3r c{};
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k)
@@ -38,7 +38,7 @@ Mat3r mul(const Mat3r& a, const Mat3r& b) {
         c[size_t(r * 3 + j)] += a[size_t(r * 3 + k)] * b[size_t(k * 3 + j)];
   return c;
 }
-Mat3r shift(double dx, double dy) { return {1, 0, dx, 0, 1, dy, 0, 0, 1}; }
+Mat3r shift3(double dx, double dy) { return {1, 0, dx, 0, 1, dy, 0, 0, 1}; }
 Vec2 map_point(const Mat3r& h, const Vec2& p) {
   const double w = h[6] * p.x + h[7] * p.y + h[8];
   return Vec2((h[0] * p.x + h[1] * p.y + h[2]) / w, (h[3] * p.x + h[4] * p.y + h[5]) / w);
@@ -95,8 +95,8 @@ RigCam rig_camera(int v) {
   const double cs = std::cos(angle) * scale, sn = std::sin(angle) * scale;
   const Mat3r rotate{cs, -sn, 0, sn, cs, 0, 0, 0, 1};
   const Mat3r keystone{1, 0, 0, 0, 1, 0, 0.0004 * (v % 2 ? 1 : -1), 0.0003 * (v / 2 ? 1 : -1), 1};
-  c.h = mul(shift(kViewW / 2.0, kViewH / 2.0),
-            mul(rotate, mul(keystone, shift(-(c.lens.k.cx + 0.5), -(c.lens.k.cy + 0.5)))));
+  c.h = mul3(shift3(kViewW / 2.0, kViewH / 2.0),
+             mul3(rotate, mul3(keystone, shift3(-(c.lens.k.cx + 0.5), -(c.lens.k.cy + 0.5)))));
   return c;
 }
 
@@ -130,7 +130,7 @@ Image raw_image(const RigCam& c, bool checked) {
   return raw;
 }
 
-std::string json_matrix(const Mat3r& m) {
+std::string json_matrix3(const Mat3r& m) {
   char text[512];
   std::snprintf(text, sizeof text,
                 "[[%.17g, %.17g, %.17g], [%.17g, %.17g, %.17g], [%.17g, %.17g, %.17g]]", m[0], m[1],
@@ -188,7 +188,7 @@ fs::path write_rig_json(const Rig& rig, const std::string& name, const LensField
                   "\"position\": [%g, %g], \"homography\": ",
                   v ? ",\n    " : "", v, v, v / 2, v % 2, v % 2 ? 0.025 : -0.025,
                   v / 2 ? -0.025 : 0.025);
-    cameras += head + json_matrix(rig.cams[v].h) + (lens ? lens(int(v), rig.cams[v]) : "") + "}";
+    cameras += head + json_matrix3(rig.cams[v].h) + (lens ? lens(int(v), rig.cams[v]) : "") + "}";
   }
   const fs::path file = rig.dir / name;
   write_text(file, R"({"format": "lfedit-rig", "grid": {"rows": 2, "cols": 2},
@@ -287,7 +287,7 @@ TEST(RigUndistortTest, OneResamplingRectifiesDistortedImagesToThePattern) {
                         1);
     const std::vector<double> d(c.lens.d.k.begin(), c.lens.d.k.end());
     const Mat3r to_crop =
-        mul(shift(-0.5 - rep.x0, -0.5 - rep.y0), mul(c.h, shift(0.5 - pad, 0.5 - pad)));
+        mul3(shift3(-0.5 - rep.x0, -0.5 - rep.y0), mul3(c.h, shift3(0.5 - pad, 0.5 - pad)));
     const cv::Matx33d warp(to_crop.data());
     cv::Mat und_bilinear, und_lanczos, mx, my;
     cv::undistort(padded, und_bilinear, k, d);
@@ -371,8 +371,8 @@ TEST(RigUndistortTest, CoverageLeavesOutWhatLiesPastTheFold) {
     // ST texel = (undistorted point - principal point) / 2.5 + centre: the 160 x 120 ST
     // rectangle spans +-2 x +-1.5 normalized units, past the fold's radius 1.15.
     const double g = 1.0 / 2.5;
-    c.h = mul(Mat3r{g, 0, kViewW / 2.0, 0, g, kViewH / 2.0, 0, 0, 1},
-              shift(-(c.lens.k.cx + 0.5), -(c.lens.k.cy + 0.5)));
+    c.h = mul3(Mat3r{g, 0, kViewW / 2.0, 0, g, kViewH / 2.0, 0, 0, 1},
+               shift3(-(c.lens.k.cx + 0.5), -(c.lens.k.cy + 0.5)));
     cams.push_back(c);
   }
   const Rig rig = write_images(dir, cams);
@@ -456,9 +456,9 @@ TEST(RigUndistortTest, AFoldInsideTheUsedImageIsAnError) {
 
   // Zoomed in (the ST rectangle spans the central 0.4 x 0.3 normalized units), the fold is
   // outside the part of the image the view uses.
-  const Mat3r zoom = mul(shift(kViewW / 2.0, kViewH / 2.0),
-                         mul(Mat3r{2.5, 0, 0, 0, 2.5, 0, 0, 0, 1},
-                             shift(-(cams[2].lens.k.cx + 0.5), -(cams[2].lens.k.cy + 0.5))));
+  const Mat3r zoom = mul3(shift3(kViewW / 2.0, kViewH / 2.0),
+                          mul3(Mat3r{2.5, 0, 0, 0, 2.5, 0, 0, 0, 1},
+                               shift3(-(cams[2].lens.k.cx + 0.5), -(cams[2].lens.k.cy + 0.5))));
   cams[2].h = zoom;
   const Rig zoomed = write_images(dir / "zoomed", cams, false);
   RigReport rep;

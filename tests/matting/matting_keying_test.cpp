@@ -10,12 +10,12 @@
 namespace lf::matting {
 namespace {
 
-Image flat(int w, int h, glm::vec3 c) { return Image(w, h, Rgba(c, 1.0f)); }
+Image flat_image(int w, int h, glm::vec3 c) { return Image(w, h, Rgba(c, 1.0f)); }
 
 TEST(MattingDifference, ThresholdsInUnitsOfTheNoise) {
   const float sigma = 0.01f;
   const glm::vec3 b(0.3f, 0.4f, 0.5f);
-  Image plate = flat(4, 1, b), image = plate;
+  Image plate = flat_image(4, 1, b), image = plate;
   // z = ‖d‖ / (σ·√2): pixel 0 equal (α 0), pixel 1 at z = 7.5 (α 0.5), pixel 2 at z = 12
   // (α 1), pixel 3 far (α 1).
   const float half = 7.5f * sigma * std::sqrt(2.0f);
@@ -40,7 +40,7 @@ TEST(MattingDifference, ThresholdsInUnitsOfTheNoise) {
   EXPECT_EQ(stats.unknown, 1u);
   EXPECT_FALSE(stats.noise.measured);
 
-  EXPECT_NE(test::error_of([&] { matte_difference(image, flat(3, 1, b), o); }).find("3x1"),
+  EXPECT_NE(test::error_of([&] { matte_difference(image, flat_image(3, 1, b), o); }).find("3x1"),
             std::string::npos);
   o.noise = -1.0;
   EXPECT_NE(test::error_of([&] { matte_difference(image, plate, o); }).find("noise"),
@@ -85,9 +85,9 @@ TEST(MattingTriangulation, ExactOnNoiseFreePixels) {
 // finite. Out-of-range least squares are clamped.
 TEST(MattingTriangulation, IllConditionedWherePlatesAgree) {
   const glm::vec3 b(0.2f, 0.5f, 0.7f), f(0.9f, 0.1f, 0.4f);
-  Image b1 = flat(3, 1, b), b2 = flat(3, 1, glm::vec3(0.7f, 0.0f, 0.2f));
+  Image b1 = flat_image(3, 1, b), b2 = flat_image(3, 1, glm::vec3(0.7f, 0.0f, 0.2f));
   b2.pixels[0] = b1.pixels[0];  // pixel 0: same plate twice
-  Image c1 = flat(3, 1, 0.5f * f + 0.5f * b), c2 = c1;
+  Image c1 = flat_image(3, 1, 0.5f * f + 0.5f * b), c2 = c1;
   c2.pixels[1] = Rgba(0.5f * f + 0.5f * glm::vec3(b2.pixels[1]), 1.0f);
   // Pixel 2: image 2 brighter than any α could make it: α clamps, no NaN.
   c2.pixels[2] = Rgba(1.0f, 1.0f, 1.0f, 1.0f);
@@ -106,9 +106,10 @@ TEST(MattingTriangulation, IllConditionedWherePlatesAgree) {
       EXPECT_TRUE(m.foreground[i][c] >= 0.0f && m.foreground[i][c] <= 1.0f) << i;
     }
   }
-  EXPECT_NE(
-      test::error_of([&] { matte_triangulation(c1, b1, flat(2, 2, b), b2); }).find("second image"),
-      std::string::npos);
+  EXPECT_NE(test::error_of([&] {
+              matte_triangulation(c1, b1, flat_image(2, 2, b), b2);
+            }).find("second image"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -77,20 +77,23 @@ class DirectPath : public ::testing::Test {
 };
 LightFieldMap* DirectPath::lfs_ = nullptr;
 
-const char* kScreen = "plane(center: (0, 0, -z), right: (0.5 * z, 0, 0), up: (0, 0.5 * z, 0))";
+const char* kDirectScreen =
+    "plane(center: (0, 0, -z), right: (0.5 * z, 0, 0), up: (0, 0.5 * z, 0))";
 
 TEST_F(DirectPath, RefocusThroughEveryCameraTakesOneTapPerCamera) {
-  EXPECT_EQ(expect_agree(std::string("render sum(i in cameras(S)) project(i, ") + kScreen + ", S)"),
-            25);
+  EXPECT_EQ(
+      expect_agree(std::string("render sum(i in cameras(S)) project(i, ") + kDirectScreen + ", S)"),
+      25);
 }
 
 TEST_F(DirectPath, PinholeAtACameraIsOneTapAndBetweenFourIsFour) {
-  EXPECT_EQ(expect_agree("render project(" + vec(cam(12)) + ", " + kScreen + ", S)"), 1);
+  EXPECT_EQ(expect_agree("render project(" + vec(cam(12)) + ", " + kDirectScreen + ", S)"), 1);
   const Vec3 mid = 0.25 * (cam(6) + cam(7) + cam(11) + cam(12));
-  EXPECT_EQ(expect_agree("render project(" + vec(mid) + ", " + kScreen + ", S)"), 4);
+  EXPECT_EQ(expect_agree("render project(" + vec(mid) + ", " + kDirectScreen + ", S)"), 4);
   // Halfway between two cameras of a row: two.
-  EXPECT_EQ(
-      expect_agree("render project(" + vec(0.5 * (cam(7) + cam(8))) + ", " + kScreen + ", S)"), 2);
+  EXPECT_EQ(expect_agree("render project(" + vec(0.5 * (cam(7) + cam(8))) + ", " + kDirectScreen +
+                         ", S)"),
+            2);
 }
 
 TEST_F(DirectPath, LensWithSamplesOnAndOffCamerasTakesTheirTaps) {
@@ -100,14 +103,14 @@ TEST_F(DirectPath, LensWithSamplesOnAndOffCamerasTakesTheirTaps) {
   const Vec3 edge = 0.5 * (cam(18) + cam(19));
   const std::string lens =
       "points(" + vec(cam(12)) + ", " + vec(mid) + ", " + vec(edge) + ", (0.5, 0, 0))";
-  EXPECT_EQ(expect_agree("render sum(i in " + lens + ") project(i, " + kScreen + ", S)"), 7);
+  EXPECT_EQ(expect_agree("render sum(i in " + lens + ") project(i, " + kDirectScreen + ", S)"), 7);
 }
 
 TEST_F(DirectPath, DiskApertureTakesAtMostFourTapsASample) {
   const long long taps = expect_agree(
       std::string("render sum(i in disk(center: (0, 0, 0), right: (0.03, 0, 0), up: (0, 0.03, "
                   "0), samples: 16)) project(i, ") +
-      kScreen + ", S)");
+      kDirectScreen + ", S)");
   EXPECT_GT(taps, 16);
   EXPECT_LE(taps, 4 * 16);
 }
@@ -125,30 +128,31 @@ TEST_F(DirectPath, RigidTransformsThatKeepEyesOnThePlaneStayDirect) {
   // each.
   EXPECT_EQ(expect_agree(std::string("render sum(i in cameras(S at translate(0.01 * z, 0, 0))) "
                                      "project(i, ") +
-                         kScreen + ", S at translate(0.01 * z, 0, 0))"),
+                         kDirectScreen + ", S at translate(0.01 * z, 0, 0))"),
             25);
   // The same light field seen from the unmoved cameras: every eye lies between two columns of
   // the moved one (two taps; one past the last column).
   const long long between = expect_agree(std::string("render sum(i in cameras(S)) project(i, ") +
-                                         kScreen + ", S at translate(0.01 * z, 0, 0))");
+                                         kDirectScreen + ", S at translate(0.01 * z, 0, 0))");
   EXPECT_GT(between, 25);
   EXPECT_LE(between, 50);
   // A warp that moves with the lens variable: the eye i lands at 1.5 i, still on the plane.
-  EXPECT_GT(expect_agree(std::string("render sum(i in cameras(S)) project(i, ") + kScreen +
+  EXPECT_GT(expect_agree(std::string("render sum(i in cameras(S)) project(i, ") + kDirectScreen +
                          ", warp(S, transform(translate(0.5 * i))))"),
             0);
 }
 
 TEST_F(DirectPath, TiledViewsClampToTheirOwnTiles) {
   // At most 4 layers: the 25 views share layers as tiles, each clamped to its own edge texels.
-  EXPECT_EQ(expect_agree(std::string("render sum(i in cameras(S)) project(i, ") + kScreen + ", S)",
-                         4, "tiled"),
-            25);
+  EXPECT_EQ(
+      expect_agree(std::string("render sum(i in cameras(S)) project(i, ") + kDirectScreen + ", S)",
+                   4, "tiled"),
+      25);
 }
 
 TEST_F(DirectPath, EyesOffThePlaneTakeTheGeneralProgram) {
   const std::string text = std::string("lightfield S = load(\"/mem/s.lf\")\nparam z = 0.9\n") +
-                           "render project((0.01, 0, 0.05), " + kScreen + ", S)\n";
+                           "render project((0.01, 0, 0.05), " + kDirectScreen + ", S)\n";
   const Drawn gpu = draw(text, *lfs_, Backend::Gpu, true);
   EXPECT_EQ(gpu.stats.taps_per_pixel, 0);  // drawn by the general program
   EXPECT_GT(psnr_rgba(gpu.image, draw(text, *lfs_, Backend::Cpu, true).image), 45.0);
@@ -156,7 +160,7 @@ TEST_F(DirectPath, EyesOffThePlaneTakeTheGeneralProgram) {
 
 TEST_F(DirectPath, SplitFramesEqualTheWholeFrame) {
   const std::string text = std::string("lightfield S = load(\"/mem/s.lf\")\nparam z = 0.9\n") +
-                           "render sum(i in cameras(S)) project(i, " + kScreen + ", S)\n";
+                           "render sum(i in cameras(S)) project(i, " + kDirectScreen + ", S)\n";
   const Drawn whole = draw(text, *lfs_, Backend::Gpu, true, 128);
   EXPECT_EQ(whole.stats.passes, 1);
   // 10 taps of 128 x 128 pixels a draw: 3 chunks of taps.
@@ -173,7 +177,7 @@ TEST_F(DirectPath, ParamsMoveTheFocusBetweenFramesWithoutANewRenderer) {
   Scene scene = parse_scene_text(std::string("lightfield S = load(\"/mem/s.lf\")\n"
                                              "param z = 0.9 in [0.1, 10]\n"
                                              "render sum(i in cameras(S)) project(i, ") +
-                                     kScreen + ", S)\n",
+                                     kDirectScreen + ", S)\n",
                                  "/mem/focus.lfs");
   RenderOptions o;
   o.width = o.height = 48;
