@@ -13,6 +13,7 @@
 #   gpu       lf_gpu       EGL/GL platform layer, array textures, the GPU renderer
 #   api       lf_render    the render entry points of include/lf/render.hpp (backend choice)
 #   commands  lf_render_commands  `info`, `render`, `demo`, `bench`
+#   view      lf_view_commands    `view`: the live editor (GLFW, Dear ImGui) on the GPU renderer
 #   app       lfedit       the program: the command table and main()
 #
 # lf_render depends on the ingest libraries (it reads what they write) and on nothing of
@@ -29,4 +30,5 @@ add_subdirectory(glsl)
 add_subdirectory(gpu)
 add_subdirectory(api)
 add_subdirectory(commands)
+add_subdirectory(view)
 add_subdirectory(app)

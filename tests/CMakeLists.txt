@@ -169,6 +169,14 @@ target_link_libraries(test_bad_input PRIVATE
 add_dependencies(test_bad_input lfedit)
 lf_test_suite(test_bad_input)
 
+# `lfedit view` (render/view/): its --script parser, and the window driven by scripts under Xvfb
+# (xvfb-run; skipped where it is not installed) against `lfedit render`.
+add_executable(test_view render/view_test.cpp)
+target_link_libraries(test_view PRIVATE
+  lf_view_script lf_lightfield lf_test_support GTest::gtest_main lf_warnings)
+add_dependencies(test_view lfedit)
+lf_test_suite(test_view)
+
 # One line per suite: the executable, then the environment (.ci/suites runs them from here, the
 # folder CTest runs them from).
 get_property(lf_suites GLOBAL PROPERTY LF_TEST_SUITES)

@@ -61,6 +61,11 @@ struct RenderOptions {
   // can run. `lfedit render` prints the message and ends the process with _exit(1); empty: no
   // watchdog (such a render hangs).
   std::function<void(const std::string& message)> on_hang;
+  // GPU: render through the OpenGL context current on the calling thread (the window of
+  // `lfedit view`) instead of a headless EGL context of the renderer's own. The frame is drawn
+  // into the renderer's framebuffer and read back as always; the caller's framebuffer binding
+  // and viewport are not kept (rebind them after draw()).
+  bool window_context = false;
   // Throws lf::Error naming the first bad field.
   void check() const;
 };

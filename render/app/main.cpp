@@ -15,6 +15,7 @@
 #include "lf/error.hpp"
 #include "matting_commands.hpp"
 #include "render_commands.hpp"
+#include "view_commands.hpp"
 
 namespace {
 
@@ -30,6 +31,7 @@ int run_bench_matte_stage(const std::vector<std::string>& args) {
 std::vector<lf::Command> command_table() {
   std::vector<lf::Command> table = lf::ingest_commands();
   for (const lf::Command& c : lf::render_commands()) table.push_back(c);
+  for (const lf::Command& c : lf::view_commands()) table.push_back(c);
   for (const lf::Command& c : lf::calib_commands()) table.push_back(c);
   for (const lf::Command& c : lf::matting_commands()) table.push_back(c);
   table.push_back({"demo", lf::run_demo, "run the whole pipeline on built-in synthetic captures",

@@ -35,6 +35,7 @@ struct Context::State {
   // made current with some surface there. lfedit always draws into its own framebuffers.
   EGLSurface surface = EGL_NO_SURFACE;
   GLuint empty_vao = 0;
+  bool adopted = false;     // adopt_current(): the caller's context, not ours to destroy
   bool nvx_memory = false;  // GL_NVX_gpu_memory_info
   bool ati_memory = false;  // GL_ATI_meminfo
 
@@ -391,8 +392,36 @@ std::unique_ptr<Context> Context::create() {
   throw Error(text);
 }
 
+std::unique_ptr<Context> Context::adopt_current(const std::string& platform) {
+  if (!glGetString(GL_VERSION)) throw Error(platform + ": no OpenGL context is current");
+  const int gl_major = gl_int(GL_MAJOR_VERSION), gl_minor = gl_int(GL_MINOR_VERSION);
+  const bool core = (gl_int(GL_CONTEXT_PROFILE_MASK) & GL_CONTEXT_CORE_PROFILE_BIT) != 0;
+  if (gl_major * 10 + gl_minor < 45 || !core) {
+    throw Error(platform + ": lfedit needs OpenGL 4.5 core, the window's context is OpenGL " +
+                std::to_string(gl_major) + "." + std::to_string(gl_minor) +
+                (core ? " core" : " (not core)"));
+  }
+  std::unique_ptr<Context> context(new Context());
+  context->state_->adopted = true;
+  Candidate c;
+  c.label = c.platform = platform;
+  tls_current = context.get();
+  context->info_ = read_device_info(c, context->state_.get());
+  install_debug_callback(context->state_.get());
+  check_gl("adopting the window's OpenGL context");
+  return context;
+}
+
 Context::~Context() {
   State& s = *state_;
+  if (s.adopted) {
+    // The context stays the window's: only what this object put into it goes.
+    glDebugMessageCallback(nullptr, nullptr);
+    glDisable(GL_DEBUG_OUTPUT);
+    if (s.empty_vao) glDeleteVertexArrays(1, &s.empty_vao);
+    if (tls_current == this) tls_current = nullptr;
+    return;
+  }
   if (s.context == EGL_NO_CONTEXT) return;
   if (eglGetCurrentContext() == s.context) {
     // GL objects of the context go with it; only the callback, which points at this object,
@@ -413,6 +442,10 @@ Context::~Context() {
 
 void Context::make_current() {
   State& s = *state_;
+  if (s.adopted) {
+    tls_current = this;
+    return;
+  }
   if (!eglMakeCurrent(s.display, s.surface, s.surface, s.context)) {
     internal_error(__FILE__, __LINE__, egl_failure("eglMakeCurrent"));
   }

@@ -60,6 +60,12 @@ class Context {
   // listing what each attempt said (EGL errors by name) when all fail, or when the forced one
   // is unavailable; and for any other value of LFEDIT_EGL_PLATFORM.
   static std::unique_ptr<Context> create();
+  // The OpenGL context current on the calling thread, made by someone else (the window of
+  // `lfedit view`, through GLFW): checked to be 4.5 core (lf::Error otherwise), its limits read,
+  // the debug callback installed. It owns nothing: the window keeps the context current on this
+  // thread and destroys it; make_current() only makes this object the current one again.
+  // `platform` is DeviceInfo::platform ("window (GLFW, X11)").
+  static std::unique_ptr<Context> adopt_current(const std::string& platform);
   ~Context();  // destroys the context; terminates the display when no other Context uses it
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;

@@ -110,7 +110,8 @@ struct GpuRenderer::Impl {
 
   void start(RenderStats* stats) {
     auto t0 = Clock::now();
-    context = gpu::Context::create();
+    context = options.window_context ? gpu::Context::adopt_current("window (GLFW)")
+                                     : gpu::Context::create();
     if (stats) stats->context_ms = ms_since(t0);
     // The framebuffer first: a size beyond the GPU's limits or its free memory is said before
     // any texture is uploaded (draw() keeps this target while the size stays).

@@ -1,0 +1,206 @@
+// `lfedit view`: its --script parser, and the window driven by scripts under Xvfb (skipped where
+// xvfb-run is not installed): a screenshot is the image `lfedit render` writes, `set` is
+// `render --set`, a scene that breaks keeps the last good image and says where, a fixed scene
+// is rendered again. Without a display the command says so and points to `lfedit render`.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "lf/image.hpp"
+#include "lf/lightfield.hpp"
+#include "lf/synthetic.hpp"
+#include "test_support.hpp"
+#include "view_script.hpp"
+
+namespace lf::test {
+namespace {
+
+namespace fs = std::filesystem;
+using view::ScriptAction;
+
+std::string parse_error(const std::string& text) {
+  return error_of([&] { view::parse_view_script(text, "s.txt"); });
+}
+
+TEST(ViewScript, ParsesEveryActionWithItsLine) {
+  const auto a = view::parse_view_script(
+      "# a comment\n\nframes 3\nscreenshot out/a.png\nset depth 1.25\nwait-reload\nkey F12\n"
+      "  key Escape  \r\nquit\n",
+      "s.txt");
+  ASSERT_EQ(a.size(), 7u);
+  EXPECT_EQ(a[0].kind, ScriptAction::Kind::Frames);
+  EXPECT_EQ(a[0].frames, 3);
+  EXPECT_EQ(a[0].line, 3);
+  EXPECT_EQ(a[1].kind, ScriptAction::Kind::Screenshot);
+  EXPECT_EQ(a[1].text, "out/a.png");
+  EXPECT_EQ(a[2].kind, ScriptAction::Kind::Set);
+  EXPECT_EQ(a[2].text, "depth");
+  EXPECT_EQ(a[2].value, 1.25);
+  EXPECT_EQ(a[3].kind, ScriptAction::Kind::WaitReload);
+  EXPECT_EQ(a[4].kind, ScriptAction::Kind::Key);
+  EXPECT_EQ(a[4].text, "F12");
+  EXPECT_EQ(a[5].text, "Escape");
+  EXPECT_EQ(a[6].kind, ScriptAction::Kind::Quit);
+  EXPECT_EQ(a[6].line, 9);
+}
+
+TEST(ViewScript, ErrorsNameTheFileLineAndWhatIsWrong) {
+  EXPECT_EQ(parse_error("frames 2\njump 3\n").rfind("s.txt:2: unknown action 'jump'", 0), 0u);
+  EXPECT_EQ(parse_error("frames 0\n").rfind("s.txt:1: ", 0), 0u);
+  EXPECT_NE(parse_error("frames 0\n").find("frames"), std::string::npos);
+  EXPECT_EQ(parse_error("frames\n"), "s.txt:1: frames takes one argument: frames N");
+  EXPECT_EQ(parse_error("set depth\n"), "s.txt:1: set takes two arguments: set NAME VALUE");
+  EXPECT_EQ(parse_error("quit now\n"), "s.txt:1: quit takes no argument: quit");
+  EXPECT_NE(parse_error("set depth deep\n").find("s.txt:1: "), std::string::npos);
+  EXPECT_EQ(parse_error("key F1\n"), "s.txt:1: unknown key 'F1' (keys: F12, Escape)");
+}
+
+// ---- the window, under Xvfb ---------------------------------------------------------------------
+
+bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+void write_text(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
+
+// Replaces `file` as an editor that saves by rename does: a new file, renamed over the old.
+void save_by_rename(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".new";
+  write_text(tmp, text);
+  fs::rename(tmp, file);
+}
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A 5x5 capture of the synthetic spheres and a refocus scene over it whose focal depth is a
+// param: the window's sliders and `set` have something to change.
+fs::path refocus_scene(const fs::path& dir, double depth = 1.0) {
+  if (!fs::exists(dir / "s.lf")) {
+    CaptureOptions c;
+    c.rows = c.cols = 5;
+    c.spacing = 0.02;
+    c.width = c.height = 32;
+    const Capture cap = render_capture(synth_spheres(), c);
+    write_lightfield(dir / "s.lf", cap.info, cap.views);
+  }
+  std::ostringstream s;
+  s << "lightfield s = load(\"s.lf\")\n"
+    << "param depth = " << depth << " in [0.5, 3]\n"
+    << "lens aperture = disk(center: (0, 0, 0), right: (0.04, 0, 0), up: (0, 0.04, 0), "
+       "samples: 12)\n"
+    << "plane focal = plane(center: (0, 0, -depth), right: (0.4 * depth, 0, 0), up: (0, 0.4 * "
+       "depth, 0))\n"
+    << "render sum(i in aperture) project(i, focal, s)\n";
+  write_text(dir / "s.lfs", s.str());
+  return dir / "s.lfs";
+}
+
+std::string xvfb(const std::string& args) {
+  return "xvfb-run -a -s '-screen 0 1024x768x24' '" + std::string(LFEDIT_EXE) + "' " + args;
+}
+
+Image render_of(const fs::path& scene, const fs::path& out, const std::string& extra = "") {
+  const auto r = run_lfedit("render " + q(scene) + " -o " + q(out) + " --size 48x40 " + extra);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return read_image(out);
+}
+
+TEST(ViewWindow, WithoutADisplayItSaysSoAndPointsToRender) {
+  const fs::path dir = scratch_dir();
+  const fs::path scene = refocus_scene(dir);
+  const std::string cmd = "env -u DISPLAY -u WAYLAND_DISPLAY '" + std::string(LFEDIT_EXE) +
+                          "' view " + q(scene) + " > " + q(dir / "log") + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string log = read_text(dir / "log");
+  EXPECT_EQ(log.rfind("lfedit view: no display to open a window on", 0), 0u) << log;
+  EXPECT_NE(log.find("'lfedit render " + scene.string() + " -o OUT.png'"), std::string::npos)
+      << log;
+}
+
+TEST(ViewWindow, ScreenshotIsTheRenderAndSetIsRenderSet) {
+  if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed";
+  const fs::path dir = scratch_dir();
+  const fs::path scene = refocus_scene(dir);
+  write_text(dir / "script",
+             "frames 2\nscreenshot " + (dir / "a.png").string() + "\nset depth 2.25\nframes 1\n" +
+                 "screenshot " + (dir / "b.png").string() + "\nquit\n");
+  const std::string cmd =
+      xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script")) + " > " +
+      q(dir / "log") + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir / "log");
+  const Image a = read_image(dir / "a.png"), b = read_image(dir / "b.png");
+  ASSERT_EQ(a.width, 48);
+  ASSERT_EQ(a.height, 40);
+  const Image want_a = render_of(scene, dir / "ra.png");
+  const Image want_b = render_of(scene, dir / "rb.png", "--set depth=2.25");
+  EXPECT_GE(psnr_rgba(a, want_a), 40.0);
+  EXPECT_GE(psnr_rgba(b, want_b), 40.0);
+  EXPECT_LT(psnr_rgba(a, b), 40.0) << "the param changed nothing";
+  std::printf("[ view     ] screenshot vs render %.1f dB, after set vs render --set %.1f dB\n",
+              psnr_rgba(a, want_a), psnr_rgba(b, want_b));
+}
+
+// Waits for `file` to appear (the window writes it); false after `seconds`.
+bool wait_for(const fs::path& file, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (fs::exists(file)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+TEST(ViewWindow, ABrokenSceneKeepsTheLastImageAndSaysWhereAndTheFixIsRenderedAgain) {
+  if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed";
+  const fs::path dir = scratch_dir();
+  const fs::path scene = refocus_scene(dir);
+  const std::string good = read_text(scene);
+  write_text(dir / "script", "frames 2\nscreenshot " + (dir / "a.png").string() +
+                                 "\nwait-reload\nframes 1\nscreenshot " +
+                                 (dir / "b.png").string() + "\nwait-reload\nframes 1\n" +
+                                 "screenshot " + (dir / "c.png").string() + "\nquit\n");
+  const std::string cmd = "(" +
+                          xvfb("view " + q(scene) + " --size 48x40 --script " +
+                               q(dir / "script")) +
+                          " > " + q(dir / "log") + " 2>&1; echo $? > " + q(dir / "rc") + ") &";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  ASSERT_TRUE(wait_for(dir / "a.png", 60.0)) << read_text(dir / "log");
+  // Line 5 names a light field that does not exist: an error at 5:...
+  std::string broken = good;
+  broken.replace(broken.rfind("focal, s)"), 9, "focal, flowr)");
+  save_by_rename(scene, broken);
+  ASSERT_TRUE(wait_for(dir / "b.png", 60.0)) << read_text(dir / "log");
+  // The fix, with another focal depth as the file's default (written in place this time: the
+  // window waits for the file to stay the same a moment before reading it).
+  std::string fixed = good;
+  fixed.replace(fixed.find("depth = 1 "), 10, "depth = 1.75 ");
+  write_text(scene, fixed);
+  ASSERT_TRUE(wait_for(dir / "rc", 60.0)) << read_text(dir / "log");
+  EXPECT_EQ(read_text(dir / "rc"), "0\n") << read_text(dir / "log");
+  const std::string log = read_text(dir / "log");
+  EXPECT_NE(log.find("lfedit view: " + scene.string() + ":5:"), std::string::npos) << log;
+  EXPECT_NE(log.find(": error: "), std::string::npos) << log;
+  const Image a = read_image(dir / "a.png"), b = read_image(dir / "b.png");
+  const Image c = read_image(dir / "c.png");
+  EXPECT_EQ(max_abs_diff(a, b), 0.0f) << "the last good image stays while the scene is broken";
+  const Image want_c = render_of(scene, dir / "rc.png");
+  EXPECT_GE(psnr_rgba(c, want_c), 40.0);
+  EXPECT_LT(psnr_rgba(a, c), 40.0) << "the fixed file's own default was not taken";
+}
+
+}  // namespace
+}  // namespace lf::test
