@@ -12,9 +12,9 @@
 #include <GL/glcorearb.h>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
-#include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -72,7 +72,7 @@ struct FileStamp {
 };
 
 FileStamp stamp_of(const fs::path& file) {
-  struct stat st{};
+  struct stat st {};
   FileStamp s;
   if (::stat(file.c_str(), &st) != 0) return s;
   s.exists = true;
@@ -106,8 +106,7 @@ bool same_views(const SceneNeeds& a, const SceneNeeds& b) {
         bool(x.lf) != bool(y.lf))
       return false;
   }
-  return a.tables.size() == b.tables.size() &&
-         a.lens_samples_per_pixel == b.lens_samples_per_pixel;
+  return a.tables.size() == b.tables.size() && a.lens_samples_per_pixel == b.lens_samples_per_pixel;
 }
 
 // The scene's text with each param's `= VALUE` replaced by its current value (the form the
@@ -145,7 +144,8 @@ std::string scene_with_params(const Scene& scene) {
 class Viewer {
  public:
   Viewer(fs::path scene_file, RenderOptions options, std::vector<std::string> assignments)
-      : file_(std::move(scene_file)), options_(std::move(options)),
+      : file_(std::move(scene_file)),
+        options_(std::move(options)),
         assignments_(std::move(assignments)) {}
 
   // The first load must succeed: there is no good image to keep yet.
@@ -257,6 +257,23 @@ std::vector<uint8_t> display_bytes(const Image& image) {
   return out;
 }
 
+// The window's back buffer as drawn (sRGB-encoded bytes, bottom row first) as an image file: the
+// bytes decoded to linear so that the writer encodes them back to themselves.
+void write_window(const std::string& path, int w, int h) {
+  std::vector<uint8_t> bytes(size_t(w) * h * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, bytes.data());
+  const float* lin = srgb8_to_linear_table();
+  Image image(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const uint8_t* b = &bytes[(size_t(h - 1 - y) * w + x) * 4];
+      image.pixels[size_t(y) * w + x] = Rgba(lin[b[0]], lin[b[1]], lin[b[2]], 1.0f);
+    }
+  write_image(path, image);
+}
+
 // The first free view-N.png / view-N.lfs pair in the working folder.
 std::pair<fs::path, fs::path> next_capture_names() {
   for (int n = 1;; ++n) {
@@ -279,6 +296,7 @@ struct ScriptState {
   size_t next = 0;
   int frames_left = -1;     // Frames: the frames still to pass; -1: not started
   int reloads_before = -1;  // WaitReload: the viewer's reload count when it started
+  std::string window_shot;  // WindowScreenshot: written once this frame is drawn
 };
 
 // Runs the script's actions that can run now; false when it asks to quit or has ended.
@@ -295,6 +313,10 @@ bool step_script(ScriptState& s, Viewer& v, const std::string& script_file) {
       case view::ScriptAction::Kind::Screenshot:
         write_image(a.text, v.image());
         break;
+      case view::ScriptAction::Kind::WindowScreenshot:
+        s.window_shot = a.text;
+        ++s.next;
+        return true;  // this frame draws it
       case view::ScriptAction::Kind::Set:
         try {
           v.set(a.text, a.value);
@@ -386,9 +408,10 @@ int run_view(const std::vector<std::string>& argv) {
   const char* display = std::getenv("DISPLAY");
   const char* wayland = std::getenv("WAYLAND_DISPLAY");
   if ((!display || !*display) && (!wayland || !*wayland)) {
-    throw Error("no display to open a window on (neither DISPLAY nor WAYLAND_DISPLAY is set); "
-                "'lfedit render " +
-                scene_file + " -o OUT.png' renders the scene without one");
+    throw Error(
+        "no display to open a window on (neither DISPLAY nor WAYLAND_DISPLAY is set); "
+        "'lfedit render " +
+        scene_file + " -o OUT.png' renders the scene without one");
   }
   glfwSetErrorCallback([](int, const char* what) { g_glfw_error = what ? what : "?"; });
   GlfwSession session;
@@ -466,6 +489,10 @@ int run_view(const std::vector<std::string>& argv) {
     glClearColor(0.1f, 0.1f, 0.1f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (script && !script->window_shot.empty()) {
+      write_window(script->window_shot, fb_w, fb_h);
+      script->window_shot.clear();
+    }
     glfwSwapBuffers(session.window);
   }
   glDeleteTextures(1, &texture);

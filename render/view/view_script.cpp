@@ -30,8 +30,7 @@ std::vector<ScriptAction> parse_view_script(const std::string& text, const std::
     auto want = [&](size_t n, const char* form) {
       if (w.size() != n + 1)
         throw Error(where + w[0] + " takes " + (n == 0 ? "no argument" : "") +
-                    (n == 1 ? "one argument" : "") + (n == 2 ? "two arguments" : "") + ": " +
-                    form);
+                    (n == 1 ? "one argument" : "") + (n == 2 ? "two arguments" : "") + ": " + form);
     };
     ScriptAction a;
     a.line = number;
@@ -47,6 +46,10 @@ std::vector<ScriptAction> parse_view_script(const std::string& text, const std::
     } else if (verb == "screenshot") {
       want(1, "screenshot PATH");
       a.kind = ScriptAction::Kind::Screenshot;
+      a.text = w[1];
+    } else if (verb == "window-screenshot") {
+      want(1, "window-screenshot PATH");
+      a.kind = ScriptAction::Kind::WindowScreenshot;
       a.text = w[1];
     } else if (verb == "set") {
       want(2, "set NAME VALUE");
@@ -75,8 +78,8 @@ std::vector<ScriptAction> parse_view_script(const std::string& text, const std::
       a.kind = ScriptAction::Kind::Quit;
     } else {
       throw Error(where + "unknown action '" + verb +
-                  "' (actions: frames N, screenshot PATH, set NAME VALUE, wait-reload, key KEY, "
-                  "quit)");
+                  "' (actions: frames N, screenshot PATH, window-screenshot PATH, set NAME VALUE, "
+                  "wait-reload, key KEY, quit)");
     }
     actions.push_back(std::move(a));
   }

@@ -4,6 +4,7 @@
 //   screenshot PATH  the rendered image alone, at --size, written as `lfedit render -o PATH`
 //                    writes it (relative paths against the working folder)
 //   set NAME VALUE   a param, as a slider would set it (checked against its range)
+//   window-screenshot PATH  the whole window as shown, controls and all (for documentation)
 //   wait-reload      wait until the scene file changes and has been reloaded, with or without
 //                    errors
 //   key KEY          a key press: F12 (screenshot and scene, as the window's F12), Escape (quit)
@@ -16,10 +17,11 @@
 namespace lf::view {
 
 struct ScriptAction {
-  enum class Kind { Frames, Screenshot, Set, WaitReload, Key, Quit };
+  enum class Kind { Frames, Screenshot, WindowScreenshot, Set, WaitReload, Key, Quit };
   Kind kind = Kind::Quit;
-  int frames = 0;     // Frames
-  std::string text;   // Screenshot: the path; Set: the param's name; Key: the key's name
+  int frames = 0;  // Frames
+  std::string
+      text;  // Screenshot, WindowScreenshot: the path; Set: the param's name; Key: the key's name
   double value = 0.0;  // Set
   int line = 0;        // 1-based, in the script
 };

@@ -159,7 +159,7 @@ TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
 }
 
 const char* kCommands[] = {"ingest", "pack",  "info",  "render", "lut",
-                           "demo",   "bench", "calib", "matte"};
+                           "demo",   "bench", "calib", "matte",  "view"};
 
 TEST(Cli, HelpListsEveryCommandAndEachCommandsUsage) {
   auto top = run_lfedit("--help");

@@ -31,9 +31,11 @@ std::string parse_error(const std::string& text) {
 TEST(ViewScript, ParsesEveryActionWithItsLine) {
   const auto a = view::parse_view_script(
       "# a comment\n\nframes 3\nscreenshot out/a.png\nset depth 1.25\nwait-reload\nkey F12\n"
-      "  key Escape  \r\nquit\n",
+      "  key Escape  \r\nquit\nwindow-screenshot w.png\n",
       "s.txt");
-  ASSERT_EQ(a.size(), 7u);
+  ASSERT_EQ(a.size(), 8u);
+  EXPECT_EQ(a[7].kind, ScriptAction::Kind::WindowScreenshot);
+  EXPECT_EQ(a[7].text, "w.png");
   EXPECT_EQ(a[0].kind, ScriptAction::Kind::Frames);
   EXPECT_EQ(a[0].frames, 3);
   EXPECT_EQ(a[0].line, 3);
@@ -65,7 +67,12 @@ TEST(ViewScript, ErrorsNameTheFileLineAndWhatIsWrong) {
 
 bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+// Appended piece by piece: GCC 12 misreports "literal" + std::string as an overlapping memcpy.
+std::string q(const fs::path& p) {
+  std::string s = "'";
+  s.append(p.string()).append("'");
+  return s;
+}
 
 void write_text(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
 
@@ -134,12 +141,11 @@ TEST(ViewWindow, ScreenshotIsTheRenderAndSetIsRenderSet) {
   if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed";
   const fs::path dir = scratch_dir();
   const fs::path scene = refocus_scene(dir);
-  write_text(dir / "script",
-             "frames 2\nscreenshot " + (dir / "a.png").string() + "\nset depth 2.25\nframes 1\n" +
-                 "screenshot " + (dir / "b.png").string() + "\nquit\n");
-  const std::string cmd =
-      xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script")) + " > " +
-      q(dir / "log") + " 2>&1";
+  write_text(dir / "script", "frames 2\nscreenshot " + (dir / "a.png").string() +
+                                 "\nset depth 2.25\nframes 1\n" + "screenshot " +
+                                 (dir / "b.png").string() + "\nquit\n");
+  const std::string cmd = xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script")) +
+                          " > " + q(dir / "log") + " 2>&1";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir / "log");
   const Image a = read_image(dir / "a.png"), b = read_image(dir / "b.png");
@@ -170,12 +176,11 @@ TEST(ViewWindow, ABrokenSceneKeepsTheLastImageAndSaysWhereAndTheFixIsRenderedAga
   const fs::path scene = refocus_scene(dir);
   const std::string good = read_text(scene);
   write_text(dir / "script", "frames 2\nscreenshot " + (dir / "a.png").string() +
-                                 "\nwait-reload\nframes 1\nscreenshot " +
-                                 (dir / "b.png").string() + "\nwait-reload\nframes 1\n" +
-                                 "screenshot " + (dir / "c.png").string() + "\nquit\n");
+                                 "\nwait-reload\nframes 1\nscreenshot " + (dir / "b.png").string() +
+                                 "\nwait-reload\nframes 1\n" + "screenshot " +
+                                 (dir / "c.png").string() + "\nquit\n");
   const std::string cmd = "(" +
-                          xvfb("view " + q(scene) + " --size 48x40 --script " +
-                               q(dir / "script")) +
+                          xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script")) +
                           " > " + q(dir / "log") + " 2>&1; echo $? > " + q(dir / "rc") + ") &";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   ASSERT_TRUE(wait_for(dir / "a.png", 60.0)) << read_text(dir / "log");
