@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 
+#include "diagnostics.hpp"
 #include "field_program.hpp"
 #include "lf/error.hpp"
 #include "lf/render.hpp"
@@ -259,10 +260,7 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
   needs.backend = options.backend;
   needs.diagnostic = [file = scene.file, source = scene.source](const SourceLoc& loc,
                                                                 const std::string& message) {
-    Scene copy;
-    copy.file = file;
-    copy.source = source;
-    return copy.diagnostic(loc, message);
+    return lang::SourceText(file, source).format(loc, "error", message);
   };
   needs.lightfields.resize(scene.lightfields.size());
   ir::NodePtr root = bind_params(scene, scene.render);

@@ -173,6 +173,16 @@ Devices enumerate_devices(const char* client_extensions) {
   return out;
 }
 
+// "" when the current context is OpenGL 4.5 core or later, else what it is: "OpenGL 4.1 core",
+// "OpenGL 4.6 (not core)".
+std::string short_of_45_core() {
+  const int gl_major = gl_int(GL_MAJOR_VERSION), gl_minor = gl_int(GL_MINOR_VERSION);
+  const bool core = (gl_int(GL_CONTEXT_PROFILE_MASK) & GL_CONTEXT_CORE_PROFILE_BIT) != 0;
+  if (gl_major * 10 + gl_minor >= 45 && core) return "";
+  return "OpenGL " + std::to_string(gl_major) + "." + std::to_string(gl_minor) +
+         (core ? " core" : " (not core)");
+}
+
 // Initializes the candidate's display and makes an OpenGL 4.5 core context current on it.
 // Returns false with the reason in *why; on failure nothing is left initialized that this
 // process did not already use.
@@ -243,13 +253,9 @@ bool open_display(const Candidate& c, Context::State* state, std::string* why) {
     return fail(egl_failure("eglMakeCurrent"));
   }
   // Context creation asked for 4.5 core; a driver that quietly gives less is refused here.
-  const int gl_major = gl_int(GL_MAJOR_VERSION), gl_minor = gl_int(GL_MINOR_VERSION);
-  const bool core = (gl_int(GL_CONTEXT_PROFILE_MASK) & GL_CONTEXT_CORE_PROFILE_BIT) != 0;
-  if (gl_major * 10 + gl_minor < 45 || !core) {
-    const std::string got = "the context is OpenGL " + std::to_string(gl_major) + "." +
-                            std::to_string(gl_minor) + (core ? " core" : " (not core)");
+  if (const std::string got = short_of_45_core(); !got.empty()) {
     eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    return fail(got);
+    return fail("the context is " + got);
   }
   ++g_display_users[display];
   state->display = display;
@@ -394,13 +400,8 @@ std::unique_ptr<Context> Context::create() {
 
 std::unique_ptr<Context> Context::adopt_current(const std::string& platform) {
   if (!glGetString(GL_VERSION)) throw Error(platform + ": no OpenGL context is current");
-  const int gl_major = gl_int(GL_MAJOR_VERSION), gl_minor = gl_int(GL_MINOR_VERSION);
-  const bool core = (gl_int(GL_CONTEXT_PROFILE_MASK) & GL_CONTEXT_CORE_PROFILE_BIT) != 0;
-  if (gl_major * 10 + gl_minor < 45 || !core) {
-    throw Error(platform + ": lfedit needs OpenGL 4.5 core, the window's context is OpenGL " +
-                std::to_string(gl_major) + "." + std::to_string(gl_minor) +
-                (core ? " core" : " (not core)"));
-  }
+  if (const std::string got = short_of_45_core(); !got.empty())
+    throw Error(platform + ": lfedit needs OpenGL 4.5 core, the window's context is " + got);
   std::unique_ptr<Context> context(new Context());
   context->state_->adopted = true;
   Candidate c;

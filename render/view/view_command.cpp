@@ -187,14 +187,7 @@ class Viewer {
   void set(const std::string& name, double value) {
     set_param(current_->scene, name, value);
     SceneNeeds again = analyze_scene(current_->scene, options_);
-    if (!same_views(again, current_->needs)) {
-      auto next = std::make_unique<Loaded>();
-      next->scene = current_->scene;
-      next->needs = std::move(again);
-      load_needed_views(next->needs, true);
-      next->renderer = std::make_unique<GpuRenderer>(next->scene, next->needs, options_);
-      current_ = std::move(next);
-    }
+    if (!same_views(again, current_->needs)) current_ = prepare(current_->scene, std::move(again));
     render();
   }
 
@@ -218,11 +211,18 @@ class Viewer {
 
  private:
   std::unique_ptr<Loaded> load(bool with_assignments) {
-    auto next = std::make_unique<Loaded>();
-    next->scene = parse_scene_text(read_text(file_, "the scene"), file_);
+    Scene scene = parse_scene(file_);
     if (with_assignments)
-      for (const auto& a : assignments_) set_param_assignment(next->scene, a);
-    next->needs = analyze_scene(next->scene, options_);
+      for (const auto& a : assignments_) set_param_assignment(scene, a);
+    SceneNeeds needs = analyze_scene(scene, options_);
+    return prepare(std::move(scene), std::move(needs));
+  }
+
+  // The scene and what it reads, its views loaded and a renderer made over both.
+  std::unique_ptr<Loaded> prepare(Scene scene, SceneNeeds needs) {
+    auto next = std::make_unique<Loaded>();
+    next->scene = std::move(scene);
+    next->needs = std::move(needs);
     load_needed_views(next->needs, true);
     next->renderer = std::make_unique<GpuRenderer>(next->scene, next->needs, options_);
     return next;
