@@ -43,7 +43,8 @@ add_executable(test_render
   render/gpu_platform_test.cpp render/gpu_render_test.cpp render/gpu_s3tc_test.cpp
   render/gpu_packed_test.cpp render/packed_reads_test.cpp render/gpu_direct_test.cpp
   render/gpu_stream_upload_test.cpp
-  render/e2e_cli_test.cpp render/e2e_hci_test.cpp render/render_timeout_test.cpp)
+  render/e2e_cli_test.cpp render/e2e_hci_test.cpp render/render_timeout_test.cpp
+  render/camera_test.cpp)
 target_link_libraries(test_render PRIVATE
   lf_render lf_readers lf_pack
   lf_lang_private lf_analysis_private lf_cpu_private lf_glsl lf_glsl_private lf_gpu_private

@@ -131,6 +131,22 @@ void load_needed_views(SceneNeeds& needs, bool quiet);
 std::string explain(const Scene& scene, const SceneNeeds& needs, const RenderOptions& options,
                     bool rendered = false);
 
+// What lfedit view shows and moves: the render expression's first projection (depth first, as
+// a reader meets them) with the current params, before any camera moves it — its eye (where the
+// eye is a sum's lens variable, the weighted centre of that lens), its screen as the language's
+// plane(center, right, up), and its lens's sample count — and the scene's own camera (`camera
+// T` with the current params; the identity where there is none). `found` is false where the
+// expression has no projection (clear).
+struct ProjectionView {
+  bool found = false;
+  Vec3 eye{0.0};
+  Vec3 screen_center{0.0, 0.0, -1.0}, screen_right{1.0, 0.0, 0.0}, screen_up{0.0, 1.0, 0.0};
+  bool eye_is_lens = false;    // the eye is a lens variable: `eye` is its lens's centre
+  long long lens_samples = 1;  // of the sum binding the eye (1 for a pinhole)
+  Mat4 camera{1.0};            // the scene's camera C
+};
+ProjectionView projection_view(const Scene& scene, const SceneNeeds& needs);
+
 struct RenderStats {
   double seconds = 0.0;
   long long rays = 0;             // light field samples taken

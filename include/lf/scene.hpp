@@ -48,6 +48,9 @@ struct ParamDecl {
   double value = 0.0;              // default, or the --set override
   std::optional<double> min, max;  // the optional `in [a, b]` range
   SourceLoc loc;
+  // Made by lfedit, not written in the file (lfedit view's camera motion, add_view_motion): not
+  // a slider, not settable with --set, not written back into the file's text.
+  bool hidden = false;
 };
 
 struct GlslFunction {
@@ -70,6 +73,14 @@ struct Scene {
                        // canonical pinhole, noted in implicit_project)
   bool implicit_project = false;
   SourceLoc render_loc;
+  // The `camera T` statement: every projection looks through its eye, screen and lens samples
+  // moved by the transform T (render already has it applied: each projection's field F reads
+  // as `F at T^-1`). Null where the scene has none.
+  ir::NodePtr camera;
+  SourceLoc camera_loc;  // of T
+  // The statement's bytes in `source`, from `camera` to the end of T (both 0 where none), for
+  // lfedit view to write the scene back with another camera.
+  size_t camera_begin = 0, camera_end = 0;
 
   // Formats a diagnostic at `loc` in this scene (the form shown in the header comment).
   std::string diagnostic(const SourceLoc& loc, const std::string& message) const;
@@ -85,5 +96,19 @@ Scene parse_scene_text(const std::string& text, const std::filesystem::path& fil
 void set_param(Scene& scene, const std::string& name, double value);
 // Parses "NAME=VALUE" and applies it.
 void set_param_assignment(Scene& scene, const std::string& assignment);
+
+// lfedit view's camera: a rigid motion V of every projection's eye, screen and lens samples,
+// in the frame of the scene's own camera C (the scene renders as if its camera were C * V).
+// Adds seven hidden params (the rotation's axis x, y, z and degrees, the translation x, y, z)
+// and returns the index of the first; V starts as the identity. The params reach the GPU program
+// as uniforms, so moving V recompiles nothing.
+int add_view_motion(Scene& scene);
+// Sets V: `motion`'s upper 3x3 must be a rotation (lf::Error otherwise), its last column the
+// translation.
+void set_view_motion(Scene& scene, int first_param, const Mat4& motion);
+// The statement `camera translate(x, y, z) * rotate(axis: (x, y, z), degrees: d)` for a rigid
+// motion (numbers with 9 significant digits; the parts that are the identity left out, and
+// `camera translate(0, 0, 0)` for the identity).
+std::string camera_statement(const Mat4& motion);
 
 }  // namespace lf

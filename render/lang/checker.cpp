@@ -126,6 +126,7 @@ class Checker : public SyntaxVisitor {
   void visit(const ParamStmt& s) override;
   void visit(const GlslStmt& s) override;
   void visit(const RenderStmt& s) override;
+  void visit(const CameraStmt& s) override;
 
   // Expressions: each sets result_ to its lowered IR.
   void visit(const NumberExpr& e) override;
@@ -260,6 +261,9 @@ void Checker::check(const Program& program) {
   }
   for (const auto& s : program.statements) s->accept(*this);
   LF_CHECK(scene_.render != nullptr, "the parser let a scene without 'render' through");
+  // Wherever the statements stand, the camera moves the render expression's projections.
+  if (scene_.camera)
+    scene_.render = ir::move_camera(scene_.render, ir::inverse_transform(scene_.camera));
 }
 
 void Checker::declare(const std::string& name, const SourceLoc& loc, Symbol symbol) {
@@ -361,6 +365,19 @@ void Checker::visit(const RenderStmt& s) {
                                    a_type(e->type));
   }
   scene_.render = e;
+}
+
+void Checker::visit(const CameraStmt& s) {
+  NodePtr t = lower(*s.expr);
+  if (t->type != Type::Transform)
+    source_.error(s.expr->loc,
+                  "the camera must be a transform, such as 'camera translate(0, 0, "
+                  "1) * rotate(axis: (0, 1, 0), degrees: 10)', found " +
+                      a_type(t->type));
+  scene_.camera = t;
+  scene_.camera_loc = s.expr->loc;
+  scene_.camera_begin = s.begin;
+  scene_.camera_end = s.end;
 }
 
 // ---- names ------------------------------------------------------------------------------------

@@ -449,6 +449,54 @@ NodePtr Mutator::mutate_kids(const NodePtr& n) {
   return with_kids(n, std::move(kids));
 }
 
+// ---- The camera -------------------------------------------------------------------------------
+
+NodePtr inverse_transform(const NodePtr& t) {
+  const SourceLoc& loc = t->loc;
+  switch (t->op) {
+    case Op::Translate:
+      return make(Op::Translate, Type::Transform, loc,
+                  {make(Op::Neg, Type::Vec3, loc, {t->kids[0]})});
+    case Op::Rotate:
+      return make(Op::Rotate, Type::Transform, loc,
+                  {t->kids[0], make(Op::Neg, Type::Number, loc, {t->kids[1]})});
+    case Op::Scale:
+      return make(Op::Scale, Type::Transform, loc,
+                  {make(Op::Div, Type::Number, loc, {constant(1.0, loc), t->kids[0]})});
+    case Op::Compose:
+      return make(Op::Compose, Type::Transform, loc,
+                  {inverse_transform(t->kids[1]), inverse_transform(t->kids[0])});
+    default:
+      internal_error(__FILE__, __LINE__,
+                     std::string("inverse_transform of a ") + op_name(t->op) + " node");
+  }
+}
+
+namespace {
+
+class CameraMover : public Mutator {
+ public:
+  explicit CameraMover(NodePtr motion) : motion_(std::move(motion)) {}
+
+ protected:
+  NodePtr visit(const NodePtr& n) override {
+    NodePtr m = mutate_kids(n);
+    if (m->op != Op::Project || m->field().type != Type::LightField) return m;
+    return with_field(m, make(Op::At, Type::LightField, m->field().loc, {m->field_ptr(), motion_}));
+  }
+
+ private:
+  NodePtr motion_;
+};
+
+}  // namespace
+
+NodePtr move_camera(const NodePtr& root, const NodePtr& world_motion) {
+  LF_CHECK(world_motion && world_motion->type == Type::Transform, "move_camera: not a transform");
+  CameraMover mover(world_motion);
+  return mover.mutate(root);
+}
+
 // ---- Lowering: warps pushed to the leaves -------------------------------------------------------
 
 namespace {

@@ -302,6 +302,19 @@ class Mutator {
   std::unordered_map<const Node*, NodePtr> done_;
 };
 
+// ---- The camera -------------------------------------------------------------------------------
+
+// The inverse of a transform tree (Translate, Rotate, Scale and Compose of them), built from its
+// own kids: (T1 * T2)^-1 = T2^-1 * T1^-1, translate(v)^-1 = translate(-v), rotate(a, d)^-1 =
+// rotate(a, -d), scale(s)^-1 = scale(1 / s). Params stay params.
+NodePtr inverse_transform(const NodePtr& t);
+
+// `root` with every projection's field F replaced by `F at world_motion`, where world_motion is
+// the inverse of a camera motion C: project(e, s, F at C^-1) is the image of project(C e, C s, F),
+// every ray of the projection (through any lens sample) moved by C. Applied twice, first with
+// C1^-1 and then with C2^-1, the camera is C1 * C2 (C2 moves the camera in C1's frame).
+NodePtr move_camera(const NodePtr& root, const NodePtr& world_motion);
+
 // ---- Lowering: warps pushed to the leaves ----------------------------------------------------
 
 // The one push-down of ray operations, used by the CPU's compile_field and by the GLSL

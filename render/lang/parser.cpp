@@ -44,6 +44,11 @@ bool starts_statement(TokenKind kind) {
          kind == TokenKind::KwRender;
 }
 
+// `camera` starts a statement where a statement may start; elsewhere it is a name.
+bool starts_statement(const Token& t) {
+  return starts_statement(t.kind) || (t.kind == TokenKind::Identifier && t.spelling == "camera");
+}
+
 std::optional<BinaryOp> porter_duff_operator(TokenKind kind) {
   switch (kind) {
     case TokenKind::KwOver:
@@ -176,6 +181,7 @@ class Parser {
   StmtPtr parse_param();
   StmtPtr parse_glsl();
   StmtPtr parse_render();
+  StmtPtr parse_camera();
   void expect_statement_end(const std::string& expected);
 
   // ---- expressions, loosest first ----
@@ -215,8 +221,15 @@ class Parser {
 Program Parser::parse_program() {
   Program program;
   const RenderStmt* render = nullptr;
+  const CameraStmt* camera = nullptr;
   while (!at(TokenKind::End)) {
     StmtPtr s = parse_statement();
+    if (const auto* c = s->as<CameraStmt>()) {
+      if (camera)
+        source_.error(c->loc, "a scene has at most one 'camera' statement; this is a second one",
+                      camera->loc, "the first 'camera' statement is here");
+      camera = c;
+    }
     if (const auto* r = s->as<RenderStmt>()) {
       if (render)
         source_.error(r->loc, "a scene has one 'render' statement; this is a second one",
@@ -237,12 +250,13 @@ StmtPtr Parser::parse_statement() {
   if (t.kind == TokenKind::KwParam) return parse_param();
   if (t.kind == TokenKind::KwGlsl) return parse_glsl();
   if (t.kind == TokenKind::KwRender) return parse_render();
+  if (t.kind == TokenKind::Identifier && t.spelling == "camera") return parse_camera();
 
   std::string message = "expected a declaration or 'render', found " + describe(t);
   if (t.kind == TokenKind::Identifier) {
-    static const std::vector<std::string> starters = {"lightfield", "image", "point",     "vector",
-                                                      "plane",      "lens",  "transform", "warp",
-                                                      "number",     "param", "glsl",      "render"};
+    static const std::vector<std::string> starters = {
+        "lightfield", "image",  "point", "vector", "plane",  "lens",  "transform",
+        "warp",       "number", "param", "glsl",   "render", "camera"};
     std::string guess = closest_name(t.spelling, starters);
     if (!guess.empty()) message += "; did you mean '" + guess + "'?";
   }
@@ -250,7 +264,7 @@ StmtPtr Parser::parse_statement() {
 }
 
 void Parser::expect_statement_end(const std::string& expected) {
-  if (!at(TokenKind::End) && !starts_statement(peek().kind)) fail_expected(expected);
+  if (!at(TokenKind::End) && !starts_statement(peek())) fail_expected(expected);
 }
 
 StmtPtr Parser::parse_decl() {
@@ -341,6 +355,14 @@ StmtPtr Parser::parse_render() {
   ExprPtr e = parse_expression();
   expect_statement_end("an operator or the next statement");
   return std::make_unique<RenderStmt>(keyword.loc, std::move(e));
+}
+
+StmtPtr Parser::parse_camera() {
+  Token keyword = take();
+  ExprPtr e = parse_expression();
+  const size_t end = last_.offset + last_.spelling.size();
+  expect_statement_end("an operator or the next statement");
+  return std::make_unique<CameraStmt>(keyword.loc, std::move(e), keyword.offset, end);
 }
 
 // ---- expressions ------------------------------------------------------------------------------
@@ -461,7 +483,7 @@ ExprPtr Parser::parse_call(const Token& callee) {
         take();
         continue;
       }
-      if (!at(TokenKind::RParen) && (at(TokenKind::End) || starts_statement(peek().kind)))
+      if (!at(TokenKind::RParen) && (at(TokenKind::End) || starts_statement(peek())))
         unclosed_inner_call(args.back().value.get(), name, open);
       expect(TokenKind::RParen,
              "')' to close the call to '" + name + "' opened at " + where(open.loc));

@@ -92,6 +92,7 @@ void SyntaxVisitor::visit(const ParamStmt& s) {
   if (s.max) s.max->accept(*this);
 }
 void SyntaxVisitor::visit(const RenderStmt& s) { s.expr->accept(*this); }
+void SyntaxVisitor::visit(const CameraStmt& s) { s.expr->accept(*this); }
 void SyntaxVisitor::visit(const Program& p) {
   for (const auto& s : p.statements) s->accept(*this);
 }
@@ -171,6 +172,11 @@ class SyntaxPrinter : public SyntaxVisitor {
   }
   void visit(const RenderStmt& s) override {
     out_ << "(render";
+    kid(*s.expr);
+    out_ << ")";
+  }
+  void visit(const CameraStmt& s) override {
+    out_ << "(camera";
     kid(*s.expr);
     out_ << ")";
   }

@@ -114,7 +114,7 @@ struct SumExpr final : ExprNode<SumExpr, ExprKind::Sum> {
 
 // ---- Statements -------------------------------------------------------------------------------
 
-enum class StmtKind { Decl, Param, Glsl, Render };
+enum class StmtKind { Decl, Param, Glsl, Render, Camera };
 
 struct Stmt {
   virtual ~Stmt() = default;
@@ -189,6 +189,15 @@ struct RenderStmt final : StmtNode<RenderStmt, StmtKind::Render> {
   ExprPtr expr;
 };
 
+// `camera T`: every projection looks through its eye, screen and lens moved by T. `camera` is a
+// keyword only at the start of a statement, so it stays free as a name.
+struct CameraStmt final : StmtNode<CameraStmt, StmtKind::Camera> {
+  CameraStmt(const SourceLoc& l, ExprPtr e, size_t b, size_t en)
+      : StmtNode(l), expr(std::move(e)), begin(b), end(en) {}
+  ExprPtr expr;
+  size_t begin = 0, end = 0;  // the statement's bytes in the source
+};
+
 struct Program {
   std::vector<StmtPtr> statements;  // in source order; exactly one is a RenderStmt
 };
@@ -214,6 +223,7 @@ class SyntaxVisitor {
   virtual void visit(const ParamStmt& s);
   virtual void visit(const GlslStmt&) {}
   virtual void visit(const RenderStmt& s);
+  virtual void visit(const CameraStmt& s);
 
   void visit(const Program& p);
 };
