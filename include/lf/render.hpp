@@ -66,6 +66,11 @@ struct RenderOptions {
   // into the renderer's framebuffer and read back as always; the caller's framebuffer binding
   // and viewport are not kept (rebind them after draw()).
   bool window_context = false;
+  // Progressive refinement and previews (`lfedit render --lens-samples N`, lfedit view while the
+  // user drags): every lens of more samples than this is drawn with this many of them, spread
+  // over the lens, each weighted with the samples nearest to it (the weights keep their sum);
+  // the views read shrink with it. 0: every sample.
+  int lens_limit = 0;
   // Throws lf::Error naming the first bad field.
   void check() const;
 };
@@ -147,6 +152,38 @@ struct ProjectionView {
 };
 ProjectionView projection_view(const Scene& scene, const SceneNeeds& needs);
 
+// Autofocus from view consistency (lfedit view's click on the image). The ray of pixel (x, y)
+// of a width x height image of the first projection (from its lens's centre, through the
+// cameras the scene has) is followed into each light field the projection reads through rigid
+// transforms, front operand first. Along it 256 depths are tried, evenly in inverse depth from a
+// tenth to a hundred times the distance between the light field's camera and ST planes; at each
+// the cameras (at most 25, spread over the array) are asked for the colour they see at that
+// point, over a 3x3 texel patch, and the depth where they agree best (least colour variance
+// where they are opaque) wins, refined between its neighbours. The views asked are decoded for
+// the probe and freed after (those that were loaded stay).
+struct FocusProbe {
+  bool found = false;
+  Vec3 point{0.0};        // the point seen, in the first projection's frame (before any camera)
+  double depth = 0.0;     // its distance from the eye along the screen's normal
+  double contrast = 0.0;  // the median disagreement over the least: how clear the minimum is
+  int lightfield = -1;    // the light field it was found in (index into Scene::lightfields)
+  std::string why;        // where not found: what the pixel sees instead
+};
+FocusProbe probe_focus(const Scene& scene, const SceneNeeds& needs, int x, int y, int width,
+                       int height);
+
+// The param with a range (not hidden) that moves the first projection's screen furthest along
+// the screen's normal over its range, and the value that puts the screen `depth` from the eye
+// (bisection over its range); `clamped` where the range ends short of it. param -1 with `why`
+// where no param moves the screen.
+struct FocusSetting {
+  int param = -1;
+  double value = 0.0;
+  bool clamped = false;
+  std::string why;
+};
+FocusSetting focus_setting(const Scene& scene, const SceneNeeds& needs, double depth);
+
 struct RenderStats {
   double seconds = 0.0;
   long long rays = 0;             // light field samples taken
@@ -178,6 +215,10 @@ class GpuRenderer {
   GpuRenderer(const GpuRenderer&) = delete;
   GpuRenderer& operator=(const GpuRenderer&) = delete;
   Image draw(RenderStats* stats = nullptr);
+  // Progressive refinement (lfedit view while the user drags): the frames after this draw each
+  // sum over at most `samples` of its lens's samples, spread over the lens and weighted with
+  // the samples nearest to them (detail::spread_lens); 0, the default, draws every sample.
+  void set_lens_limit(int samples);
   // For --explain: the device, views and bytes uploaded per light field, operators compiled
   // in, shader length, passes.
   std::string explain() const;

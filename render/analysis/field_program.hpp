@@ -42,6 +42,9 @@ struct EvalContext {
   // Pruning for the GPU: GLSL functions compile as opaque (their light fields need every
   // view) instead of being refused.
   bool allow_glsl = false;
+  // Progressive refinement (lfedit view while the user drags): a lens of more samples than this
+  // is evaluated as spread_lens(samples, lens_limit); 0: every sample.
+  int lens_limit = 0;
   const LightField* lightfield(int index) const;
   // The table a lut() names (its path as the checker resolved it), from needs->tables.
   const RayTable* table(const std::string& path, const SourceLoc& loc) const;
@@ -53,6 +56,10 @@ Vec3 eval_vec(const EvalContext& cx, const ir::Node& n, const Env& env);
 Rect eval_plane(const EvalContext& cx, const ir::Node& n, const Env& env);
 Mat4 eval_transform(const EvalContext& cx, const ir::Node& n, const Env& env);
 std::vector<LensSample> eval_lens(const EvalContext& cx, const ir::Node& n, const Env& env);
+// `count` of the samples spread over the lens (farthest-point order from the one nearest the
+// weighted centre), each weighted with the weights of the samples nearest to it, so that the
+// weights keep their sum; `all` itself when it has no more than `count`.
+std::vector<LensSample> spread_lens(const std::vector<LensSample>& all, int count);
 
 // One operation on a ray on its way to a light field. Affine ops change the frame; the others
 // are warps within a frame and carry the leaf's planes as seen from that frame.

@@ -211,6 +211,45 @@ std::vector<LensSample> eval_lens(const EvalContext& cx, const Node& n, const En
     default:
       internal_error(__FILE__, __LINE__, std::string("not a lens: ") + ir::op_name(n.op));
   }
+  if (cx.lens_limit > 0 && out.size() > size_t(cx.lens_limit))
+    return spread_lens(out, cx.lens_limit);
+  return out;
+}
+
+std::vector<LensSample> spread_lens(const std::vector<LensSample>& all, int count) {
+  LF_CHECK(count > 0, "spread_lens: no samples asked for");
+  if (all.size() <= size_t(count)) return all;
+  // The first pick is the sample nearest the lens's weighted centre; each next one the sample
+  // farthest from those picked (farthest-point order, so any prefix covers the lens evenly).
+  Vec3 centre(0.0);
+  double total = 0.0;
+  for (const auto& s : all) centre += s.weight * s.point, total += s.weight;
+  if (total > 0.0) centre /= total;
+  std::vector<double> gap(all.size());  // squared distance to the nearest pick
+  size_t first = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    gap[i] = glm::dot(all[i].point - centre, all[i].point - centre);
+    if (gap[i] < gap[first]) first = i;
+  }
+  std::vector<size_t> picked = {first};
+  std::vector<size_t> nearest(all.size(), 0);  // index into picked
+  for (size_t i = 0; i < all.size(); ++i)
+    gap[i] = glm::dot(all[i].point - all[first].point, all[i].point - all[first].point);
+  while (picked.size() < size_t(count)) {
+    size_t far = 0;
+    for (size_t i = 1; i < all.size(); ++i)
+      if (gap[i] > gap[far]) far = i;
+    picked.push_back(far);
+    for (size_t i = 0; i < all.size(); ++i) {
+      const double d = glm::dot(all[i].point - all[far].point, all[i].point - all[far].point);
+      if (d < gap[i]) gap[i] = d, nearest[i] = picked.size() - 1;
+    }
+  }
+  // Each pick stands for the samples nearest to it: it carries their weights, so the weights
+  // still add up to the lens's total.
+  std::vector<LensSample> out;
+  for (size_t k : picked) out.push_back({all[k].point, 0.0});
+  for (size_t i = 0; i < all.size(); ++i) out[nearest[i]].weight += all[i].weight;
   return out;
 }
 
@@ -537,6 +576,9 @@ void RenderOptions::check() const {
     throw Error("render size must be between 1x1 and 65536x65536, got " + size);
   if (!(timeout_seconds >= 0.0) || !std::isfinite(timeout_seconds))
     throw Error("the render timeout must be a finite number of seconds, 0 or more");
+  if (lens_limit < 0)
+    throw Error("the lens sample limit must be 0 (every sample) or more, got " +
+                std::to_string(lens_limit));
   if (max_glsl_pixels_per_pass < 1)
     throw Error("max_glsl_pixels_per_pass must be at least 1, got " +
                 std::to_string(max_glsl_pixels_per_pass));

@@ -305,6 +305,7 @@ SceneNeeds analyze_scene(const Scene& scene, const RenderOptions& options,
     need.alpha_read_by_operators = alpha_readers.count(need.index) > 0;
 
   EvalContext cx{&scene, &needs, options.backend == Backend::Gpu};
+  cx.lens_limit = options.lens_limit;
   if (options.backend == Backend::Cpu) detail::reject_cpu_unsupported(cx, *root);
   ViewFinder finder(cx, needs);
   Env env;

@@ -62,7 +62,7 @@ void remove_own_temporaries(const std::filesystem::path& out) {
 constexpr const char* kRenderUsage =
     "usage: lfedit render SCENE.lfs -o OUT.png|OUT.exr|OUT.tif [--size WxH] [--set NAME=VALUE]...\n"
     "                     [--backend gpu|cpu] [--explain] [--max-layers N] [--repeat N]\n"
-    "                     [--timeout SECONDS] [--quiet]\n"
+    "                     [--timeout SECONDS] [--lens-samples N] [--quiet]\n"
     "  renders the scene's render expression (the language: render/lang/LANGUAGE.md).\n"
     "  --size WxH        output size in pixels (default 512x512)\n"
     "  --set NAME=VALUE  overrides a param (repeatable; checked against its range)\n"
@@ -74,6 +74,8 @@ constexpr const char* kRenderUsage =
     "                    and the bytes are those a render would read\n"
     "  --max-layers N    GPU: at most N array layers per light field (views tile beyond it)\n"
     "  --repeat N        draw N more frames and print 'draw_ms median=M min=m' last\n"
+    "  --lens-samples N  a preview: each sum over at most N of its lens's samples, spread over\n"
+    "                    the lens (lfedit view draws 8 while the user drags); fewer views read\n"
     "  --timeout S       stop with an error when a frame (the first with start-up) takes more\n"
     "                    than S seconds, e.g. a GLSL body that loops without end (default 600;\n"
     "                    0: no limit). Checked between passes; a pass that never returns ends\n"
@@ -109,7 +111,9 @@ constexpr const char* kBenchUsage =
 }  // namespace
 
 int run_render(const std::vector<std::string>& argv) {
-  Args args(argv, {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat", "--timeout"},
+  Args args(argv,
+            {"-o", "--size", "--set", "--backend", "--max-layers", "--repeat", "--timeout",
+             "--lens-samples"},
             {"--explain"}, {"--set"});
   const std::string& scene_file = args.need(0, "a scene file (SCENE.lfs)");
   RenderOptions options;
@@ -122,6 +126,8 @@ int run_render(const std::vector<std::string>& argv) {
   options.backend = backend == "cpu" ? Backend::Cpu : Backend::Gpu;
   if (auto m = args.value("--max-layers"))
     options.max_layers = parse_positive_int(*m, "--max-layers");
+  if (auto n = args.value("--lens-samples"))
+    options.lens_limit = parse_positive_int(*n, "--lens-samples");
   int repeat = 0;
   if (auto r = args.value("--repeat")) repeat = parse_positive_int(*r, "--repeat");
   options.timeout_seconds = kDefaultTimeoutSeconds;

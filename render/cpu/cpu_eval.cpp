@@ -244,6 +244,7 @@ Image render_cpu(const Scene& scene, const SceneNeeds& needs, const RenderOption
   detail::RenderDeadline deadline(options, scene.file.string(), "tile",
                                   "a longer timeout (0: none) lets it finish");
   detail::EvalContext cx{&scene, &needs};
+  cx.lens_limit = options.lens_limit;
   ir::NodePtr root = bind_params(scene, scene.render);
   detail::reject_cpu_unsupported(cx, *root);
   std::map<const ir::Node*, detail::FieldProgram> fixed;

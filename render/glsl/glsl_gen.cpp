@@ -546,7 +546,10 @@ class Generator {
   std::string leaf(const Node& n, const std::string& ray, const std::vector<ChainOp>& chain,
                    bool rigid, int depth) {
     const int i = n.lightfield_index();
-    LF_CHECK(i >= 0 && i < int(lfs_.size()) && lfs_[size_t(i)].lf, "leaf without a light field");
+    LF_CHECK(i >= 0 && i < int(lfs_.size()), "leaf without a light field");
+    // A light field no ray of the frame can meet (pruning found no view of it to read, such as
+    // one behind a camera that looks away) has no texture: it reads clear.
+    if (!lfs_[size_t(i)].lf) return "vec4(0.0)";
     sampled_.insert(i);
     const LightFieldInfo& info = lfs_[size_t(i)].lf->info();
     std::string result = temp("t");

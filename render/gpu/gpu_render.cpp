@@ -95,6 +95,7 @@ struct GpuRenderer::Impl {
   // the renderer, each later frame's with its draw().
   std::unique_ptr<detail::RenderDeadline> deadline;
   int frames = 0;
+  int lens_limit = 0;  // set_lens_limit
 
   ~Impl() {
     if (!context) return;
@@ -183,6 +184,7 @@ struct GpuRenderer::Impl {
   void compile_program(RenderStats* stats) {
     const auto t0 = Clock::now();
     detail::EvalContext cx{scene, needs, true};
+    cx.lens_limit = lens_limit;
     if (options.direct_path) {
       direct = gpu::plan_direct(cx, *scene->render);
       if (direct && !bindings[size_t(direct->lightfield)].lf) direct.reset();
@@ -299,6 +301,7 @@ struct GpuRenderer::Impl {
   // the compiled one already has them.
   void build_program() {
     detail::EvalContext cx{scene, needs, true};
+    cx.lens_limit = lens_limit;
     // The fast leaves come out in the same order whatever the shapes, so once a program exists its
     // own list serves to measure them; only the first frame generates a program just to find them.
     if (!gl_program)
@@ -346,6 +349,7 @@ struct GpuRenderer::Impl {
   // Lens samples of every sum, from the current params.
   void upload_lenses() {
     detail::EvalContext cx{scene, needs, true};
+    cx.lens_limit = lens_limit;
     for (size_t k = 0; k < program.sums.size(); ++k) {
       auto samples = detail::eval_lens(cx, program.sums[k]->lens(), detail::Env{});
       std::vector<float> data;
@@ -461,6 +465,7 @@ struct GpuRenderer::Impl {
     if (direct) {
       auto t0 = Clock::now();
       detail::EvalContext cx{scene, needs, true};
+      cx.lens_limit = lens_limit;
       if (auto frame = direct_frame(cx)) {
         if (!target || target->width() != w || target->height() != h)
           target = std::make_unique<gpu::RenderTarget>(w, h);
@@ -587,6 +592,7 @@ GpuRenderer::GpuRenderer(const Scene& scene, const SceneNeeds& needs, const Rend
   impl_->scene = &scene;
   impl_->needs = &needs;
   impl_->options = options;
+  impl_->lens_limit = options.lens_limit;
   impl_->deadline =
       std::make_unique<detail::RenderDeadline>(options, scene.file.string(), "pass", kLongerHint);
   impl_->start(stats);
@@ -595,6 +601,11 @@ GpuRenderer::GpuRenderer(const Scene& scene, const SceneNeeds& needs, const Rend
 GpuRenderer::~GpuRenderer() = default;
 
 Image GpuRenderer::draw(RenderStats* stats) { return impl_->draw(stats); }
+
+void GpuRenderer::set_lens_limit(int samples) {
+  LF_CHECK(samples >= 0, "set_lens_limit: a negative count");
+  impl_->lens_limit = samples;
+}
 
 const std::string& GpuRenderer::shader_source() const { return impl_->program.source; }
 

@@ -15,6 +15,7 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
+#include <imgui_stdlib.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -37,6 +38,7 @@
 #include "lf/image.hpp"
 #include "lf/render.hpp"
 #include "lf/scene.hpp"
+#include "view_camera.hpp"
 #include "view_commands.hpp"
 #include "view_script.hpp"
 
@@ -46,21 +48,31 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kPanelWidth = 340;  // the controls, right of the image
+constexpr int kPanelWidth = 380;  // the controls, right of the image
+constexpr int kMinHeight = 600;   // the window's least height, for the panel
 
 const char* const kViewUsage =
     "usage: lfedit view SCENE.lfs [--size WxH] [--set NAME=VALUE]... [--script FILE] [--quiet]\n"
     "  shows the scene rendered live in a window, through the same renderer as lfedit render;\n"
     "  every param with a range is a slider. The scene file is watched: saving it reloads it\n"
     "  (its param defaults win); while it has errors the last good image stays and the error\n"
-    "  is shown. Needs a display (X11 or Wayland); without one, lfedit render SCENE.lfs -o\n"
-    "  OUT.png renders the same image.\n"
+    "  is shown. The panel's text pane edits the scene in the window (apply, save). Needs a\n"
+    "  display (X11 or Wayland); without one, lfedit render SCENE.lfs -o OUT.png renders the\n"
+    "  same image.\n"
     "  --size WxH       the rendered image in pixels (default 512x512)\n"
     "  --set NAME=VALUE a param's starting value (repeatable; checked against its range)\n"
     "  --script FILE    drive the window, one action a line: frames N, screenshot PATH,\n"
-    "                   set NAME VALUE, wait-reload, key F12|Escape, quit\n"
+    "                   window-screenshot PATH, set NAME VALUE, wait-reload, key KEY, drag\n"
+    "                   orbit|pan DX DY, scroll N, click X Y, hold, release, edit PATH, quit\n"
+    "  The camera: drag to orbit about the point looked at (a drag across the image sweeps the\n"
+    "  eye across the camera plane), right drag or shift+drag to pan,\n"
+    "  the wheel to dolly, arrow keys to step the eye over the camera plane, Home to go back;\n"
+    "  the panel shows it as a camera statement to copy. A click focuses on what it shows\n"
+    "  (autofocus: the focal param set to the depth where the views agree). While a drag\n"
+    "  lasts, sums draw 8 of their lens samples; the full count once it ends.\n"
     "  F12 writes view-N.png (the rendered image) and view-N.lfs (the scene with its params as\n"
-    "  set), N counting from 1 past the files already there; Escape closes the window.\n";
+    "  set and the camera as moved), N counting from 1 past the files already there; Escape\n"
+    "  closes the window.\n";
 
 std::string g_glfw_error;
 
@@ -90,23 +102,74 @@ std::string read_text(const fs::path& file, const char* what) {
   return s.str();
 }
 
-// A scene that loaded: the parsed scene, what it reads, the renderer over both (it keeps
-// pointers to them, so they live here together).
+// A scene that loaded: the parsed scene (with the view's camera motion added), what it reads,
+// the renderer over both (it keeps pointers to them, so they live here together).
 struct Loaded {
   Scene scene;
   SceneNeeds needs;
   std::unique_ptr<GpuRenderer> renderer;
+  int motion = -1;  // the first of the view motion's params (add_view_motion)
 };
 
-bool same_views(const SceneNeeds& a, const SceneNeeds& b) {
-  if (a.lightfields.size() != b.lightfields.size()) return false;
-  for (size_t i = 0; i < a.lightfields.size(); ++i) {
-    const auto &x = a.lightfields[i], &y = b.lightfields[i];
-    if (x.views != y.views || x.views_read != y.views_read || x.channels != y.channels ||
-        bool(x.lf) != bool(y.lf))
+// Whether the views and tables `loaded` holds serve what `wanted` reads: the renderer over them
+// then draws `wanted`'s frames with new uniforms alone.
+bool covers(const SceneNeeds& loaded, const SceneNeeds& wanted) {
+  if (loaded.lightfields.size() != wanted.lightfields.size()) return false;
+  for (size_t i = 0; i < loaded.lightfields.size(); ++i) {
+    const auto &x = loaded.lightfields[i], &y = wanted.lightfields[i];
+    if (x.views_read != y.views_read || x.channels != y.channels || bool(x.lf) != bool(y.lf) ||
+        !std::includes(x.views.begin(), x.views.end(), y.views.begin(), y.views.end()))
       return false;
   }
-  return a.tables.size() == b.tables.size() && a.lens_samples_per_pixel == b.lens_samples_per_pixel;
+  return loaded.tables.size() == wanted.tables.size() &&
+         loaded.lens_samples_per_pixel == wanted.lens_samples_per_pixel;
+}
+
+// Every view of each light field read: once the user moves the camera, any view may come into
+// sight, and uploading them all once beats a new upload at every step.
+void widen_to_all_views(SceneNeeds& needs) {
+  for (auto& need : needs.lightfields) {
+    if (!need.lf || !need.views_read) continue;
+    need.views.resize(size_t(need.lf->info().view_count()));
+    for (size_t v = 0; v < need.views.size(); ++v) need.views[v] = int(v);
+  }
+}
+
+// The light fields a scene has open, by path, for analyze_scene to take as they are.
+LightFieldMap opened(const Scene& scene, const SceneNeeds& needs) {
+  LightFieldMap map;
+  for (size_t i = 0; i < needs.lightfields.size() && i < scene.lightfields.size(); ++i)
+    if (needs.lightfields[i].lf) map[scene.lightfields[i].path] = needs.lightfields[i].lf;
+  return map;
+}
+
+// An arrow key's step: half the spacing of the first light field's cameras, or 2% of the
+// screen's width where no light field has two cameras.
+double arrow_step(const SceneNeeds& needs, const ProjectionView& view) {
+  for (const auto& need : needs.lightfields) {
+    if (!need.lf || need.lf->info().view_count() < 2) continue;
+    const LightFieldInfo& info = need.lf->info();
+    double spacing = HUGE_VAL;
+    for (int v = 1; v < info.view_count(); ++v)
+      spacing = std::min(spacing, glm::length(info.camera_position(v) - info.camera_position(0)));
+    if (spacing > 0.0 && std::isfinite(spacing)) return 0.5 * spacing;
+  }
+  return 0.04 * glm::length(view.screen_right);
+}
+
+// The degrees a drag across the whole image turns the view: what sweeps the eye across the
+// first light field's camera plane, seen from the pivot (a light field holds no rays from
+// further out), between 2 and 90; 60 where no light field is read.
+double orbit_span(const SceneNeeds& needs, const ProjectionView& view) {
+  const double distance = glm::length(view.screen_center - view.eye);
+  for (const auto& need : needs.lightfields) {
+    if (!need.lf || !(distance > 0.0)) continue;
+    const Rect& uv = need.lf->info().uv;
+    const double extent = std::max(glm::length(uv.right), glm::length(uv.up));
+    const double degrees = 2.0 * glm::degrees(std::atan(0.5 * extent / distance));
+    if (std::isfinite(degrees)) return std::clamp(degrees, 2.0, 90.0);
+  }
+  return 60.0;
 }
 
 // The scene's text with each param's `= VALUE` replaced by its current value (the form the
@@ -121,7 +184,7 @@ std::string scene_with_params(const Scene& scene) {
   while (std::getline(in, line)) {
     ++number;
     for (const ParamDecl& p : scene.params) {
-      if (p.loc.line != number) continue;
+      if (p.hidden || p.loc.line != number) continue;
       const size_t eq = line.find('=', size_t(std::max(0, p.loc.column - 1)));
       if (eq == std::string::npos) continue;
       size_t end = eq + 1;
@@ -141,6 +204,19 @@ std::string scene_with_params(const Scene& scene) {
   return out.str();
 }
 
+std::string vec_text(const Vec3& v) {
+  char s[128];
+  std::snprintf(s, sizeof s, "(%.6g, %.6g, %.6g)", v.x, v.y, v.z);
+  return s;
+}
+
+// The image of a lens limited to `limit` samples while the user drags: the count shown.
+long long samples_drawn(long long full, int limit) {
+  return limit > 0 ? std::min<long long>(full, limit) : full;
+}
+
+constexpr int kDragLensSamples = 8;  // progressive refinement: the lens while the user drags
+
 class Viewer {
  public:
   Viewer(fs::path scene_file, RenderOptions options, std::vector<std::string> assignments)
@@ -151,7 +227,11 @@ class Viewer {
   // The first load must succeed: there is no good image to keep yet.
   void start() {
     stamp_ = seen_ = stamp_of(file_);
-    current_ = load(true);
+    current_ = load(read_text(file_, "the scene file"), true);
+    text_ = current_->scene.source;
+    const ProjectionView view = projection_view(current_->scene, current_->needs);
+    camera_.reset(view, arrow_step(current_->needs, view), options_.width,
+                  orbit_span(current_->needs, view));
     render();
   }
 
@@ -167,18 +247,34 @@ class Viewer {
     if (now == stamp_ || !now.exists) return false;
     if (Clock::now() - seen_at_ < std::chrono::milliseconds(150)) return false;
     stamp_ = now;
+    std::string text;
     try {
-      auto next = load(false);
-      current_ = std::move(next);
-      error_.clear();
-      render();
+      text = read_text(file_, "the scene file");
     } catch (const Error& e) {
-      error_ = e.what();
-      std::fprintf(stderr, "lfedit view: %s\n", error_.c_str());
-      std::fflush(stderr);
+      fail(e.what());
+      ++reloads_;
+      return true;
     }
+    if (!text_dirty_) text_ = text;
+    apply_text(text);
     ++reloads_;
     return true;
+  }
+
+  // The text pane's content as the scene (as a save of the file would be); the file is not
+  // written. False when it has errors (shown as for a save).
+  bool apply_text(const std::string& text) {
+    try {
+      auto next = load(text, false);
+      current_ = std::move(next);
+      error_.clear();
+      camera_.rebase(projection_view(current_->scene, current_->needs));
+      render();
+      return true;
+    } catch (const Error& e) {
+      fail(e.what());
+      return false;
+    }
   }
 
   // A param as a slider or `set` gives it: lf::Error for an unknown name or a value outside
@@ -186,43 +282,122 @@ class Viewer {
   // program as uniforms); otherwise it is made again for the new views.
   void set(const std::string& name, double value) {
     set_param(current_->scene, name, value);
-    SceneNeeds again = analyze_scene(current_->scene, options_);
-    if (!same_views(again, current_->needs)) current_ = prepare(current_->scene, std::move(again));
-    render();
+    refresh();
+  }
+
+  // The camera after the controls moved it (they act on camera() directly).
+  void camera_moved() { refresh(); }
+
+  // Progressive refinement: while the user drags, frames draw kDragLensSamples of each lens;
+  // once the user lets go, one frame at the full count.
+  void interacting(bool busy) {
+    if (busy == busy_) return;
+    busy_ = busy;
+    if (!busy_ && drawn_limit_ > 0) render();
   }
 
   void render() {
+    const int limit = busy_ ? kDragLensSamples : 0;
+    current_->renderer->set_lens_limit(limit);
     const auto t0 = Clock::now();
     RenderStats stats;
     image_ = current_->renderer->draw(&stats);
     frame_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    samples_ = current_->needs.lens_samples_per_pixel;
+    full_samples_ = current_->needs.lens_samples_per_pixel;
+    samples_ = samples_drawn(full_samples_, limit);
+    drawn_limit_ = limit;
     dirty_texture_ = true;
+    ++frames_drawn_;
+  }
+
+  // The .lfs that reproduces the image: the file's text with the params as set and, where the
+  // view's camera moved, the camera statement of the camera the view looks through.
+  std::string scene_text() const {
+    std::string text = scene_with_params(current_->scene);
+    if (!camera_.moved()) return text;
+    const std::string statement = camera_statement(total_camera());
+    const Scene again = parse_scene_text(text, file_);
+    if (again.camera_end > again.camera_begin)
+      return text.replace(again.camera_begin, again.camera_end - again.camera_begin, statement);
+    if (!text.empty() && text.back() != '\n') text += "\n";
+    return text + "# the camera lfedit view was looking through\n" + statement + "\n";
+  }
+
+  // The camera and the first projection as it places them, as .lfs text to copy.
+  std::string camera_text() const {
+    const Mat4 m = total_camera();
+    const ProjectionView view = projection_view(current_->scene, current_->needs);
+    std::string s = camera_statement(m) + "\n";
+    s += std::string("# ") + (view.eye_is_lens ? "lens centre " : "eye ") +
+         vec_text(transform_point(m, view.eye));
+    if (view.eye_is_lens) s += ", " + std::to_string(view.lens_samples) + " samples";
+    s += "\n# screen plane(center: " + vec_text(transform_point(m, view.screen_center)) +
+         ", right: " + vec_text(transform_dir(m, view.screen_right)) +
+         ", up: " + vec_text(transform_dir(m, view.screen_up)) + ")\n";
+    return s;
   }
 
   const Image& image() const { return image_; }
   Scene& scene() { return current_->scene; }
+  const SceneNeeds& needs() const { return current_->needs; }
+  view::ViewCamera& camera() { return camera_; }
   const std::string& error() const { return error_; }
   int reloads() const { return reloads_; }
   double frame_ms() const { return frame_ms_; }
   long long samples() const { return samples_; }
+  long long full_samples() const { return full_samples_; }
+  long long frames_drawn() const { return frames_drawn_; }
   const fs::path& file() const { return file_; }
   bool take_dirty_texture() { return std::exchange(dirty_texture_, false); }
+  std::string& text() { return text_; }
+  void text_edited(bool dirty) { text_dirty_ = dirty; }
+  bool text_dirty() const { return text_dirty_; }
+  void note(const std::string& message) { note_ = message; }
+  const std::string& note() const { return note_; }
 
  private:
-  std::unique_ptr<Loaded> load(bool with_assignments) {
-    Scene scene = parse_scene(file_);
+  Mat4 total_camera() const {
+    return projection_view(current_->scene, current_->needs).camera * camera_.motion();
+  }
+
+  void fail(const std::string& message) {
+    error_ = message;
+    std::fprintf(stderr, "lfedit view: %s\n", error_.c_str());
+    std::fflush(stderr);
+  }
+
+  // After a param or the camera moved: new uniforms, or new views where the loaded ones no
+  // longer serve.
+  void refresh() {
+    Loaded& c = *current_;
+    set_view_motion(c.scene, c.motion, camera_.motion());
+    const LightFieldMap open = opened(c.scene, c.needs);
+    SceneNeeds again = analyze_scene(c.scene, options_, &open);
+    if (!covers(c.needs, again)) {
+      if (camera_.moved()) widen_to_all_views(again);
+      current_ = prepare(c.scene, std::move(again), c.motion);
+    }
+    camera_.rebase(projection_view(current_->scene, current_->needs));
+    render();
+  }
+
+  std::unique_ptr<Loaded> load(const std::string& text, bool with_assignments) {
+    Scene scene = parse_scene_text(text, file_);
     if (with_assignments)
       for (const auto& a : assignments_) set_param_assignment(scene, a);
+    const int motion = add_view_motion(scene);
+    set_view_motion(scene, motion, camera_.motion());
     SceneNeeds needs = analyze_scene(scene, options_);
-    return prepare(std::move(scene), std::move(needs));
+    if (camera_.moved()) widen_to_all_views(needs);
+    return prepare(std::move(scene), std::move(needs), motion);
   }
 
   // The scene and what it reads, its views loaded and a renderer made over both.
-  std::unique_ptr<Loaded> prepare(Scene scene, SceneNeeds needs) {
+  std::unique_ptr<Loaded> prepare(Scene scene, SceneNeeds needs, int motion) {
     auto next = std::make_unique<Loaded>();
     next->scene = std::move(scene);
     next->needs = std::move(needs);
+    next->motion = motion;
     load_needed_views(next->needs, true);
     next->renderer = std::make_unique<GpuRenderer>(next->scene, next->needs, options_);
     return next;
@@ -235,11 +410,16 @@ class Viewer {
   FileStamp seen_;   // of the file as last polled, since seen_at_
   Clock::time_point seen_at_ = Clock::now();
   std::unique_ptr<Loaded> current_;
+  view::ViewCamera camera_;
   Image image_;
-  std::string error_;
+  std::string error_, note_;
+  std::string text_;  // the text pane
+  bool text_dirty_ = false;
   int reloads_ = 0;
   double frame_ms_ = 0.0;
-  long long samples_ = 1;
+  long long samples_ = 1, full_samples_ = 1, frames_drawn_ = 0;
+  bool busy_ = false;
+  int drawn_limit_ = 0;
   bool dirty_texture_ = false;
 };
 
@@ -286,8 +466,33 @@ std::pair<fs::path, fs::path> next_capture_names() {
 void write_capture(Viewer& v) {
   const auto [png, lfs] = next_capture_names();
   write_image(png, v.image());
-  write_file_atomic(lfs, scene_with_params(v.scene()));
+  write_file_atomic(lfs, v.scene_text());
   std::fprintf(stderr, "lfedit view: wrote %s and %s\n", png.c_str(), lfs.c_str());
+}
+
+// Autofocus (a click on the image's pixel x, y): the focal param set to the depth the views
+// agree on there. What it did, or why it could not, goes to the panel and stderr.
+void autofocus(Viewer& v, int x, int y, int width, int height) {
+  std::string message;
+  const FocusProbe probe = probe_focus(v.scene(), v.needs(), x, y, width, height);
+  if (!probe.found) {
+    message = "autofocus at (" + std::to_string(x) + ", " + std::to_string(y) + "): " + probe.why;
+  } else {
+    const FocusSetting f = focus_setting(v.scene(), v.needs(), probe.depth);
+    if (f.param < 0) {
+      message = "autofocus: " + f.why;
+    } else {
+      const std::string name = v.scene().params[size_t(f.param)].name;
+      v.set(name, f.value);
+      char text[200];
+      std::snprintf(text, sizeof text, "autofocus at (%d, %d): depth %.4g, %s = %.6g%s", x, y,
+                    probe.depth, name.c_str(), f.value, f.clamped ? " (its range ends there)" : "");
+      message = text;
+    }
+  }
+  v.note(message);
+  std::fprintf(stderr, "lfedit view: %s\n", message.c_str());
+  std::fflush(stderr);
 }
 
 // The script's progress: the action it is on, and what that action waits for.
@@ -299,8 +504,19 @@ struct ScriptState {
   std::string window_shot;  // WindowScreenshot: written once this frame is drawn
 };
 
+void press_key(Viewer& v, const std::string& key) {
+  if (key == "F12") write_capture(v);
+  if (key == "Home") v.camera().home();
+  if (key == "Left") v.camera().step(-1, 0);
+  if (key == "Right") v.camera().step(1, 0);
+  if (key == "Up") v.camera().step(0, 1);
+  if (key == "Down") v.camera().step(0, -1);
+  if (key != "F12") v.camera_moved();
+}
+
 // Runs the script's actions that can run now; false when it asks to quit or has ended.
-bool step_script(ScriptState& s, Viewer& v, const std::string& script_file) {
+bool step_script(ScriptState& s, Viewer& v, const std::string& script_file,
+                 const RenderOptions& options) {
   while (s.next < s.actions.size()) {
     const view::ScriptAction& a = s.actions[s.next];
     const std::string where = script_file + ":" + std::to_string(a.line) + ": ";
@@ -331,7 +547,37 @@ bool step_script(ScriptState& s, Viewer& v, const std::string& script_file) {
         break;
       case view::ScriptAction::Kind::Key:
         if (a.text == "Escape") return false;
-        if (a.text == "F12") write_capture(v);
+        press_key(v, a.text);
+        break;
+      case view::ScriptAction::Kind::Drag:
+        if (a.pan)
+          v.camera().pan(a.x, a.y);
+        else
+          v.camera().orbit(a.x, a.y);
+        v.camera_moved();
+        break;
+      case view::ScriptAction::Kind::Scroll:
+        v.camera().dolly(a.x);
+        v.camera_moved();
+        break;
+      case view::ScriptAction::Kind::Click:
+        if (a.x < 0 || a.y < 0 || a.x >= options.width || a.y >= options.height)
+          throw Error(where + "click " + std::to_string(int(a.x)) + " " + std::to_string(int(a.y)) +
+                      ": outside the " + std::to_string(options.width) + "x" +
+                      std::to_string(options.height) + " image");
+        autofocus(v, int(a.x), int(a.y), options.width, options.height);
+        break;
+      case view::ScriptAction::Kind::Hold:
+        v.interacting(true);
+        v.render();
+        break;
+      case view::ScriptAction::Kind::Release:
+        v.interacting(false);
+        break;
+      case view::ScriptAction::Kind::Edit:
+        v.text() = read_text(a.text, "the text to edit in");
+        v.text_edited(false);
+        v.apply_text(v.text());
         break;
       case view::ScriptAction::Kind::Quit:
         return false;
@@ -355,22 +601,32 @@ struct GlfwSession {
   }
 };
 
-void draw_panel(Viewer& v, int image_w, int image_h) {
+// The controls, right of the image. True while a slider is held (the user is dragging).
+bool draw_panel(Viewer& v, GLFWwindow* window, int image_w, int image_h) {
+  bool busy = false;
   ImGui::SetNextWindowPos(ImVec2(float(image_w), 0.0f));
-  ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), float(std::max(image_h, 400))));
+  ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), float(std::max(image_h, kMinHeight))));
   ImGui::Begin("scene", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ImGui::TextWrapped("%s", v.file().c_str());
-  ImGui::Text("frame %.1f ms, %lld lens sample%s a pixel", v.frame_ms(), v.samples(),
-              v.samples() == 1 ? "" : "s");
+  if (v.samples() == v.full_samples())
+    ImGui::Text("frame %.1f ms, %lld lens sample%s a pixel", v.frame_ms(), v.samples(),
+                v.samples() == 1 ? "" : "s");
+  else
+    ImGui::Text("frame %.1f ms, %lld of %lld lens samples (refining)", v.frame_ms(), v.samples(),
+                v.full_samples());
   ImGui::Separator();
   for (ParamDecl& p : v.scene().params) {
+    if (p.hidden) continue;
     if (!p.min || !p.max) {
       ImGui::Text("%s = %g", p.name.c_str(), p.value);
       continue;
     }
     float value = float(p.value);
-    if (ImGui::SliderFloat(p.name.c_str(), &value, float(*p.min), float(*p.max), "%.4g")) {
+    const bool changed =
+        ImGui::SliderFloat(p.name.c_str(), &value, float(*p.min), float(*p.max), "%.4g");
+    busy |= ImGui::IsItemActive();
+    if (changed) {
       try {
         v.set(p.name, std::clamp(double(value), *p.min, *p.max));
       } catch (const Error& e) {
@@ -378,13 +634,99 @@ void draw_panel(Viewer& v, int image_w, int image_h) {
       }
     }
   }
+  ImGui::Separator();
+  ImGui::TextWrapped(
+      "drag: orbit; right drag or shift+drag: pan; wheel: dolly; arrows: eye over the camera "
+      "plane; Home: back; click: autofocus; F12: screenshot and .lfs");
+  std::string camera = v.camera_text();
+  ImGui::InputTextMultiline("##camera", &camera, ImVec2(-1.0f, ImGui::GetTextLineHeight() * 4.5f),
+                            ImGuiInputTextFlags_ReadOnly);
+  if (ImGui::Button("copy camera")) glfwSetClipboardString(window, camera.c_str());
+  if (!v.note().empty()) ImGui::TextWrapped("%s", v.note().c_str());
+  ImGui::Separator();
+  ImGui::Text("scene text%s", v.text_dirty() ? " (edited)" : "");
+  if (ImGui::InputTextMultiline("##text", &v.text(), ImVec2(-1.0f, -ImGui::GetFrameHeight() * 1.3f),
+                                ImGuiInputTextFlags_AllowTabInput))
+    v.text_edited(true);
+  if (ImGui::Button("apply")) v.apply_text(v.text());
+  ImGui::SameLine();
+  if (ImGui::Button("save")) {
+    write_file_atomic(v.file(), v.text());  // the watch reloads it
+    v.text_edited(false);
+  }
   if (!v.error().empty()) {
-    ImGui::Separator();
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
     ImGui::TextWrapped("%s", v.error().c_str());
     ImGui::PopStyleColor();
   }
   ImGui::End();
+  return busy;
+}
+
+// The mouse over the image and the keys: the camera, autofocus. True while the user drags.
+struct Pointer {
+  int button = -1;       // the button of the drag under way, or -1
+  double travelled = 0;  // pixels the drag has moved: a click moves under 3
+  ImVec2 pressed_at;
+};
+
+bool handle_input(Viewer& v, Pointer& p, bool over_image, ImVec2 image_origin,
+                  const RenderOptions& options) {
+  ImGuiIO& io = ImGui::GetIO();
+  bool moved = false, busy = false;
+  if (p.button < 0 && over_image)
+    for (int b = 0; b < 3; ++b)
+      if (ImGui::IsMouseClicked(b)) {
+        p.button = b;
+        p.travelled = 0.0;
+        p.pressed_at = io.MousePos;
+      }
+  if (p.button >= 0) {
+    if (ImGui::IsMouseDown(p.button)) {
+      const double dx = io.MouseDelta.x, dy = io.MouseDelta.y;
+      if (dx != 0.0 || dy != 0.0) {
+        p.travelled += std::hypot(dx, dy);
+        if (p.button == 0 && !io.KeyShift)
+          v.camera().orbit(dx, dy);
+        else
+          v.camera().pan(dx, dy);
+        moved = true;
+      }
+      busy = p.travelled >= 3.0;
+    } else {
+      if (p.button == 0 && p.travelled < 3.0) {
+        const int x = int(p.pressed_at.x - image_origin.x),
+                  y = int(p.pressed_at.y - image_origin.y);
+        if (x >= 0 && y >= 0 && x < options.width && y < options.height)
+          autofocus(v, x, y, options.width, options.height);
+      }
+      p.button = -1;
+    }
+  }
+  if (over_image && io.MouseWheel != 0.0f) {
+    v.camera().dolly(io.MouseWheel);
+    moved = busy = true;
+  }
+  if (!io.WantTextInput) {
+    const struct {
+      ImGuiKey key;
+      int sx, sy;
+    } arrows[] = {{ImGuiKey_LeftArrow, -1, 0},
+                  {ImGuiKey_RightArrow, 1, 0},
+                  {ImGuiKey_UpArrow, 0, 1},
+                  {ImGuiKey_DownArrow, 0, -1}};
+    for (const auto& a : arrows)
+      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(a.key))) {
+        v.camera().step(a.sx, a.sy);
+        moved = true;
+      }
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home))) {
+      v.camera().home();
+      moved = true;
+    }
+  }
+  if (moved) v.camera_moved();
+  return busy;
 }
 
 int run_view(const std::vector<std::string>& argv) {
@@ -422,7 +764,7 @@ int run_view(const std::vector<std::string>& argv) {
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  const int win_w = options.width + kPanelWidth, win_h = std::max(options.height, 400);
+  const int win_w = options.width + kPanelWidth, win_h = std::max(options.height, kMinHeight);
   session.window =
       glfwCreateWindow(win_w, win_h, ("lfedit view: " + scene_file).c_str(), nullptr, nullptr);
   if (!session.window)
@@ -447,11 +789,13 @@ int run_view(const std::vector<std::string>& argv) {
   glTextureParameteri(texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 
-  bool running = true, esc_down = false, f12_down = false;
+  bool running = true, esc_down = false, f12_down = false, over_image = false;
+  ImVec2 image_origin(0.0f, 0.0f);
+  Pointer pointer;
   while (running && !glfwWindowShouldClose(session.window)) {
     glfwPollEvents();
     viewer.poll_file();
-    if (script) running = step_script(*script, viewer, script_file);
+    if (script) running = step_script(*script, viewer, script_file, options);
     if (!script) {
       // Edges of the key states (GLFW's own codes: Dear ImGui 1.86 names no F keys).
       const bool esc = glfwGetKey(session.window, GLFW_KEY_ESCAPE) == GLFW_PRESS;
@@ -476,11 +820,17 @@ int run_view(const std::vector<std::string>& argv) {
     ImGui::Begin("image", nullptr,
                  ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
                      ImGuiWindowFlags_NoBringToFrontOnFocus);
+    image_origin = ImGui::GetCursorScreenPos();
     ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<uintptr_t>(texture)),
                  ImVec2(float(options.width), float(options.height)));
+    over_image = ImGui::IsItemHovered();
     ImGui::End();
     ImGui::PopStyleVar();
-    draw_panel(viewer, options.width, options.height);
+    bool busy = draw_panel(viewer, session.window, options.width, options.height);
+    if (!script) {
+      busy |= handle_input(viewer, pointer, over_image, image_origin, options);
+      viewer.interacting(busy);
+    }
     ImGui::Render();
     int fb_w = 0, fb_h = 0;
     glfwGetFramebufferSize(session.window, &fb_w, &fb_h);

@@ -10,7 +10,8 @@
 namespace lf::view {
 
 const std::vector<std::string>& script_keys() {
-  static const std::vector<std::string> keys = {"F12", "Escape"};
+  static const std::vector<std::string> keys = {"F12", "Escape", "Left", "Right",
+                                                "Up",  "Down",   "Home"};
   return keys;
 }
 
@@ -28,9 +29,16 @@ std::vector<ScriptAction> parse_view_script(const std::string& text, const std::
     if (w.empty() || w[0][0] == '#') continue;
     const std::string where = file + ":" + std::to_string(number) + ": ";
     auto want = [&](size_t n, const char* form) {
-      if (w.size() != n + 1)
-        throw Error(where + w[0] + " takes " + (n == 0 ? "no argument" : "") +
-                    (n == 1 ? "one argument" : "") + (n == 2 ? "two arguments" : "") + ": " + form);
+      static const char* const counts[] = {"no argument", "one argument", "two arguments",
+                                           "three arguments"};
+      if (w.size() != n + 1) throw Error(where + w[0] + " takes " + counts[n] + ": " + form);
+    };
+    auto number_at = [&](const std::string& word, const std::string& what) {
+      try {
+        return parse_number(word, what);
+      } catch (const Error& e) {
+        throw Error(where + e.what());
+      }
     };
     ScriptAction a;
     a.line = number;
@@ -73,13 +81,41 @@ std::vector<ScriptAction> parse_view_script(const std::string& text, const std::
       }
       a.kind = ScriptAction::Kind::Key;
       a.text = w[1];
+    } else if (verb == "drag") {
+      want(3, "drag orbit|pan DX DY");
+      if (w[1] != "orbit" && w[1] != "pan")
+        throw Error(where + "drag takes orbit or pan, found '" + w[1] + "'");
+      a.kind = ScriptAction::Kind::Drag;
+      a.pan = w[1] == "pan";
+      a.x = number_at(w[2], "drag DX");
+      a.y = number_at(w[3], "drag DY");
+    } else if (verb == "scroll") {
+      want(1, "scroll N");
+      a.kind = ScriptAction::Kind::Scroll;
+      a.x = number_at(w[1], "scroll N");
+    } else if (verb == "click") {
+      want(2, "click X Y");
+      a.kind = ScriptAction::Kind::Click;
+      a.x = number_at(w[1], "click X");
+      a.y = number_at(w[2], "click Y");
+    } else if (verb == "hold") {
+      want(0, "hold");
+      a.kind = ScriptAction::Kind::Hold;
+    } else if (verb == "release") {
+      want(0, "release");
+      a.kind = ScriptAction::Kind::Release;
+    } else if (verb == "edit") {
+      want(1, "edit PATH");
+      a.kind = ScriptAction::Kind::Edit;
+      a.text = w[1];
     } else if (verb == "quit") {
       want(0, "quit");
       a.kind = ScriptAction::Kind::Quit;
     } else {
       throw Error(where + "unknown action '" + verb +
                   "' (actions: frames N, screenshot PATH, window-screenshot PATH, set NAME VALUE, "
-                  "wait-reload, key KEY, quit)");
+                  "wait-reload, key KEY, drag orbit|pan DX DY, scroll N, click X Y, hold, release, "
+                  "edit PATH, quit)");
     }
     actions.push_back(std::move(a));
   }

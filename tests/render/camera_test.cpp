@@ -110,6 +110,19 @@ TEST_F(Camera, TakesParamsAndLeavesTheNameFree) {
               1e-15);
 }
 
+TEST_F(Camera, ACameraThatLooksAwaySeesClearOnBothBackends) {
+  // No ray of the frame meets the light field: pruning reads none of its views, and the GPU
+  // program reads it as clear rather than failing for want of its texture.
+  const std::string text = scene("camera translate(3, 0, 0)\nrender project(L)");
+  Scene s = parse_scene_text(text, "/mem/away.lfs");
+  for (Backend b : {Backend::Cpu, Backend::Gpu}) {
+    const Image im = render_scene(s, b);
+    float most = 0.0f;
+    for (const Rgba& p : im.pixels) most = std::max({most, p.r, p.g, p.b, p.a});
+    EXPECT_EQ(most, 0.0f) << (b == Backend::Cpu ? "cpu" : "gpu");
+  }
+}
+
 TEST_F(Camera, ErrorsNameTheirPlace) {
   auto error_of = [&](const std::string& body) {
     try {

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "lf/geometry.hpp"
 #include "lf/image.hpp"
 #include "lf/lightfield.hpp"
 #include "lf/synthetic.hpp"
@@ -52,6 +53,28 @@ TEST(ViewScript, ParsesEveryActionWithItsLine) {
   EXPECT_EQ(a[6].line, 9);
 }
 
+TEST(ViewScript, ParsesTheCameraAndFocusActions) {
+  const auto a = view::parse_view_script(
+      "drag orbit 12 -3.5\ndrag pan -4 2\nscroll -1.5\nclick 10 7\nhold\nrelease\nkey Left\n"
+      "edit t.lfs\n",
+      "s.txt");
+  ASSERT_EQ(a.size(), 8u);
+  EXPECT_EQ(a[0].kind, ScriptAction::Kind::Drag);
+  EXPECT_FALSE(a[0].pan);
+  EXPECT_EQ(a[0].x, 12.0);
+  EXPECT_EQ(a[0].y, -3.5);
+  EXPECT_TRUE(a[1].pan);
+  EXPECT_EQ(a[2].kind, ScriptAction::Kind::Scroll);
+  EXPECT_EQ(a[2].x, -1.5);
+  EXPECT_EQ(a[3].kind, ScriptAction::Kind::Click);
+  EXPECT_EQ(a[3].y, 7.0);
+  EXPECT_EQ(a[4].kind, ScriptAction::Kind::Hold);
+  EXPECT_EQ(a[5].kind, ScriptAction::Kind::Release);
+  EXPECT_EQ(a[6].text, "Left");
+  EXPECT_EQ(a[7].kind, ScriptAction::Kind::Edit);
+  EXPECT_EQ(a[7].text, "t.lfs");
+}
+
 TEST(ViewScript, ErrorsNameTheFileLineAndWhatIsWrong) {
   EXPECT_EQ(parse_error("frames 2\njump 3\n").rfind("s.txt:2: unknown action 'jump'", 0), 0u);
   EXPECT_EQ(parse_error("frames 0\n").rfind("s.txt:1: ", 0), 0u);
@@ -60,7 +83,13 @@ TEST(ViewScript, ErrorsNameTheFileLineAndWhatIsWrong) {
   EXPECT_EQ(parse_error("set depth\n"), "s.txt:1: set takes two arguments: set NAME VALUE");
   EXPECT_EQ(parse_error("quit now\n"), "s.txt:1: quit takes no argument: quit");
   EXPECT_NE(parse_error("set depth deep\n").find("s.txt:1: "), std::string::npos);
-  EXPECT_EQ(parse_error("key F1\n"), "s.txt:1: unknown key 'F1' (keys: F12, Escape)");
+  EXPECT_EQ(parse_error("key F1\n"),
+            "s.txt:1: unknown key 'F1' (keys: F12, Escape, Left, Right, Up, Down, Home)");
+  EXPECT_EQ(parse_error("drag spin 1 2\n"), "s.txt:1: drag takes orbit or pan, found 'spin'");
+  EXPECT_EQ(parse_error("drag pan 1\n"),
+            "s.txt:1: drag takes three arguments: drag orbit|pan DX DY");
+  EXPECT_EQ(parse_error("hold 3\n"), "s.txt:1: hold takes no argument: hold");
+  EXPECT_NE(parse_error("click 1 x\n").find("s.txt:1: "), std::string::npos);
 }
 
 // ---- the window, under Xvfb ---------------------------------------------------------------------
@@ -111,6 +140,18 @@ fs::path refocus_scene(const fs::path& dir, double depth = 1.0) {
     << "render sum(i in aperture) project(i, focal, s)\n";
   write_text(dir / "s.lfs", s.str());
   return dir / "s.lfs";
+}
+
+// A 7x7 capture of the spheres, 3 cm apart, views of 64x64, and the same refocus over it: a
+// baseline wide enough for autofocus to tell the two spheres' depths apart.
+fs::path focus_scene(const fs::path& dir) {
+  CaptureOptions c;
+  c.rows = c.cols = 7;
+  c.spacing = 0.03;
+  c.width = c.height = 64;
+  const Capture cap = render_capture(synth_spheres(), c);
+  write_lightfield(dir / "s.lf", cap.info, cap.views);
+  return refocus_scene(dir);
 }
 
 std::string xvfb(const std::string& args) {
@@ -205,6 +246,90 @@ TEST(ViewWindow, ABrokenSceneKeepsTheLastImageAndSaysWhereAndTheFixIsRenderedAga
   const Image want_c = render_of(scene, dir / "rc.png");
   EXPECT_GE(psnr_rgba(c, want_c), 40.0);
   EXPECT_LT(psnr_rgba(a, c), 40.0) << "the fixed file's own default was not taken";
+}
+
+// Runs `lfedit view` on `scene` with `script` in `dir` (F12 writes there); the log's text.
+std::string run_view_script(const fs::path& dir, const fs::path& scene, const std::string& script) {
+  write_text(dir / "script", script);
+  const std::string cmd = "cd " + q(dir) + " && " +
+                          xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script")) +
+                          " > " + q(dir / "log") + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir / "log");
+  return read_text(dir / "log");
+}
+
+TEST(ViewWindow, TheCameraMovesAndF12WritesTheSceneThatRendersWhatItShows) {
+  if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed";
+  const fs::path dir = scratch_dir();
+  const fs::path scene = refocus_scene(dir);
+  run_view_script(dir, scene,
+                  "key Right\nkey Up\ndrag orbit 12 -5\ndrag pan 3 2\nscroll 1\n"
+                  "screenshot moved.png\nkey F12\nkey Home\nscreenshot home.png\nquit\n");
+  const Image moved = read_image(dir / "moved.png"), home = read_image(dir / "home.png");
+  EXPECT_EQ(max_abs_diff(moved, read_image(dir / "view-1.png")), 0.0f);
+  const std::string lfs = read_text(dir / "view-1.lfs");
+  EXPECT_NE(lfs.find("\ncamera translate("), std::string::npos) << lfs;
+  EXPECT_NE(lfs.find("render sum(i in aperture) project(i, focal, s)"), std::string::npos) << lfs;
+  // The written scene renders what the window showed; Home is the scene's own view again.
+  const Image again = render_of(dir / "view-1.lfs", dir / "again.png");
+  EXPECT_GE(psnr_rgba(moved, again), 40.0);
+  EXPECT_GE(psnr_rgba(home, render_of(scene, dir / "plain.png")), 40.0);
+  EXPECT_LT(psnr_rgba(moved, home), 30.0) << "the camera did not move";
+  std::printf("[ view     ] moved camera vs render of its F12 scene %.1f dB\n",
+              psnr_rgba(moved, again));
+}
+
+TEST(ViewWindow, AClickFocusesADragDrawsFewLensSamplesAndThePaneApplies) {
+  if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed";
+  const fs::path dir = scratch_dir();
+  const fs::path scene = focus_scene(dir);
+  const std::string before = read_text(scene);
+  // The pane's text: the same scene with a wider aperture and another default depth.
+  std::string other = before;
+  other.replace(other.find("depth = 1 "), 10, "depth = 0.8 ");
+  other.replace(other.find("samples: 12"), 11, "samples: 20");
+  write_text(dir / "other.lfs", other);
+  const std::string log =
+      run_view_script(dir, scene,
+                      "click 15 17\nscreenshot focused.png\nclick 30 21\nhold\nset depth 2\n"
+                      "screenshot rough.png\nrelease\nscreenshot full.png\nedit other.lfs\n"
+                      "screenshot pane.png\nquit\n");
+  // The depth each click should find: where the pixel's ray from the lens centre meets the
+  // synthetic spheres, along the view's axis.
+  const SynthScene truth = synth_spheres();
+  auto true_depth = [&](int x, int y) {
+    const Vec3 dir_(((x + 0.5) / 48 * 2 - 1) * 0.4, (1 - (y + 0.5) / 40 * 2) * 0.4, -1.0);
+    return truth.depth(Ray{Vec3(0.0), dir_}) / glm::length(dir_);
+  };
+  double found[2] = {0, 0};
+  size_t at = 0;
+  for (double& f : found) {
+    at = log.find("lfedit view: autofocus at (", at);
+    ASSERT_NE(at, std::string::npos) << log;
+    const size_t value = log.find("depth = ", at);
+    ASSERT_NE(value, std::string::npos) << log;
+    f = std::strtod(log.c_str() + value + 8, nullptr);
+    ++at;
+  }
+  EXPECT_NEAR(found[0], true_depth(15, 17), 0.05 * true_depth(15, 17)) << log;
+  EXPECT_NEAR(found[1], true_depth(30, 21), 0.05 * true_depth(30, 21)) << log;
+  std::printf("[ view     ] autofocus depth %.4f (truth %.4f), %.4f (truth %.4f)\n", found[0],
+              true_depth(15, 17), found[1], true_depth(30, 21));
+  char set[64];
+  std::snprintf(set, sizeof set, "--set depth=%.17g", found[0]);
+  EXPECT_GE(psnr_rgba(read_image(dir / "focused.png"), render_of(scene, dir / "rf.png", set)),
+            40.0);
+  // While held: 8 of the 12 lens samples, as `render --lens-samples 8` draws them; let go: all.
+  const Image rough = read_image(dir / "rough.png"), full = read_image(dir / "full.png");
+  EXPECT_GE(psnr_rgba(rough, render_of(scene, dir / "r8.png", "--set depth=2 --lens-samples 8")),
+            40.0);
+  EXPECT_GE(psnr_rgba(full, render_of(scene, dir / "r12.png", "--set depth=2")), 40.0);
+  EXPECT_LT(psnr_rgba(rough, full), 60.0) << "the held frames drew every sample";
+  // The pane's text is applied (its own default depth) and the file is left as it was.
+  EXPECT_GE(psnr_rgba(read_image(dir / "pane.png"), render_of(dir / "other.lfs", dir / "ro.png")),
+            40.0);
+  EXPECT_EQ(read_text(scene), before);
 }
 
 }  // namespace

@@ -1,0 +1,90 @@
+#include "view_camera.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace lf::view {
+
+namespace {
+
+Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
+  const double n = glm::length(v);
+  return n > 0.0 && std::isfinite(n) ? v / n : fallback;
+}
+
+}  // namespace
+
+void ViewCamera::reset(const ProjectionView& base, double step, int image_width,
+                       double orbit_span) {
+  base_ = base;
+  orbit_span_ = orbit_span > 0.0 && std::isfinite(orbit_span) ? orbit_span : 60.0;
+  step_ = step > 0.0 && std::isfinite(step) ? step : 0.01;
+  width_ = std::max(1, image_width);
+  home();
+}
+
+void ViewCamera::rebase(const ProjectionView& base) {
+  base_ = base;
+  if (!moved_) pivot_ = base_.screen_center;
+}
+
+void ViewCamera::home() {
+  motion_ = Mat4(1.0);
+  pivot_ = base_.screen_center;
+  moved_ = false;
+}
+
+void ViewCamera::apply(const Mat4& world) {
+  motion_ = world * motion_;
+  // Keep the rotation a rotation: re-orthonormalise after many small turns.
+  glm::dmat3 r(motion_);
+  Vec3 x = unit_or(r[0], Vec3(1, 0, 0));
+  Vec3 y = unit_or(r[1] - glm::dot(r[1], x) * x, Vec3(0, 1, 0));
+  Vec3 z = glm::cross(x, y);
+  motion_[0] = glm::dvec4(x, 0.0);
+  motion_[1] = glm::dvec4(y, 0.0);
+  motion_[2] = glm::dvec4(z, 0.0);
+  moved_ = true;
+}
+
+void ViewCamera::orbit(double dx, double dy) {
+  const double per_pixel = glm::radians(orbit_span_) / width_;
+  const Vec3 up_axis = unit_or(base_.screen_up, Vec3(0, 1, 0));
+  const Vec3 right_axis = unit_or(right(), Vec3(1, 0, 0));
+  Mat4 turn = glm::rotate(Mat4(1.0), -dx * per_pixel, up_axis);
+  turn = glm::rotate(Mat4(1.0), -dy * per_pixel, right_axis) * turn;
+  apply(glm::translate(Mat4(1.0), pivot_) * turn * glm::translate(Mat4(1.0), -pivot_));
+}
+
+void ViewCamera::pan(double dx, double dy) {
+  // World units a pixel at the pivot's depth: the screen's width over the image's, scaled from
+  // the screen's distance to the pivot's, both along the view direction.
+  const Vec3 e = eye(), c = screen_center();
+  const Vec3 normal = unit_or(glm::cross(right(), up()), Vec3(0, 0, 1));
+  const double screen_depth = std::abs(glm::dot(c - e, normal));
+  const double pivot_depth = std::abs(glm::dot(pivot_ - e, normal));
+  if (!(screen_depth > 0.0)) return;
+  const double per_pixel = 2.0 * glm::length(right()) / width_ * pivot_depth / screen_depth;
+  const Vec3 r = unit_or(right(), Vec3(1, 0, 0)), u = unit_or(up(), Vec3(0, 1, 0));
+  // The content follows the mouse: the camera moves the other way.
+  const Vec3 delta = per_pixel * (-dx * r + dy * u);
+  apply(glm::translate(Mat4(1.0), delta));
+  pivot_ += delta;
+}
+
+void ViewCamera::dolly(double notches) {
+  const double keep = std::pow(0.9, notches);  // of the distance to the pivot
+  if (!std::isfinite(keep)) return;
+  apply(glm::translate(Mat4(1.0), (1.0 - keep) * (pivot_ - eye())));
+}
+
+void ViewCamera::step(int sx, int sy) {
+  const Vec3 r = unit_or(base_.screen_right, Vec3(1, 0, 0));
+  const Vec3 u = unit_or(base_.screen_up, Vec3(0, 1, 0));
+  const Vec3 delta = step_ * (double(sx) * r + double(sy) * u);
+  apply(glm::translate(Mat4(1.0), delta));
+  pivot_ += delta;
+}
+
+}  // namespace lf::view
