@@ -15,12 +15,13 @@ Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 
 }  // namespace
 
-void ViewCamera::reset(const ProjectionView& base, double step, int image_width,
+void ViewCamera::reset(const ProjectionView& base, double step, int image_width, int image_height,
                        double orbit_span) {
   base_ = base;
   orbit_span_ = orbit_span > 0.0 && std::isfinite(orbit_span) ? orbit_span : 60.0;
   step_ = step > 0.0 && std::isfinite(step) ? step : 0.01;
   width_ = std::max(1, image_width);
+  height_ = std::max(1, image_height);
   home();
 }
 
@@ -65,10 +66,12 @@ void ViewCamera::pan(double dx, double dy) {
   const double screen_depth = std::abs(glm::dot(c - e, normal));
   const double pivot_depth = std::abs(glm::dot(pivot_ - e, normal));
   if (!(screen_depth > 0.0)) return;
-  const double per_pixel = 2.0 * glm::length(right()) / width_ * pivot_depth / screen_depth;
+  const double scale = pivot_depth / screen_depth;
+  const double per_x = 2.0 * glm::length(right()) / width_ * scale;
+  const double per_y = 2.0 * glm::length(up()) / height_ * scale;
   const Vec3 r = unit_or(right(), Vec3(1, 0, 0)), u = unit_or(up(), Vec3(0, 1, 0));
   // The content follows the mouse: the camera moves the other way.
-  const Vec3 delta = per_pixel * (-dx * r + dy * u);
+  const Vec3 delta = -dx * per_x * r + dy * per_y * u;
   apply(glm::translate(Mat4(1.0), delta));
   pivot_ += delta;
 }

@@ -13,9 +13,11 @@ namespace lf::view {
 class ViewCamera {
  public:
   // `base`: the first projection as the scene places it (before any camera); `step`: the length
-  // of an arrow key's step, `image_width` the rendered image's width in pixels (for the pan),
-  // `orbit_span` the degrees a drag across the whole image turns the view.
-  void reset(const ProjectionView& base, double step, int image_width, double orbit_span = 60.0);
+  // of an arrow key's step, `image_width` x `image_height` the rendered image's size in pixels
+  // (for the pan: the screen spans the image whatever its aspect), `orbit_span` the degrees a
+  // drag across the whole image turns the view.
+  void reset(const ProjectionView& base, double step, int image_width, int image_height,
+             double orbit_span = 60.0);
   // The base projection changed (the scene was edited or a param moved its screen): the motion
   // is kept, and the pivot follows the screen's centre where the user has not moved the view.
   void rebase(const ProjectionView& base);
@@ -51,7 +53,7 @@ class ViewCamera {
   Vec3 pivot_{0.0, 0.0, -1.0};
   double step_ = 0.01;
   double orbit_span_ = 60.0;
-  int width_ = 512;
+  int width_ = 512, height_ = 512;
   bool moved_ = false;
 };
 

@@ -230,7 +230,7 @@ class Viewer {
     current_ = load(read_text(file_, "the scene file"), true);
     text_ = current_->scene.source;
     const ProjectionView view = projection_view(current_->scene, current_->needs);
-    camera_.reset(view, arrow_step(current_->needs, view), options_.width,
+    camera_.reset(view, arrow_step(current_->needs, view), options_.width, options_.height,
                   orbit_span(current_->needs, view));
     render();
   }

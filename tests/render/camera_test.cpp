@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "eval_support.hpp"
+#include "field_program.hpp"
 #include "lf/scene.hpp"
 
 namespace lf::test {
@@ -204,6 +205,76 @@ TEST_F(Camera, ViewMotionComposesAfterTheScenesCameraOnBothBackends) {
   EXPECT_GT(psnr_rgba(gpu, want), 40.0);
   // A motion that is not rigid is refused.
   EXPECT_THROW(set_view_motion(viewed, first, glm::scale(Mat4(1.0), Vec3(1.0, 2.0, 1.0))), Error);
+}
+
+// ---- progressive refinement: a lens limited to fewer samples ---------------------------------
+
+TEST(SpreadLens, KeepsTheWeightsSumAndSpreadsThePicks) {
+  // A 9x9 grid of cameras with uneven weights.
+  std::vector<detail::LensSample> all;
+  double total = 0.0;
+  for (int r = 0; r < 9; ++r)
+    for (int c = 0; c < 9; ++c) {
+      all.push_back({Vec3(0.01 * c, 0.01 * r, 0.0), 1.0 + 0.1 * ((r * 9 + c) % 5)});
+      total += all.back().weight;
+    }
+  for (int n : {1, 4, 8, 16, 80}) {
+    const auto picks = detail::spread_lens(all, n);
+    ASSERT_EQ(picks.size(), size_t(n));
+    double sum = 0.0;
+    for (const auto& p : picks) sum += p.weight;
+    EXPECT_NEAR(sum, total, 1e-12 * total) << n;
+    // The first pick is the centre camera.
+    EXPECT_LT(glm::length(picks[0].point - Vec3(0.04, 0.04, 0.0)), 1e-12);
+    // Spread: no two picks of n >= 4 closer than the grid spacing allows for n points in the
+    // square (its side over ceil(sqrt(n)), less one spacing for the grid's rounding).
+    if (n >= 4 && n <= 16) {
+      double closest = HUGE_VAL;
+      for (size_t i = 0; i < picks.size(); ++i)
+        for (size_t j = i + 1; j < picks.size(); ++j)
+          closest = std::min(closest, glm::length(picks[i].point - picks[j].point));
+      EXPECT_GE(closest + 1e-12, 0.08 / std::ceil(std::sqrt(double(n))) - 0.01) << n;
+    }
+  }
+  EXPECT_EQ(detail::spread_lens(all, 81).size(), 81u);
+  EXPECT_EQ(detail::spread_lens(all, 500).size(), 81u);
+}
+
+TEST_F(Camera, FewerLensSamplesErrLessWithMoreAndTheBackendsAgree) {
+  const std::string text = scene(
+      "param z = 0.8 in [0.3, 3]\n"
+      "render sum(i in disk(center: (0, 0, 0), right: (0.04, 0, 0), up: (0, 0.04, 0), samples: "
+      "64)) project(i, plane(center: (0, 0, -z), right: (0.4 * z, 0, 0), up: (0, 0.4 * z, 0)), L)");
+  auto with_limit = [&](int limit, Backend b) {
+    RenderOptions o;
+    o.width = o.height = 24;
+    o.quiet = true;
+    o.backend = b;
+    o.lens_limit = limit;
+    return render_scene_text(text, "/mem/limit.lfs", *lfs_, o);
+  };
+  const Image full = with_limit(0, Backend::Cpu);
+  double last = 0.0;
+  for (int n : {2, 8, 32}) {
+    const Image cpu = with_limit(n, Backend::Cpu);
+    const double db = psnr_rgba(cpu, full);
+    EXPECT_GT(db, last) << n << " samples err no less than fewer";
+    last = db;
+    EXPECT_GE(psnr_rgba(with_limit(n, Backend::Gpu), cpu), 40.0) << n;
+  }
+  EXPECT_EQ(psnr_rgba(with_limit(64, Backend::Cpu), full), INFINITY);
+  // The views read shrink with the samples: a refocus through the 25 cameras limited to 4 reads
+  // the 4 cameras it picked.
+  RenderOptions o;
+  o.backend = Backend::Cpu;
+  o.lens_limit = 4;
+  Scene cams = parse_scene_text(
+      scene("render sum(i in cameras(L)) project(i, plane(center: (0, 0, -1), right: (0.5, 0, 0), "
+            "up: (0, 0.5, 0)), L)"),
+      "/mem/cams.lfs");
+  EXPECT_EQ(analyze_scene(cams, o, lfs_).lightfields[0].views.size(), 4u);
+  o.lens_limit = 0;
+  EXPECT_EQ(analyze_scene(cams, o, lfs_).lightfields[0].views.size(), 25u);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "lf/lightfield.hpp"
 #include "lf/synthetic.hpp"
 #include "test_support.hpp"
+#include "view_camera.hpp"
 #include "view_script.hpp"
 
 namespace lf::test {
@@ -90,6 +91,90 @@ TEST(ViewScript, ErrorsNameTheFileLineAndWhatIsWrong) {
             "s.txt:1: drag takes three arguments: drag orbit|pan DX DY");
   EXPECT_EQ(parse_error("hold 3\n"), "s.txt:1: hold takes no argument: hold");
   EXPECT_NE(parse_error("click 1 x\n").find("s.txt:1: "), std::string::npos);
+}
+
+// ---- the camera controls ---------------------------------------------------------------------
+
+// Where point p shows in a w x h image from `eye` through the screen (center, right, up): the
+// pixel coordinates of the language's projection (x right, y down, centres at k + 0.5).
+glm::dvec2 pixel_of(const view::ViewCamera& cam, const Vec3& p, int w, int h) {
+  const Vec3 e = cam.eye(), c = cam.screen_center(), r = cam.right(), u = cam.up();
+  const Vec3 n = glm::cross(r, u);
+  const double t = glm::dot(c - e, n) / glm::dot(p - e, n);
+  const Vec3 on = e + t * (p - e) - c;
+  const double a = glm::dot(on, r) / glm::dot(r, r), b = glm::dot(on, u) / glm::dot(u, u);
+  return {(a + 1.0) / 2.0 * w, (1.0 - b) / 2.0 * h};
+}
+
+ProjectionView base_view() {
+  ProjectionView v;
+  v.found = true;
+  v.eye = Vec3(0.01, 0.0, 0.0);
+  v.screen_center = Vec3(0.0, -0.05, -1.2);
+  v.screen_right = Vec3(0.4, 0.0, 0.0);
+  v.screen_up = Vec3(0.0, 0.4, 0.0);
+  return v;
+}
+
+TEST(ViewCamera, PanMovesThePivotsPointWithTheMouse) {
+  view::ViewCamera cam;
+  cam.reset(base_view(), 0.01, 200, 160);
+  const Vec3 pivot = cam.pivot();  // the screen's centre
+  const glm::dvec2 before = pixel_of(cam, pivot, 200, 160);
+  cam.pan(17.0, -9.0);
+  // The world point that was at the pivot follows the mouse by the drag, in pixels.
+  const glm::dvec2 after = pixel_of(cam, pivot, 200, 160);
+  EXPECT_NEAR(after.x - before.x, 17.0, 1e-9);
+  EXPECT_NEAR(after.y - before.y, -9.0, 1e-9);
+  // And the pivot moved with the view: it is at the image's centre again.
+  const glm::dvec2 centre = pixel_of(cam, cam.pivot(), 200, 160);
+  EXPECT_NEAR(centre.x, before.x, 1e-9);
+  EXPECT_NEAR(centre.y, before.y, 1e-9);
+}
+
+TEST(ViewCamera, OrbitAndDollyKeepThePivotInTheMiddle) {
+  view::ViewCamera cam;
+  cam.reset(base_view(), 0.01, 200, 160, 40.0);
+  const double d0 = glm::length(cam.pivot() - cam.eye());
+  const glm::dvec2 centre = pixel_of(cam, cam.pivot(), 200, 160);
+  cam.orbit(50.0, 0.0);  // a quarter of the width: 10 degrees about the up axis
+  EXPECT_NEAR(glm::length(cam.pivot() - cam.eye()), d0, 1e-12);
+  const glm::dmat3 turned(cam.motion());
+  EXPECT_NEAR(glm::degrees(std::acos((turned[0][0] + turned[1][1] + turned[2][2] - 1.0) / 2.0)),
+              10.0, 1e-9);
+  cam.orbit(-20.0, 35.0);
+  EXPECT_NEAR(glm::length(cam.pivot() - cam.eye()), d0, 1e-12);
+  glm::dvec2 now = pixel_of(cam, cam.pivot(), 200, 160);
+  EXPECT_NEAR(now.x, centre.x, 1e-9);
+  EXPECT_NEAR(now.y, centre.y, 1e-9);
+  cam.dolly(3.0);
+  EXPECT_NEAR(glm::length(cam.pivot() - cam.eye()), d0 * std::pow(0.9, 3.0), 1e-12);
+  now = pixel_of(cam, cam.pivot(), 200, 160);
+  EXPECT_NEAR(now.x, centre.x, 1e-9);
+  // The motion stays rigid after many turns.
+  for (int k = 0; k < 2000; ++k) cam.orbit(0.7, -0.3);
+  const glm::dmat3 r(cam.motion());
+  const glm::dmat3 g = glm::transpose(r) * r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(g[i][j], i == j ? 1.0 : 0.0, 1e-12);
+  EXPECT_NEAR(glm::determinant(r), 1.0, 1e-12);
+}
+
+TEST(ViewCamera, ArrowsStepTheEyeOverTheCameraPlaneAndHomeGoesBack) {
+  view::ViewCamera cam;
+  cam.reset(base_view(), 0.01, 200, 160);
+  cam.step(1, 0);
+  cam.step(1, 0);
+  cam.step(0, -1);
+  const Vec3 moved = cam.eye() - base_view().eye;
+  EXPECT_NEAR(moved.x, 0.02, 1e-15);
+  EXPECT_NEAR(moved.y, -0.01, 1e-15);
+  EXPECT_NEAR(moved.z, 0.0, 1e-15);
+  EXPECT_TRUE(cam.moved());
+  cam.home();
+  EXPECT_FALSE(cam.moved());
+  EXPECT_EQ(cam.motion(), Mat4(1.0));
+  EXPECT_EQ(cam.pivot(), base_view().screen_center);
 }
 
 // ---- the window, under Xvfb ---------------------------------------------------------------------
