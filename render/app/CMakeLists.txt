@@ -25,7 +25,7 @@ target_link_libraries(lf_demo_figures
   PUBLIC lf_render lf_lightfield
   PRIVATE lf_lut lf_base_private lf_warnings)
 
-add_executable(lfedit main.cpp demo.cpp)
+add_executable(lfedit main.cpp demo.cpp bench_view.cpp)
 target_link_libraries(lfedit PRIVATE lf_base lf_base_private lf_ingest_commands lf_render_commands
   lf_view_commands lf_calib_commands lf_calib_synth lf_matting_commands lf_matting_synth lf_matting_bench lf_readers
   lf_pack lf_render lf_demo_figures lf_warnings)

@@ -9,6 +9,7 @@
 
 #include "args.hpp"
 #include "bench_matte.hpp"
+#include "bench_view.hpp"
 #include "calib_commands.hpp"
 #include "demo.hpp"
 #include "ingest_commands.hpp"
@@ -23,6 +24,9 @@ namespace {
 // render commands do not depend on join it here.
 int run_bench_calib_stage(const std::vector<std::string>& args) {
   return lf::run_bench_calib(std::vector<std::string>(args.begin() + 1, args.end()));
+}
+int run_bench_view_stage(const std::vector<std::string>& args) {
+  return lf::run_bench_view(std::vector<std::string>(args.begin() + 1, args.end()));
 }
 int run_bench_matte_stage(const std::vector<std::string>& args) {
   return lf::matting::run_bench_matte(std::vector<std::string>(args.begin() + 1, args.end()));
@@ -43,12 +47,13 @@ std::vector<lf::Command> command_table() {
 // and its usage text.
 lf::Command resolve(const lf::Command& c, const std::vector<std::string>& args) {
   if (std::string(c.name) != "bench") return c;
-  static const std::string usage =
-      std::string(c.usage) + lf::kBenchCalibUsageText + lf::matting::kBenchMatteUsageText;
+  static const std::string usage = std::string(c.usage) + lf::kBenchCalibUsageText +
+                                   lf::matting::kBenchMatteUsageText + lf::kBenchViewUsageText;
   lf::Command bench = c;
   bench.usage = usage.c_str();
   if (!args.empty() && args[0] == "calib") bench.run = run_bench_calib_stage;
   if (!args.empty() && args[0] == "matte") bench.run = run_bench_matte_stage;
+  if (!args.empty() && args[0] == "view") bench.run = run_bench_view_stage;
   return bench;
 }
 

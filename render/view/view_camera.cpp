@@ -15,6 +15,24 @@ Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 
 }  // namespace
 
+int drag_lens_limit(double still_ms, long long still_samples, long long samples_at_8,
+                    double budget_ms) {
+  if (!(still_ms > 0.0) || still_samples < 1 || samples_at_8 < 1) return 8;
+  const double per_sample = still_ms / double(still_samples);
+  const double sums = std::max(1.0, double(samples_at_8) / 8.0);
+  const double fits = std::floor(budget_ms / per_sample / sums);
+  return int(std::clamp(fits, 1.0, 8.0));
+}
+
+int next_drag_lens_limit(int limit, double frame_ms, double budget_ms) {
+  limit = std::clamp(limit, 1, 8);
+  if (!(frame_ms > 0.0) || !std::isfinite(frame_ms)) return limit;
+  if (frame_ms > 1.1 * budget_ms)
+    return std::clamp(int(std::floor(limit * budget_ms / frame_ms)), 1, limit - (limit > 1));
+  if (frame_ms < 0.7 * budget_ms) return std::min(8, limit + 1);
+  return limit;
+}
+
 void ViewCamera::reset(const ProjectionView& base, double step, int image_width, int image_height,
                        double orbit_span) {
   base_ = base;

@@ -69,7 +69,8 @@ const char* const kViewUsage =
     "  the wheel to dolly, arrow keys to step the eye over the camera plane, Home to go back;\n"
     "  the panel shows it as a camera statement to copy. A click focuses on what it shows\n"
     "  (autofocus: the focal param set to the depth where the views agree). While a drag\n"
-    "  lasts, sums draw 8 of their lens samples; the full count once it ends.\n"
+    "  lasts, sums draw as few lens samples (1 to 8) as keep a frame near 50 ms; the full\n"
+    "  count once it ends.\n"
     "  F12 writes view-N.png (the rendered image) and view-N.lfs (the scene with its params as\n"
     "  set and the camera as moved), N counting from 1 past the files already there; Escape\n"
     "  closes the window.\n";
@@ -108,7 +109,8 @@ struct Loaded {
   Scene scene;
   SceneNeeds needs;
   std::unique_ptr<GpuRenderer> renderer;
-  int motion = -1;  // the first of the view motion's params (add_view_motion)
+  int motion = -1;                // the first of the view motion's params (add_view_motion)
+  long long limited_samples = 1;  // lens samples a pixel while the user drags
 };
 
 // Whether the views and tables `loaded` holds serve what `wanted` reads: the renderer over them
@@ -210,12 +212,7 @@ std::string vec_text(const Vec3& v) {
   return s;
 }
 
-// The image of a lens limited to `limit` samples while the user drags: the count shown.
-long long samples_drawn(long long full, int limit) {
-  return limit > 0 ? std::min<long long>(full, limit) : full;
-}
-
-constexpr int kDragLensSamples = 8;  // progressive refinement: the lens while the user drags
+constexpr int kDragLensSamples = 8;  // progressive refinement: the most a lens draws in a drag
 
 class Viewer {
  public:
@@ -297,14 +294,20 @@ class Viewer {
   }
 
   void render() {
-    const int limit = busy_ ? kDragLensSamples : 0;
+    if (busy_ && full_samples_ > 1)
+      drag_limit_ = drawn_limit_ > 0 ? view::next_drag_lens_limit(drawn_limit_, frame_ms_)
+                                     : view::drag_lens_limit(still_ms_, full_samples_,
+                                                             current_->limited_samples);
+    const int limit = busy_ && full_samples_ > 1 ? drag_limit_ : 0;
     current_->renderer->set_lens_limit(limit);
     const auto t0 = Clock::now();
     RenderStats stats;
     image_ = current_->renderer->draw(&stats);
     frame_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     full_samples_ = current_->needs.lens_samples_per_pixel;
-    samples_ = samples_drawn(full_samples_, limit);
+    samples_ =
+        limit > 0 ? std::max<long long>(1, current_->limited_samples * limit / 8) : full_samples_;
+    if (limit == 0) still_ms_ = frame_ms_;
     drawn_limit_ = limit;
     dirty_texture_ = true;
     ++frames_drawn_;
@@ -398,6 +401,10 @@ class Viewer {
     next->scene = std::move(scene);
     next->needs = std::move(needs);
     next->motion = motion;
+    RenderOptions limited = options_;
+    limited.lens_limit = kDragLensSamples;
+    const LightFieldMap open = opened(next->scene, next->needs);
+    next->limited_samples = analyze_scene(next->scene, limited, &open).lens_samples_per_pixel;
     load_needed_views(next->needs, true);
     next->renderer = std::make_unique<GpuRenderer>(next->scene, next->needs, options_);
     return next;
@@ -416,10 +423,11 @@ class Viewer {
   std::string text_;  // the text pane
   bool text_dirty_ = false;
   int reloads_ = 0;
-  double frame_ms_ = 0.0;
+  double frame_ms_ = 0.0, still_ms_ = 0.0;
   long long samples_ = 1, full_samples_ = 1, frames_drawn_ = 0;
   bool busy_ = false;
-  int drawn_limit_ = 0;
+  int drawn_limit_ = 0;  // of the last frame drawn (0: every sample)
+  int drag_limit_ = 8;
   bool dirty_texture_ = false;
 };
 

@@ -367,6 +367,47 @@ TEST(Cli, APackedTiledLightFieldUploadsOnlyTheLayersTheSceneReads) {
   EXPECT_NE(r.output.find("texture of s: 9 of 9 views uploaded"), std::string::npos) << r.output;
 }
 
+TEST(Bench, ViewTimesEveryFigureStillAndDraggedWithFewerSamples) {
+  auto dir = scratch_dir();
+  auto r = run_lfedit("bench view --size 32 --frames 1 --quiet --csv '" + (dir / "v.csv").string() +
+                      "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream csv(dir / "v.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line,
+            "figure,lens_samples,views,still_ms,drag_samples,drag_ms,drag_psnr_db,drag8_samples,"
+            "drag8_ms,drag8_psnr_db");
+  int rows = 0, sums = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f(1);
+    for (char ch : line) {
+      if (ch == ',')
+        f.emplace_back();
+      else
+        f.back() += ch;
+    }
+    ASSERT_EQ(f.size(), 10u) << line;
+    ++rows;
+    const long long samples = std::atoll(f[1].c_str()), drag = std::atoll(f[4].c_str());
+    EXPECT_GT(std::atoi(f[2].c_str()), 0) << line;  // views uploaded
+    for (int k : {3, 5}) EXPECT_GT(std::strtod(f[size_t(k)].c_str(), nullptr), 0.0) << line;
+    if (samples == 1) {
+      // A pinhole draws the same frame dragged.
+      EXPECT_EQ(drag, 1) << line;
+      EXPECT_EQ(f[6], "inf") << line;
+    } else {
+      ++sums;
+      EXPECT_GE(drag, 1) << line;
+      EXPECT_LE(drag, samples) << line;
+      const double db = std::strtod(f[6].c_str(), nullptr);
+      EXPECT_TRUE((std::isfinite(db) && db > 15.0) || f[6] == "inf") << line;
+    }
+  }
+  EXPECT_EQ(rows, 10);  // the paper's figures lfedit makes
+  EXPECT_GE(sums, 4);
+}
+
 TEST(Bench, QuickRenderPrintsRowsWithFiniteDecibelsAndTimes) {
   auto dir = scratch_dir();
   auto r = run_lfedit("bench render --quick --quiet --csv '" + (dir / "b.csv").string() + "'");

@@ -177,6 +177,31 @@ TEST(ViewCamera, ArrowsStepTheEyeOverTheCameraPlaneAndHomeGoesBack) {
   EXPECT_EQ(cam.pivot(), base_view().screen_center);
 }
 
+TEST(ViewCamera, TheDragsLensCountSettlesWithinTheBudget) {
+  // The still frame's estimate: 32 samples in 160 ms is 5 ms a sample, 10 fit 50 ms: capped at 8.
+  EXPECT_EQ(view::drag_lens_limit(160.0, 32, 8), 8);
+  EXPECT_EQ(view::drag_lens_limit(800.0, 32, 8), 2);
+  EXPECT_EQ(view::drag_lens_limit(800.0, 96, 24), 2);  // three sums a pixel share the budget
+  EXPECT_EQ(view::drag_lens_limit(5000.0, 32, 8), 1);
+  EXPECT_EQ(view::drag_lens_limit(0.0, 32, 8), 8);  // no still frame timed yet
+  // Frame by frame under a cost of 30 ms plus 6 ms a sample: down from 8 (78 ms) to 5 (60 ms),
+  // then 4 (54 ms, within a tenth over 50), where it stays.
+  int limit = 8;
+  std::vector<int> seen;
+  for (int k = 0; k < 20; ++k) {
+    limit = view::next_drag_lens_limit(limit, 30.0 + 6.0 * limit);
+    seen.push_back(limit);
+  }
+  EXPECT_EQ(seen[0], 5);
+  EXPECT_EQ(seen[1], 4);
+  EXPECT_EQ(limit, 4);
+  // A cheap frame climbs one sample a frame.
+  EXPECT_EQ(view::next_drag_lens_limit(3, 20.0), 4);
+  // Never below 1 or above 8.
+  EXPECT_EQ(view::next_drag_lens_limit(1, 1000.0), 1);
+  EXPECT_EQ(view::next_drag_lens_limit(8, 1.0), 8);
+}
+
 // ---- the window, under Xvfb ---------------------------------------------------------------------
 
 bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
