@@ -141,7 +141,9 @@ TEST(Cli, BadOptionsAreErrorsThatSayWhatIsWrong) {
       {"--frobnicate",
        "lfedit render: unknown option '--frobnicate' (options here: -o VALUE, --size VALUE, "
        "--set VALUE, --backend VALUE, --max-layers VALUE, --repeat VALUE, --timeout VALUE, "
-       "--explain, -q/--quiet, -h/--help)"},
+       "--lens-samples VALUE, --explain, -q/--quiet, -h/--help)"},
+      {"--lens-samples 0",
+       "lfedit render: --lens-samples: expected a positive whole number, got '0'"},
       {"--explain=yes", "lfedit render: option --explain takes no value"},
       {"--size", "lfedit render: option --size needs a value"},
       {"--size 8x8 --size 4x4", "lfedit render: option --size is given more than once"},
