@@ -634,6 +634,7 @@ bool draw_panel(Viewer& v, GLFWwindow* window, int image_w, int image_h) {
     const bool changed =
         ImGui::SliderFloat(p.name.c_str(), &value, float(*p.min), float(*p.max), "%.4g");
     busy |= ImGui::IsItemActive();
+    if (busy) v.interacting(true);  // this very frame draws as a drag
     if (changed) {
       try {
         v.set(p.name, std::clamp(double(value), *p.min, *p.max));
@@ -733,6 +734,7 @@ bool handle_input(Viewer& v, Pointer& p, bool over_image, ImVec2 image_origin,
       moved = true;
     }
   }
+  if (busy) v.interacting(true);  // this very frame draws as a drag
   if (moved) v.camera_moved();
   return busy;
 }
