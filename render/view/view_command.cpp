@@ -72,8 +72,8 @@ const char* const kViewUsage =
     "  lasts, sums draw as few lens samples (1 to 8) as keep a frame near 50 ms; the full\n"
     "  count once it ends.\n"
     "  F12 writes view-N.png (the rendered image) and view-N.lfs (the scene with its params as\n"
-    "  set and the camera as moved), N counting from 1 past the files already there; Escape\n"
-    "  closes the window.\n";
+    "  set and the camera as moved) beside the scene file, N counting from 1 past the files\n"
+    "  already there; Escape closes the window.\n";
 
 std::string g_glfw_error;
 
@@ -462,17 +462,19 @@ void write_window(const std::string& path, int w, int h) {
   write_image(path, image);
 }
 
-// The first free view-N.png / view-N.lfs pair in the working folder.
-std::pair<fs::path, fs::path> next_capture_names() {
+// The first free view-N.png / view-N.lfs pair beside the scene file: there the scene's relative
+// load() and lut() paths hold for the .lfs too.
+std::pair<fs::path, fs::path> next_capture_names(const fs::path& scene_file) {
+  const fs::path folder = scene_file.parent_path();
   for (int n = 1;; ++n) {
-    const fs::path png = "view-" + std::to_string(n) + ".png";
-    const fs::path lfs = "view-" + std::to_string(n) + ".lfs";
+    const fs::path png = folder / ("view-" + std::to_string(n) + ".png");
+    const fs::path lfs = folder / ("view-" + std::to_string(n) + ".lfs");
     if (!fs::exists(png) && !fs::exists(lfs)) return {png, lfs};
   }
 }
 
 void write_capture(Viewer& v) {
-  const auto [png, lfs] = next_capture_names();
+  const auto [png, lfs] = next_capture_names(v.file());
   write_image(png, v.image());
   write_file_atomic(lfs, v.scene_text());
   std::fprintf(stderr, "lfedit view: wrote %s and %s\n", png.c_str(), lfs.c_str());

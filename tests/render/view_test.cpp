@@ -358,10 +358,12 @@ TEST(ViewWindow, ABrokenSceneKeepsTheLastImageAndSaysWhereAndTheFixIsRenderedAga
   EXPECT_LT(psnr_rgba(a, c), 40.0) << "the fixed file's own default was not taken";
 }
 
-// Runs `lfedit view` on `scene` with `script` in `dir` (F12 writes there); the log's text.
+// Runs `lfedit view` on `scene` with `script` from the working folder dir/cwd (the script's
+// relative paths land there; F12 writes beside the scene); the log's text.
 std::string run_view_script(const fs::path& dir, const fs::path& scene, const std::string& script) {
   write_text(dir / "script", script);
-  const std::string cmd = "cd " + q(dir) + " && " +
+  fs::create_directories(dir / "cwd");
+  const std::string cmd = "cd " + q(dir / "cwd") + " && " +
                           xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script")) +
                           " > " + q(dir / "log") + " 2>&1";
   const int status = std::system(cmd.c_str());
@@ -376,7 +378,9 @@ TEST(ViewWindow, TheCameraMovesAndF12WritesTheSceneThatRendersWhatItShows) {
   run_view_script(dir, scene,
                   "key Right\nkey Up\ndrag orbit 12 -5\ndrag pan 3 2\nscroll 1\n"
                   "screenshot moved.png\nkey F12\nkey Home\nscreenshot home.png\nquit\n");
-  const Image moved = read_image(dir / "moved.png"), home = read_image(dir / "home.png");
+  const Image moved = read_image(dir / "cwd" / "moved.png");
+  const Image home = read_image(dir / "cwd" / "home.png");
+  EXPECT_FALSE(fs::exists(dir / "cwd" / "view-1.lfs")) << "F12 wrote into the working folder";
   EXPECT_EQ(max_abs_diff(moved, read_image(dir / "view-1.png")), 0.0f);
   const std::string lfs = read_text(dir / "view-1.lfs");
   EXPECT_NE(lfs.find("\ncamera translate("), std::string::npos) << lfs;
@@ -403,7 +407,7 @@ TEST(ViewWindow, AClickFocusesADragDrawsFewLensSamplesAndThePaneApplies) {
   const std::string log =
       run_view_script(dir, scene,
                       "click 15 17\nscreenshot focused.png\nclick 30 21\nhold\nset depth 2\n"
-                      "screenshot rough.png\nrelease\nscreenshot full.png\nedit other.lfs\n"
+                      "screenshot rough.png\nrelease\nscreenshot full.png\nedit ../other.lfs\n"
                       "screenshot pane.png\nquit\n");
   // The depth each click should find: where the pixel's ray from the lens centre meets the
   // synthetic spheres, along the view's axis.
@@ -428,17 +432,20 @@ TEST(ViewWindow, AClickFocusesADragDrawsFewLensSamplesAndThePaneApplies) {
               true_depth(15, 17), found[1], true_depth(30, 21));
   char set[64];
   std::snprintf(set, sizeof set, "--set depth=%.17g", found[0]);
-  EXPECT_GE(psnr_rgba(read_image(dir / "focused.png"), render_of(scene, dir / "rf.png", set)),
-            40.0);
+  EXPECT_GE(
+      psnr_rgba(read_image(dir / "cwd" / "focused.png"), render_of(scene, dir / "rf.png", set)),
+      40.0);
   // While held: 8 of the 12 lens samples, as `render --lens-samples 8` draws them; let go: all.
-  const Image rough = read_image(dir / "rough.png"), full = read_image(dir / "full.png");
+  const Image rough = read_image(dir / "cwd" / "rough.png");
+  const Image full = read_image(dir / "cwd" / "full.png");
   EXPECT_GE(psnr_rgba(rough, render_of(scene, dir / "r8.png", "--set depth=2 --lens-samples 8")),
             40.0);
   EXPECT_GE(psnr_rgba(full, render_of(scene, dir / "r12.png", "--set depth=2")), 40.0);
   EXPECT_LT(psnr_rgba(rough, full), 60.0) << "the held frames drew every sample";
   // The pane's text is applied (its own default depth) and the file is left as it was.
-  EXPECT_GE(psnr_rgba(read_image(dir / "pane.png"), render_of(dir / "other.lfs", dir / "ro.png")),
-            40.0);
+  EXPECT_GE(
+      psnr_rgba(read_image(dir / "cwd" / "pane.png"), render_of(dir / "other.lfs", dir / "ro.png")),
+      40.0);
   EXPECT_EQ(read_text(scene), before);
 }
 
