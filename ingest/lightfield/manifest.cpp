@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -399,6 +400,59 @@ LightFieldInfo parse_manifest(const std::string& text, const std::string& name) 
   return info;
 }
 
+// A double as nlohmann::json writes one: the shortest text that reads back to it, with ".0" on
+// a whole number.
+void append_number(std::string& out, double d) {
+  char text[40];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, d);
+  LF_CHECK(ec == std::errc(), "append_number: to_chars failed");
+  const size_t start = out.size();
+  out.append(text, end);
+  if (out.find_first_of(".eEn", start) == std::string::npos) out += ".0";
+}
+
+// The views array as pretty_json(views, indent) writes it, a line a view, formatted directly: a
+// manifest may list a million views, and a JSON object apiece made that take seconds.
+// Appended to `out`, whose room the caller has reserved (a large manifest's text is built in one
+// buffer: on a machine where each new page costs a fault, copies of 100 MB took seconds).
+void append_views_json(std::string& out, const std::vector<ViewInfo>& views, int indent) {
+  if (views.empty()) {
+    out += "[]";
+    return;
+  }
+  const std::string pad(size_t(indent) + 2, ' ');
+  out += "[\n";
+  for (size_t i = 0; i < views.size(); ++i) {
+    const ViewInfo& v = views[i];
+    char number[16];
+    out += pad;
+    out += "{\"row\": ";
+    out.append(number, std::to_chars(number, number + sizeof number, v.row).ptr);
+    out += ", \"col\": ";
+    out.append(number, std::to_chars(number, number + sizeof number, v.col).ptr);
+    out += ", \"uv\": [";
+    append_number(out, v.a);
+    out += ", ";
+    append_number(out, v.b);
+    out += "], \"file\": ";
+    // A plain name goes in as it is; one with a quote, a backslash or a control character
+    // through the JSON library's escaping.
+    const bool plain = std::none_of(v.file.begin(), v.file.end(), [](char c) {
+      return c == '"' || c == '\\' || (unsigned char)c < 0x20;
+    });
+    if (plain) {
+      out += '"';
+      out += v.file;
+      out += '"';
+    } else {
+      out += ordered_json(v.file).dump();
+    }
+    out += i + 1 < views.size() ? "},\n" : "}\n";
+  }
+  out.append(size_t(indent), ' ');
+  out += ']';
+}
+
 std::string manifest_to_json(const LightFieldInfo& info) {
   ordered_json doc;
   doc["format"] = kFormatName;
@@ -409,12 +463,7 @@ std::string manifest_to_json(const LightFieldInfo& info) {
   doc["st"] = rect_json(info.st);
   doc["color_space"] = color_space_name(info.color_space);
   doc["alpha"] = alpha_name(info.alpha);
-  ordered_json views = ordered_json::array();
-  for (const ViewInfo& v : info.views) {
-    views.push_back(ordered_json{
-        {"row", v.row}, {"col", v.col}, {"uv", ordered_json::array({v.a, v.b})}, {"file", v.file}});
-  }
-  doc["views"] = std::move(views);
+  doc["views"] = nullptr;  // its place in the order; written by views_json below
   ordered_json prov;
   prov["source"] = info.provenance.source;
   prov["tool"] = info.provenance.tool;
@@ -443,7 +492,23 @@ std::string manifest_to_json(const LightFieldInfo& info) {
                       {"layer_height", t.layer_height}};
   }
 
-  return pretty_json(doc, 0) + "\n";
+  // The top-level object as pretty_json writes one, with the views from append_views_json.
+  size_t room = 1 << 16;
+  for (const ViewInfo& v : info.views) room += 96 + v.file.size();
+  std::string out;
+  out.reserve(room);
+  out += "{\n";
+  size_t k = 0;
+  for (const auto& [key, value] : doc.items()) {
+    out += "  " + ordered_json(key).dump() + ": ";
+    if (key == "views")
+      append_views_json(out, info.views, 2);
+    else
+      out += pretty_json(value, 2);
+    out += ++k < doc.size() ? ",\n" : "\n";
+  }
+  out += "}\n";
+  return out;
 }
 
 void write_lightfield(const fs::path& dir, LightFieldInfo info, const std::vector<Image>& views,

@@ -4,6 +4,7 @@
 // check and a copy into the NAME.lf format.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -138,6 +139,12 @@ HciParameters read_hci_parameters(const fs::path& cfg) {
   p.height = *c.height;
   p.cams_x = *c.cams_x;
   p.cams_y = *c.cams_y;
+  // As for the other readers: a grid of more cameras than 2^20 is refused before its geometry
+  // (a view list of that many) is built.
+  if (int64_t(p.cams_x) * p.cams_y > 1 << 20)
+    throw Error(cfg.string() + ": num_cams_x x num_cams_y = " + std::to_string(p.cams_x) + " x " +
+                std::to_string(p.cams_y) + " = " + std::to_string(int64_t(p.cams_x) * p.cams_y) +
+                " cameras, more than the 2^20 (1048576) lfedit takes");
   p.baseline_mm = *c.baseline_mm;
   p.focus_distance_m = *c.focus_distance_m;
   return p;
@@ -163,6 +170,7 @@ LightFieldInfo hci_geometry(const HciParameters& p) {
                               Vec3(0, half_y, 0));
   info.color_space = ColorSpace::Srgb;
   info.alpha = AlphaMode::Opaque;
+  info.views.reserve(size_t(nx) * size_t(ny));
   for (int row = 0; row < ny; ++row) {
     for (int col = 0; col < nx; ++col) {
       ViewInfo v;

@@ -110,6 +110,9 @@ TEST(HciParameters, ErrorsNameFileLineAndKey) {
             f + ":11: focus_distance_m: expected a number, got 'far'");
   EXPECT_EQ(with("num_cams_x = 3", "num_cams_x = 2.5"),
             f + ":8: num_cams_x: expected a whole number, got 2.5");
+  EXPECT_EQ(with("num_cams_x = 3", "num_cams_x = 1000000"),
+            f + ": num_cams_x x num_cams_y = 1000000 x 2 = 2000000 cameras, more than the 2^20 "
+                "(1048576) lfedit takes");
   EXPECT_EQ(with("focal_length_mm = 50.0", "focal_length_mm = -50"),
             f + ":2: focal_length_mm: must be positive, got -50");
   EXPECT_EQ(with("[extrinsics]", "extrinsics"), f + ":7: expected 'key = value', got 'extrinsics'");

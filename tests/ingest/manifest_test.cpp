@@ -80,6 +80,40 @@ TEST(Manifest, RoundTripsEveryField) {
   EXPECT_EQ(manifest_to_json(back), manifest_to_json(info));
 }
 
+TEST(Manifest, ViewLinesKeepAwkwardNumbersAndNamesExactly) {
+  // The views are written a line each without a JSON object apiece: whole numbers, tiny and
+  // repeating fractions and names with characters JSON escapes read back exactly.
+  const fs::path dir = scratch_dir();
+  LightFieldInfo info = grid_info(2, 2, 4, 4, ColorSpace::Srgb);
+  // Row 0 at b = 1 (written 1.0, a number with a fraction, as the JSON library writes it), row
+  // 1 at 0.1 + 0.2; column 0 at a = 1e-7, column 1 at 2/3.
+  for (auto& v : info.views) {
+    v.a = v.col == 0 ? 1e-7 : 2.0 / 3.0;
+    v.b = v.row == 0 ? 1.0 : 0.1 + 0.2;
+  }
+  info.views[2].file = "views/a \"quoted\" name.png";
+  info.views[3].file = "views/back\\slash\tand tab.png";
+  fs::create_directories(dir / "x.lf");
+  const std::string text = manifest_to_json(info);
+  EXPECT_NE(text.find("\"uv\": [1e-07, 1.0]"), std::string::npos) << text;
+  write_text(dir / "x.lf" / "lightfield.json", text);
+  LightFieldInfo back;
+  try {
+    back = read_manifest(dir / "x.lf" / "lightfield.json");
+  } catch (const Error& e) {
+    FAIL() << e.what() << "\n" << text;
+  }
+  ASSERT_EQ(back.views.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(back.views[i].a, info.views[i].a) << i;
+    EXPECT_EQ(back.views[i].b, info.views[i].b) << i;
+    EXPECT_EQ(back.views[i].file, info.views[i].file) << i;
+    EXPECT_EQ(back.views[i].row, info.views[i].row) << i;
+    EXPECT_EQ(back.views[i].col, info.views[i].col) << i;
+  }
+  EXPECT_EQ(manifest_to_json(back), text);
+}
+
 TEST(Manifest, ErrorsNameTheFileAndTheField) {
   const fs::path dir = scratch_dir();
   const fs::path lf = small_lf(dir);
