@@ -14,10 +14,13 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <string>
 
 #include "files.hpp"
 #include "lf/error.hpp"
@@ -115,6 +118,55 @@ std::string png_truncation(const fs::path& file) {
   }
 }
 
+// An OpenEXR file whose header claims an attribute larger than what is left of the file: OpenEXR
+// allocates what the size field says before it reads the bytes, so such a file of a few hundred
+// bytes can ask for gigabytes (found by fuzz_image). Walks the header's attributes (name, type,
+// a 4-byte size, the value) up to the empty name that ends it, or ends every part's header in a
+// multi-part file. "" when they fit (or the file is no EXR).
+std::string exr_header_problem(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  unsigned char head[8];
+  if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f ||
+      head[2] != 0x31 || head[3] != 0x01)
+    return "";
+  std::error_code ec;
+  const uint64_t size = fs::file_size(file, ec);
+  if (ec) return "";
+  const bool multipart = (head[5] & 0x10) != 0;  // version flags, bit 12
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t at = 0;
+  auto text = [&](std::string* out) {  // a NUL-terminated name of at most 255 bytes
+    const size_t end = bytes.find('\0', at);
+    if (end == std::string::npos || end - at > 255) return false;
+    *out = bytes.substr(at, end - at);
+    at = end + 1;
+    return true;
+  };
+  const std::string corrupt = "the file is truncated or corrupt: its OpenEXR header ";
+  for (int part = 0;; ++part) {
+    for (int attribute = 0;; ++attribute) {
+      std::string name, type;
+      if (!text(&name)) return corrupt + "ends inside an attribute's name";
+      if (name.empty()) break;  // the end of this header
+      if (!text(&type)) return corrupt + "ends inside the type of attribute '" + name + "'";
+      if (at + 4 > bytes.size())
+        return corrupt + "ends before the size of attribute '" + name + "'";
+      const uint32_t claimed =
+          uint32_t(uint8_t(bytes[at])) | uint32_t(uint8_t(bytes[at + 1])) << 8 |
+          uint32_t(uint8_t(bytes[at + 2])) << 16 | uint32_t(uint8_t(bytes[at + 3])) << 24;
+      at += 4;
+      if (claimed > bytes.size() - at)
+        return corrupt + "claims " + std::to_string(claimed) + " bytes for attribute '" + name +
+               "' (" + type + ") at byte " + std::to_string(8 + at - 4) + ", but the file has " +
+               std::to_string(size) + " bytes";
+      at += claimed;
+    }
+    // A multi-part file's headers end with an empty header (one more NUL).
+    if (!multipart || at >= bytes.size() || bytes[at] == '\0') break;
+  }
+  return "";
+}
+
 // Why `file` cannot be an image before any decoder sees it ("" when it may be): missing, a
 // dangling symbolic link or a loop of them, a folder, or empty.
 std::string unreadable_reason(const fs::path& file) {
@@ -132,7 +184,8 @@ std::string unreadable_reason(const fs::path& file) {
   if (fs::is_directory(st)) return "it is a folder";
   if (fs::is_regular_file(st) && fs::file_size(file, ec) == 0 && !ec)
     return "the file is empty (0 bytes)";
-  return png_truncation(file);
+  if (std::string why = png_truncation(file); !why.empty()) return why;
+  return exr_header_problem(file);
 }
 
 bool is_floating(const OIIO::TypeDesc& t) {

@@ -280,6 +280,33 @@ TEST(ImageIo, AHeaderThatLiesAboutItsSizeIsRefusedBeforeAllocating) {
   EXPECT_NE(big.find("1.00 GiB is available (LFEDIT_MEMORY_LIMIT)"), std::string::npos) << big;
 }
 
+TEST(ImageIo, AnExrAttributeLargerThanTheFileIsRefusedBeforeOpenExrAllocatesIt) {
+  // OpenEXR allocates what an attribute's size field claims before reading it (fuzz_image found
+  // a 426-byte file asking for 2 GB): the header is walked first.
+  const fs::path dir = scratch_dir();
+  write_image(dir / "a.exr", Image(4, 3, Rgba(0.5f, 0.25f, 0.125f, 1.0f)));
+  std::string bytes = read_text(dir / "a.exr");
+  const std::string attribute = std::string("compression") + '\0' + "compression" + '\0';
+  const size_t at = bytes.find(attribute);
+  ASSERT_NE(at, std::string::npos);
+  const size_t field = at + attribute.size();
+  for (int k = 0; k < 4; ++k) bytes[field + size_t(k)] = char(k == 3 ? 0x7f : 0xff);
+  write_text(dir / "liar.exr", bytes);
+  const uint64_t peak_before = peak_resident_bytes();
+  const std::string msg = error_of([&] { read_image(dir / "liar.exr"); });
+  EXPECT_EQ(msg, (dir / "liar.exr").string() +
+                     ": cannot read image: the file is truncated or corrupt: its OpenEXR header "
+                     "claims 2147483647 bytes for attribute 'compression' (compression) at byte " +
+                     std::to_string(field) + ", but the file has " + std::to_string(bytes.size()) +
+                     " bytes");
+  EXPECT_LT(peak_resident_bytes(), peak_before + (64u << 20)) << "refused before allocating";
+  // Cut inside the header: named too. The whole file still reads.
+  write_text(dir / "cut.exr", bytes.substr(0, at + 5));
+  EXPECT_NE(error_of([&] { read_image(dir / "cut.exr"); }).find("its OpenEXR header ends inside"),
+            std::string::npos);
+  EXPECT_EQ(read_image(dir / "a.exr").at(1, 1), Rgba(0.5f, 0.25f, 0.125f, 1.0f));
+}
+
 TEST(ImageIo, CorruptAndMissingFilesAreErrors) {
   const fs::path dir = scratch_dir();
   write_text(dir / "junk.png", "this is not a png file at all, just text");
