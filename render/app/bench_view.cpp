@@ -70,15 +70,6 @@ struct Row {
   int views = 0;  // views uploaded (all of every light field read: the view widens them)
 };
 
-// Every view of each light field read, as lfedit view uploads them once the camera moves.
-void all_views(SceneNeeds& needs) {
-  for (auto& need : needs.lightfields) {
-    if (!need.lf || !need.views_read) continue;
-    need.views.resize(size_t(need.lf->info().view_count()));
-    for (size_t v = 0; v < need.views.size(); ++v) need.views[v] = int(v);
-  }
-}
-
 Row measure(const fs::path& scene_file, const std::string& name, int size, int frames) {
   Row row;
   row.figure = name;
@@ -89,13 +80,11 @@ Row measure(const fs::path& scene_file, const std::string& name, int size, int f
   o.quiet = true;
   o.backend = Backend::Gpu;
   SceneNeeds needs = analyze_scene(scene, o);
-  all_views(needs);
+  view::widen_to_all_views(needs);  // as lfedit view uploads them once the camera moves
   for (const auto& need : needs.lightfields) row.views += int(need.views.size());
   load_needed_views(needs, true);
   GpuRenderer renderer(scene, needs, o);
-  LightFieldMap open;
-  for (size_t i = 0; i < needs.lightfields.size(); ++i)
-    if (needs.lightfields[i].lf) open[scene.lightfields[i].path] = needs.lightfields[i].lf;
+  const LightFieldMap open = view::opened(scene, needs);
   const ProjectionView base = projection_view(scene, needs);
   row.samples = needs.lens_samples_per_pixel;
   view::ViewCamera camera;

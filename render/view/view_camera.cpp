@@ -15,6 +15,21 @@ Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 
 }  // namespace
 
+void widen_to_all_views(SceneNeeds& needs) {
+  for (auto& need : needs.lightfields) {
+    if (!need.lf || !need.views_read) continue;
+    need.views.resize(size_t(need.lf->info().view_count()));
+    for (size_t v = 0; v < need.views.size(); ++v) need.views[v] = int(v);
+  }
+}
+
+LightFieldMap opened(const Scene& scene, const SceneNeeds& needs) {
+  LightFieldMap map;
+  for (size_t i = 0; i < needs.lightfields.size() && i < scene.lightfields.size(); ++i)
+    if (needs.lightfields[i].lf) map[scene.lightfields[i].path] = needs.lightfields[i].lf;
+  return map;
+}
+
 int drag_lens_limit(double still_ms, long long still_samples, long long samples_at_8,
                     double budget_ms) {
   if (!(still_ms > 0.0) || still_samples < 1 || samples_at_8 < 1) return 8;

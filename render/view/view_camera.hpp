@@ -10,6 +10,12 @@
 
 namespace lf::view {
 
+// Every view of each light field read: once the user moves the camera, any view may come into
+// sight, and uploading them all once beats a new upload at every step.
+void widen_to_all_views(SceneNeeds& needs);
+// The light fields a scene has open, by path, for analyze_scene to take as they are.
+LightFieldMap opened(const Scene& scene, const SceneNeeds& needs);
+
 // Progressive refinement: the lens samples each sum draws while the user drags. As many as the
 // still frame's cost per sample (still_ms over still_samples, its samples a pixel) fits into
 // budget_ms, shared among the sums a pixel meets (samples_at_8, the samples a pixel at 8 a sum,

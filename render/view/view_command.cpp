@@ -127,24 +127,6 @@ bool covers(const SceneNeeds& loaded, const SceneNeeds& wanted) {
          loaded.lens_samples_per_pixel == wanted.lens_samples_per_pixel;
 }
 
-// Every view of each light field read: once the user moves the camera, any view may come into
-// sight, and uploading them all once beats a new upload at every step.
-void widen_to_all_views(SceneNeeds& needs) {
-  for (auto& need : needs.lightfields) {
-    if (!need.lf || !need.views_read) continue;
-    need.views.resize(size_t(need.lf->info().view_count()));
-    for (size_t v = 0; v < need.views.size(); ++v) need.views[v] = int(v);
-  }
-}
-
-// The light fields a scene has open, by path, for analyze_scene to take as they are.
-LightFieldMap opened(const Scene& scene, const SceneNeeds& needs) {
-  LightFieldMap map;
-  for (size_t i = 0; i < needs.lightfields.size() && i < scene.lightfields.size(); ++i)
-    if (needs.lightfields[i].lf) map[scene.lightfields[i].path] = needs.lightfields[i].lf;
-  return map;
-}
-
 // An arrow key's step: half the spacing of the first light field's cameras, or 2% of the
 // screen's width where no light field has two cameras.
 double arrow_step(const SceneNeeds& needs, const ProjectionView& view) {
@@ -310,7 +292,7 @@ class Viewer {
     if (limit == 0) still_ms_ = frame_ms_;
     drawn_limit_ = limit;
     dirty_texture_ = true;
-    ++frames_drawn_;
+    camera_text_ = make_camera_text();
   }
 
   // The .lfs that reproduces the image: the file's text with the params as set and, where the
@@ -326,8 +308,14 @@ class Viewer {
     return text + "# the camera lfedit view was looking through\n" + statement + "\n";
   }
 
-  // The camera and the first projection as it places them, as .lfs text to copy.
-  std::string camera_text() const {
+  // The camera and the first projection as it places them, as .lfs text to copy: made when a
+  // frame is rendered (every change renders one), not on each of the window's frames.
+  const std::string& camera_text() const { return camera_text_; }
+
+  const Image& image() const { return image_; }
+
+ private:
+  std::string make_camera_text() const {
     const Mat4 m = total_camera();
     const ProjectionView view = projection_view(current_->scene, current_->needs);
     std::string s = camera_statement(m) + "\n";
@@ -340,7 +328,7 @@ class Viewer {
     return s;
   }
 
-  const Image& image() const { return image_; }
+ public:
   Scene& scene() { return current_->scene; }
   const SceneNeeds& needs() const { return current_->needs; }
   view::ViewCamera& camera() { return camera_; }
@@ -349,7 +337,6 @@ class Viewer {
   double frame_ms() const { return frame_ms_; }
   long long samples() const { return samples_; }
   long long full_samples() const { return full_samples_; }
-  long long frames_drawn() const { return frames_drawn_; }
   const fs::path& file() const { return file_; }
   bool take_dirty_texture() { return std::exchange(dirty_texture_, false); }
   std::string& text() { return text_; }
@@ -374,10 +361,10 @@ class Viewer {
   void refresh() {
     Loaded& c = *current_;
     set_view_motion(c.scene, c.motion, camera_.motion());
-    const LightFieldMap open = opened(c.scene, c.needs);
+    const LightFieldMap open = view::opened(c.scene, c.needs);
     SceneNeeds again = analyze_scene(c.scene, options_, &open);
     if (!covers(c.needs, again)) {
-      if (camera_.moved()) widen_to_all_views(again);
+      if (camera_.moved()) view::widen_to_all_views(again);
       current_ = prepare(c.scene, std::move(again), c.motion);
     }
     camera_.rebase(projection_view(current_->scene, current_->needs));
@@ -391,7 +378,7 @@ class Viewer {
     const int motion = add_view_motion(scene);
     set_view_motion(scene, motion, camera_.motion());
     SceneNeeds needs = analyze_scene(scene, options_);
-    if (camera_.moved()) widen_to_all_views(needs);
+    if (camera_.moved()) view::widen_to_all_views(needs);
     return prepare(std::move(scene), std::move(needs), motion);
   }
 
@@ -403,7 +390,7 @@ class Viewer {
     next->motion = motion;
     RenderOptions limited = options_;
     limited.lens_limit = kDragLensSamples;
-    const LightFieldMap open = opened(next->scene, next->needs);
+    const LightFieldMap open = view::opened(next->scene, next->needs);
     next->limited_samples = analyze_scene(next->scene, limited, &open).lens_samples_per_pixel;
     load_needed_views(next->needs, true);
     next->renderer = std::make_unique<GpuRenderer>(next->scene, next->needs, options_);
@@ -424,7 +411,8 @@ class Viewer {
   bool text_dirty_ = false;
   int reloads_ = 0;
   double frame_ms_ = 0.0, still_ms_ = 0.0;
-  long long samples_ = 1, full_samples_ = 1, frames_drawn_ = 0;
+  long long samples_ = 1, full_samples_ = 1;
+  std::string camera_text_;
   bool busy_ = false;
   int drawn_limit_ = 0;  // of the last frame drawn (0: every sample)
   int drag_limit_ = 8;
@@ -649,7 +637,7 @@ bool draw_panel(Viewer& v, GLFWwindow* window, int image_w, int image_h) {
   ImGui::TextWrapped(
       "drag: orbit; right drag or shift+drag: pan; wheel: dolly; arrows: eye over the camera "
       "plane; Home: back; click: autofocus; F12: screenshot and .lfs");
-  std::string camera = v.camera_text();
+  std::string camera = v.camera_text();  // a copy: the read-only field takes a string
   ImGui::InputTextMultiline("##camera", &camera, ImVec2(-1.0f, ImGui::GetTextLineHeight() * 4.5f),
                             ImGuiInputTextFlags_ReadOnly);
   if (ImGui::Button("copy camera")) glfwSetClipboardString(window, camera.c_str());

@@ -15,16 +15,6 @@
 namespace lf::test {
 namespace {
 
-std::string vec(const Vec3& v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "(" << v.x << ", " << v.y << ", " << v.z << ")";
-  return s.str();
-}
-std::string plane(const Vec3& c, const Vec3& r, const Vec3& u) {
-  return "plane(center: " + vec(c) + ", right: " + vec(r) + ", up: " + vec(u) + ")";
-}
-
 const Vec3 kC(0.01, -0.02, -1.0), kR(0.4, 0.0, 0.0), kU(0.0, 0.4, 0.0);
 
 class Camera : public ::testing::Test {

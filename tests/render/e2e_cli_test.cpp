@@ -369,6 +369,22 @@ TEST(Cli, APackedTiledLightFieldUploadsOnlyTheLayersTheSceneReads) {
   EXPECT_NE(r.output.find("texture of s: 9 of 9 views uploaded"), std::string::npos) << r.output;
 }
 
+// A CSV line's fields, a quoted one holding commas ("refocus, disk aperture").
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (char ch : line) {
+    if (ch == '"') {
+      quoted = !quoted;
+    } else if (ch == ',' && !quoted) {
+      f.emplace_back();
+    } else {
+      f.back() += ch;
+    }
+  }
+  return f;
+}
+
 TEST(Bench, ViewTimesEveryFigureStillAndDraggedWithFewerSamples) {
   auto dir = scratch_dir();
   auto r = run_lfedit("bench view --size 32 --frames 1 --quiet --csv '" + (dir / "v.csv").string() +
@@ -382,13 +398,7 @@ TEST(Bench, ViewTimesEveryFigureStillAndDraggedWithFewerSamples) {
             "drag8_ms,drag8_psnr_db");
   int rows = 0, sums = 0;
   while (std::getline(csv, line)) {
-    std::vector<std::string> f(1);
-    for (char ch : line) {
-      if (ch == ',')
-        f.emplace_back();
-      else
-        f.back() += ch;
-    }
+    const std::vector<std::string> f = csv_fields(line);
     ASSERT_EQ(f.size(), 10u) << line;
     ++rows;
     const long long samples = std::atoll(f[1].c_str()), drag = std::atoll(f[4].c_str());
@@ -423,18 +433,7 @@ TEST(Bench, QuickRenderPrintsRowsWithFiniteDecibelsAndTimes) {
             "opencv_ms,opencv_over_gpu,cpu_psnr_db,gpu_psnr_db,opencv_psnr_db,against");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) {
-    // Fields, a quoted one holding commas ("refocus, disk aperture").
-    std::vector<std::string> f(1);
-    bool quoted = false;
-    for (char ch : line) {
-      if (ch == '"') {
-        quoted = !quoted;
-      } else if (ch == ',' && !quoted) {
-        f.emplace_back();
-      } else {
-        f.back() += ch;
-      }
-    }
+    const std::vector<std::string> f = csv_fields(line);
     ASSERT_EQ(f.size(), 15u) << line;
     ++rows;
     auto number = [&](int k) { return std::strtod(f[size_t(k)].c_str(), nullptr); };

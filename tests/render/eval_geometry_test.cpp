@@ -11,16 +11,6 @@
 namespace lf::test {
 namespace {
 
-std::string vec(const Vec3& v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "(" << v.x << ", " << v.y << ", " << v.z << ")";
-  return s.str();
-}
-std::string plane(const Vec3& c, const Vec3& r, const Vec3& u) {
-  return "plane(center: " + vec(c) + ", right: " + vec(r) + ", up: " + vec(u) + ")";
-}
-
 class Geometry : public ::testing::Test {
  protected:
   void SetUp() override {

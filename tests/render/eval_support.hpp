@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #include "lf/image.hpp"
@@ -86,6 +87,17 @@ inline Image render_backend(const std::string& text, const LightFieldMap& lfs, B
   EXPECT_EQ(stats.nonfinite_fixed, 0);
   EXPECT_TRUE(all_finite(im));
   return im;
+}
+
+// A point or vector and a plane as scene text, every digit kept.
+inline std::string vec(const Vec3& v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "(" << v.x << ", " << v.y << ", " << v.z << ")";
+  return s.str();
+}
+inline std::string plane(const Vec3& c, const Vec3& r, const Vec3& u) {
+  return "plane(center: " + vec(c) + ", right: " + vec(r) + ", up: " + vec(u) + ")";
 }
 
 // The pinhole through the ST plane from the centre of the array.
