@@ -10,6 +10,18 @@ include(GoogleTest)
 # executable once per shard instead of once per test, which spares the ~280 shared libraries'
 # start-up of every test (most of a sanitized test's time).
 set(LF_TEST_ENVIRONMENT "LFEDIT_THREADS=2")
+# The sanitizer tree (issue 22): every test process gets tests/sanitize/keep_modules.cpp preloaded,
+# a dlclose that keeps libraries mapped, so that LeakSanitizer names the library of each leak at
+# exit even after Mesa has unloaded its driver, and tests/fuzz/lsan.supp can suppress by library
+# name alone. It is built without the sanitizers (it loads before their runtime starts): the
+# directory-wide compile and link options are replaced, not added to.
+if(LF_SANITIZE)
+  add_library(lf_keep_modules SHARED sanitize/keep_modules.cpp)
+  set_target_properties(lf_keep_modules PROPERTIES COMPILE_OPTIONS "-O2" LINK_OPTIONS ""
+    UNITY_BUILD OFF LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set(LF_KEEP_MODULES ${CMAKE_CURRENT_BINARY_DIR}/liblf_keep_modules.so)
+  list(APPEND LF_TEST_ENVIRONMENT "LD_PRELOAD=${LF_KEEP_MODULES}")
+endif()
 function(lf_test_suite suite)
   gtest_discover_tests(${suite} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "${LF_TEST_ENVIRONMENT}" LABELS ${suite})
@@ -178,11 +190,28 @@ target_link_libraries(test_view PRIVATE
 add_dependencies(test_view lfedit)
 lf_test_suite(test_view)
 
+# The sanitized runs' leak settings (issue 22): lf_leak_probe renders on the GPU and loses four
+# blocks of its own; test_sanitizer runs it under this tree's settings and asserts that exactly
+# those four are reported, so the suppressions cannot grow into hiding lfedit's leaks.
+if(LF_SANITIZE)
+  add_executable(lf_leak_probe sanitize/leak_probe.cpp)
+  target_include_directories(lf_leak_probe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
+  target_link_libraries(lf_leak_probe PRIVATE lf_render lf_lightfield lf_test_support GTest::gtest lf_warnings)
+  add_executable(test_sanitizer sanitize/sanitizer_test.cpp)
+  target_link_libraries(test_sanitizer PRIVATE GTest::gtest_main lf_warnings)
+  target_compile_definitions(test_sanitizer PRIVATE
+    LF_LEAK_PROBE="$<TARGET_FILE:lf_leak_probe>" LF_KEEP_MODULES="${LF_KEEP_MODULES}"
+    LF_LSAN_SUPPRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/lsan.supp")
+  add_dependencies(test_sanitizer lf_leak_probe lf_keep_modules)
+  lf_test_suite(test_sanitizer)
+endif()
+
 # One line per suite: the executable, then the environment (.ci/suites runs them from here, the
 # folder CTest runs them from).
 get_property(lf_suites GLOBAL PROPERTY LF_TEST_SUITES)
+string(REPLACE ";" " " lf_suite_env "${LF_TEST_ENVIRONMENT}")
 set(lf_suite_lines "")
 foreach(suite IN LISTS lf_suites)
-  string(APPEND lf_suite_lines "$<TARGET_FILE:${suite}> ${LF_TEST_ENVIRONMENT}\n")
+  string(APPEND lf_suite_lines "$<TARGET_FILE:${suite}> ${lf_suite_env}\n")
 endforeach()
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/suites.txt CONTENT "${lf_suite_lines}")

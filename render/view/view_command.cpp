@@ -52,7 +52,8 @@ constexpr int kPanelWidth = 380;  // the controls, right of the image
 constexpr int kMinHeight = 600;   // the window's least height, for the panel
 
 const char* const kViewUsage =
-    "usage: lfedit view SCENE.lfs [--size WxH] [--set NAME=VALUE]... [--script FILE] [--quiet]\n"
+    "usage: lfedit view SCENE.lfs [--size WxH] [--set NAME=VALUE]... [--script FILE]\n"
+    "                  [--frame-budget MS] [--quiet]\n"
     "  shows the scene rendered live in a window, through the same renderer as lfedit render;\n"
     "  every param with a range is a slider. The scene file is watched: saving it reloads it\n"
     "  (its param defaults win); while it has errors the last good image stays and the error\n"
@@ -64,13 +65,14 @@ const char* const kViewUsage =
     "  --script FILE    drive the window, one action a line: frames N, screenshot PATH,\n"
     "                   window-screenshot PATH, set NAME VALUE, wait-reload, key KEY, drag\n"
     "                   orbit|pan DX DY, scroll N, click X Y, hold, release, edit PATH, quit\n"
+    "  --frame-budget MS how long a frame may take while a drag lasts (default 50)\n"
     "  The camera: drag to orbit about the point looked at (a drag across the image sweeps the\n"
     "  eye across the camera plane), right drag or shift+drag to pan,\n"
     "  the wheel to dolly, arrow keys to step the eye over the camera plane, Home to go back;\n"
     "  the panel shows it as a camera statement to copy. A click focuses on what it shows\n"
     "  (autofocus: the focal param set to the depth where the views agree). While a drag\n"
-    "  lasts, sums draw as few lens samples (1 to 8) as keep a frame near 50 ms; the full\n"
-    "  count once it ends.\n"
+    "  lasts, sums draw as few lens samples (1 to 8) as keep a frame within the frame budget;\n"
+    "  the full count once it ends.\n"
     "  F12 writes view-N.png (the rendered image) and view-N.lfs (the scene with its params as\n"
     "  set and the camera as moved) beside the scene file, N counting from 1 past the files\n"
     "  already there; Escape closes the window.\n";
@@ -198,10 +200,12 @@ constexpr int kDragLensSamples = 8;  // progressive refinement: the most a lens 
 
 class Viewer {
  public:
-  Viewer(fs::path scene_file, RenderOptions options, std::vector<std::string> assignments)
+  Viewer(fs::path scene_file, RenderOptions options, std::vector<std::string> assignments,
+         double frame_budget_ms)
       : file_(std::move(scene_file)),
         options_(std::move(options)),
-        assignments_(std::move(assignments)) {}
+        assignments_(std::move(assignments)),
+        frame_budget_ms_(frame_budget_ms) {}
 
   // The first load must succeed: there is no good image to keep yet.
   void start() {
@@ -277,9 +281,10 @@ class Viewer {
 
   void render() {
     if (busy_ && full_samples_ > 1)
-      drag_limit_ = drawn_limit_ > 0 ? view::next_drag_lens_limit(drawn_limit_, frame_ms_)
-                                     : view::drag_lens_limit(still_ms_, full_samples_,
-                                                             current_->limited_samples);
+      drag_limit_ = drawn_limit_ > 0
+                        ? view::next_drag_lens_limit(drawn_limit_, frame_ms_, frame_budget_ms_)
+                        : view::drag_lens_limit(still_ms_, full_samples_, current_->limited_samples,
+                                                frame_budget_ms_);
     const int limit = busy_ && full_samples_ > 1 ? drag_limit_ : 0;
     current_->renderer->set_lens_limit(limit);
     const auto t0 = Clock::now();
@@ -411,6 +416,7 @@ class Viewer {
   bool text_dirty_ = false;
   int reloads_ = 0;
   double frame_ms_ = 0.0, still_ms_ = 0.0;
+  double frame_budget_ms_ = 50.0;  // --frame-budget
   long long samples_ = 1, full_samples_ = 1;
   std::string camera_text_;
   bool busy_ = false;
@@ -730,11 +736,16 @@ bool handle_input(Viewer& v, Pointer& p, bool over_image, ImVec2 image_origin,
 }
 
 int run_view(const std::vector<std::string>& argv) {
-  const Args args(argv, {"--size", "--set", "--script"}, {}, {"--set"});
+  const Args args(argv, {"--size", "--set", "--script", "--frame-budget"}, {}, {"--set"});
   const std::string& scene_file = args.need(0, "a scene file (SCENE.lfs)");
   RenderOptions options;
   if (auto size = args.value("--size"))
     parse_size(*size, "--size", &options.width, &options.height);
+  double frame_budget_ms = 50.0;
+  if (auto b = args.value("--frame-budget")) {
+    frame_budget_ms = parse_number(*b, "--frame-budget");
+    if (!(frame_budget_ms > 0.0)) throw Error("--frame-budget must be a positive number of ms");
+  }
   options.quiet = true;
   options.backend = Backend::Gpu;
   options.window_context = true;
@@ -773,7 +784,7 @@ int run_view(const std::vector<std::string>& argv) {
   glfwMakeContextCurrent(session.window);
   glfwSwapInterval(script ? 0 : 1);
 
-  Viewer viewer(scene_file, options, args.values("--set"));
+  Viewer viewer(scene_file, options, args.values("--set"), frame_budget_ms);
   viewer.start();
 
   IMGUI_CHECKVERSION();

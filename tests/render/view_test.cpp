@@ -184,6 +184,11 @@ TEST(ViewCamera, TheDragsLensCountSettlesWithinTheBudget) {
   EXPECT_EQ(view::drag_lens_limit(800.0, 96, 24), 2);  // three sums a pixel share the budget
   EXPECT_EQ(view::drag_lens_limit(5000.0, 32, 8), 1);
   EXPECT_EQ(view::drag_lens_limit(0.0, 32, 8), 8);  // no still frame timed yet
+  // --frame-budget: a larger budget fits more, a smaller fewer.
+  EXPECT_EQ(view::drag_lens_limit(800.0, 32, 8, 1e9), 8);
+  EXPECT_EQ(view::drag_lens_limit(800.0, 32, 8, 200.0), 8);
+  EXPECT_EQ(view::drag_lens_limit(160.0, 32, 8, 10.0), 2);
+  EXPECT_EQ(view::next_drag_lens_limit(8, 5000.0, 1e9), 8);
   // Frame by frame under a cost of 30 ms plus 6 ms a sample: down from 8 (78 ms) to 5 (60 ms),
   // then 4 (54 ms, within a tenth over 50), where it stays.
   int limit = 8;
@@ -264,14 +269,30 @@ fs::path focus_scene(const fs::path& dir) {
   return refocus_scene(dir);
 }
 
+// The sanitized runs preload a helper into the test processes (tests/sanitize/keep_modules.cpp):
+// it goes to lfedit, not to xvfb-run and the X server it starts.
 std::string xvfb(const std::string& args) {
-  return "xvfb-run -a -s '-screen 0 1024x768x24' '" + std::string(LFEDIT_EXE) + "' " + args;
+  const char* preload = std::getenv("LD_PRELOAD");
+  const std::string lfedit = "'" + std::string(LFEDIT_EXE) + "' ";
+  if (!preload || !*preload) return "xvfb-run -a -s '-screen 0 1024x768x24' " + lfedit + args;
+  return "env -u LD_PRELOAD xvfb-run -a -s '-screen 0 1024x768x24' env LD_PRELOAD='" +
+         std::string(preload) + "' " + lfedit + args;
 }
 
 Image render_of(const fs::path& scene, const fs::path& out, const std::string& extra = "") {
   const auto r = run_lfedit("render " + q(scene) + " -o " + q(out) + " --size 48x40 " + extra);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return read_image(out);
+}
+
+TEST(ViewWindow, AFrameBudgetThatIsNotAPositiveNumberIsRefused) {
+  const fs::path dir = scratch_dir();
+  const fs::path scene = refocus_scene(dir);
+  for (const char* bad : {"0", "-5", "fast"}) {
+    const auto r = run_lfedit("view " + q(scene) + " --frame-budget " + bad);
+    EXPECT_EQ(r.exit_code, 1) << bad << "\n" << r.output;
+    EXPECT_NE(r.output.find("--frame-budget"), std::string::npos) << bad << "\n" << r.output;
+  }
 }
 
 TEST(ViewWindow, WithoutADisplayItSaysSoAndPointsToRender) {
@@ -360,12 +381,14 @@ TEST(ViewWindow, ABrokenSceneKeepsTheLastImageAndSaysWhereAndTheFixIsRenderedAga
 
 // Runs `lfedit view` on `scene` with `script` from the working folder dir/cwd (the script's
 // relative paths land there; F12 writes beside the scene); the log's text.
-std::string run_view_script(const fs::path& dir, const fs::path& scene, const std::string& script) {
+std::string run_view_script(const fs::path& dir, const fs::path& scene, const std::string& script,
+                            const std::string& extra = "") {
   write_text(dir / "script", script);
   fs::create_directories(dir / "cwd");
-  const std::string cmd = "cd " + q(dir / "cwd") + " && " +
-                          xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script")) +
-                          " > " + q(dir / "log") + " 2>&1";
+  const std::string cmd =
+      "cd " + q(dir / "cwd") + " && " +
+      xvfb("view " + q(scene) + " --size 48x40 --script " + q(dir / "script") + extra) + " > " +
+      q(dir / "log") + " 2>&1";
   const int status = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir / "log");
   return read_text(dir / "log");
@@ -408,7 +431,10 @@ TEST(ViewWindow, AClickFocusesADragDrawsFewLensSamplesAndThePaneApplies) {
       run_view_script(dir, scene,
                       "click 15 17\nscreenshot focused.png\nclick 30 21\nhold\nset depth 2\n"
                       "screenshot rough.png\nrelease\nscreenshot full.png\nedit ../other.lfs\n"
-                      "screenshot pane.png\nquit\n");
+                      "screenshot pane.png\nquit\n",
+                      // A budget no frame exceeds: a held frame draws 8 samples a sum however
+                      // loaded the machine (the budget's arithmetic: ViewCamera tests above).
+                      " --frame-budget 1e9");
   // The depth each click should find: where the pixel's ray from the lens centre meets the
   // synthetic spheres, along the view's axis.
   const SynthScene truth = synth_spheres();
