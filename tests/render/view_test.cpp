@@ -273,10 +273,12 @@ fs::path focus_scene(const fs::path& dir) {
 // it goes to lfedit, not to xvfb-run and the X server it starts.
 std::string xvfb(const std::string& args) {
   const char* preload = std::getenv("LD_PRELOAD");
-  const std::string lfedit = "'" + std::string(LFEDIT_EXE) + "' ";
-  if (!preload || !*preload) return "xvfb-run -a -s '-screen 0 1024x768x24' " + lfedit + args;
-  return "env -u LD_PRELOAD xvfb-run -a -s '-screen 0 1024x768x24' env LD_PRELOAD='" +
-         std::string(preload) + "' " + lfedit + args;
+  std::string cmd;
+  if (preload && *preload) cmd += "env -u LD_PRELOAD ";
+  cmd += "xvfb-run -a -s '-screen 0 1024x768x24' ";
+  if (preload && *preload) cmd.append("env LD_PRELOAD='").append(preload).append("' ");
+  cmd.append("'").append(LFEDIT_EXE).append("' ").append(args);
+  return cmd;
 }
 
 Image render_of(const fs::path& scene, const fs::path& out, const std::string& extra = "") {
