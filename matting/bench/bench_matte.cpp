@@ -2,12 +2,14 @@
 #include "bench_matte.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <sstream>
 
 // alphamat.hpp uses core's macros without including it.
@@ -167,8 +169,14 @@ std::vector<BenchMethod> parse_methods(const std::string& text) {
 }
 
 constexpr const char* kBenchMatteUsage =
-    "usage: lfedit bench matte [--data DIR] [--scale S] [--methods M,M,...] [--no-sweep]\n"
+    "usage: lfedit bench matte [--suite standard|hard] [--data DIR] [--scale S]\n"
+    "                          [--methods M,M,...] [--no-sweep] [--no-infoflow]\n"
     "                          [--trimap-dilate PX] [--seed N] [-o OUT_DIR] [-q]\n"
+    "  --suite hard: the studio-like composites whose plates share the object's colours\n"
+    "  (DIR default ../shared/data: its alphas and photographs; scale default 0.4): lfedit's\n"
+    "  default matte, difference keying and infoFlow with the true trimap, per image SAD split\n"
+    "  into foreground, background and mixed pixels, the composite's PSNR, time; -o writes\n"
+    "  bench_matte_hard.txt. The rest is the standard suite:\n"
     "  matting methods on synthetic composites with a known answer: every GT*.png of DIR\n"
     "  (default ../shared/data/alphamatting_gt) as alpha, downscaled by S (default 0.5), times\n"
     "  a textured foreground over photographs from DIR/.. (every second plate made from the\n"
@@ -323,6 +331,158 @@ std::vector<BenchMatteRow> bench_matte_rows(const BenchMatteOptions& options) {
   return rows;
 }
 
+Matte difference_key_srgb(const Image& image, const Image& plate, double full) {
+  LF_CHECK(image.width == plate.width && image.height == plate.height,
+           "difference_key_srgb: sizes differ");
+  Matte m(image.width, image.height);
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    double d2 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const double d =
+          double(linear_to_srgb(image.pixels[i][c])) - linear_to_srgb(plate.pixels[i][c]);
+      d2 += d * d;
+    }
+    const float a = float(std::clamp(std::sqrt(d2) / full, 0.0, 1.0));
+    m.alpha[i] = a;
+    m.foreground[i] =
+        a > 0.0f ? glm::clamp(glm::vec3(image.pixels[i]), 0.0f, 1.0f) : glm::vec3(0.0f);
+    m.state[i] = a <= 0.0f   ? PixelState::Background
+                 : a >= 1.0f ? PixelState::Foreground
+                             : PixelState::Solved;
+  }
+  return m;
+}
+
+Matte matte_from_alpha(const std::vector<float>& alpha, const Image& image, const Image& plate) {
+  LF_CHECK(alpha.size() == image.pixels.size() && image.pixels.size() == plate.pixels.size(),
+           "matte_from_alpha: sizes differ");
+  Matte m(image.width, image.height);
+  for (size_t i = 0; i < alpha.size(); ++i) {
+    const float a = std::clamp(std::isfinite(alpha[i]) ? alpha[i] : 0.0f, 0.0f, 1.0f);
+    m.alpha[i] = a;
+    if (a > 0.0f) {
+      const glm::vec3 c(image.pixels[i]), b(plate.pixels[i]);
+      m.foreground[i] = glm::clamp((c - (1.0f - a) * b) / a, 0.0f, 1.0f);
+    }
+    m.state[i] = PixelState::Solved;
+  }
+  return m;
+}
+
+std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options) {
+  CompositeOptions co;
+  co.seed = options.seed;
+  const std::vector<Composite> composites = hard_composites(options.data, options.scale, co);
+  const size_t methods = options.infoflow ? 3 : 2;
+  Progress progress("bench matte hard", methods * composites.size(), options.quiet);
+  std::vector<HardMatteRow> rows;
+  for (const Composite& c : composites) {
+    const int w = c.image.width, h = c.image.height;
+    for (size_t m = 0; m < methods; ++m) {
+      HardMatteRow row;
+      row.method = m == 0 ? "lfedit" : m == 1 ? "difference" : "infoflow";
+      row.image = c.name;
+      row.kind = c.kind;
+      row.plate_match = c.plate_match;
+      Matte matte;
+      auto t0 = std::chrono::steady_clock::now();
+      if (m == 0) {
+        matte = matte_bayes(c.image, c.plate, BayesOptions{});
+      } else if (m == 1) {
+        matte = difference_key_srgb(c.image, c.plate);
+      } else {
+        const Trimap t = trimap_from_truth(c.alpha, w, h, options.trimap_dilate);
+        t0 = std::chrono::steady_clock::now();  // the solve alone
+        const std::vector<float> a = infoflow_alpha(c.image, t);
+        row.seconds = seconds_since(t0);
+        matte = matte_from_alpha(a, c.image, c.plate);
+      }
+      if (m != 2) row.seconds = seconds_since(t0);
+      row.seconds_per_mpix = row.seconds / (double(w) * double(h) * 1e-6);
+      double fg = 0.0, bg = 0.0, mixed = 0.0;
+      for (size_t i = 0; i < c.alpha.size(); ++i) {
+        const double e = std::abs(double(matte.alpha[i]) - double(c.alpha[i]));
+        (c.alpha[i] >= 1.0f ? fg : c.alpha[i] <= 0.0f ? bg : mixed) += e;
+      }
+      row.sad_foreground = fg * 1e-3;
+      row.sad_background = bg * 1e-3;
+      row.sad_mixed = mixed * 1e-3;
+      row.sad = row.sad_foreground + row.sad_background + row.sad_mixed;
+      row.psnr_db = psnr_srgb(composite_over(matte, c.new_background), c.truth_over_new);
+      rows.push_back(std::move(row));
+      progress.advance();
+    }
+  }
+  progress.finish();
+  return rows;
+}
+
+std::string bench_matte_hard(const std::vector<HardMatteRow>& rows) {
+  std::ostringstream t;
+  char line[256];
+  t << "hard composites: plates sharing the object's colours; noise 0.01 on sRGB values, 8-bit;\n"
+       "SAD in thousands (fg: where the truth is 1, bg: 0, mixed: between); PSNR of the matte\n"
+       "over a flat new background (linear 0.18, 0.45, 0.8) against the truth's, sRGB;\n"
+       "infoflow: OpenCV's, given the true trimap grown by 7 px, F from the plate\n";
+  std::snprintf(line, sizeof line, "%-18s %-10s %6s %8s %8s %8s %8s %8s %9s\n", "image", "method",
+                "match%", "SAD", "SAD fg", "SAD bg", "SAD mix", "PSNR dB", "s/Mpix");
+  t << line;
+  for (const HardMatteRow& r : rows) {
+    std::snprintf(line, sizeof line, "%-18s %-10s %6.1f %8.3f %8.3f %8.3f %8.3f %8.2f %9.3f\n",
+                  r.image.c_str(), r.method.c_str(), 100.0 * r.plate_match, r.sad, r.sad_foreground,
+                  r.sad_background, r.sad_mixed, r.psnr_db, r.seconds_per_mpix);
+    t << line;
+  }
+  std::vector<std::string> methods;
+  for (const HardMatteRow& r : rows)
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
+      methods.push_back(r.method);
+  t << "\nmedians:\n";
+  std::snprintf(line, sizeof line, "%-10s %8s %8s %8s %8s %8s %8s %9s\n", "method", "SAD", "SAD fg",
+                "SAD bg", "SAD mix", "PSNR dB", "worst dB", "s/Mpix");
+  t << line;
+  auto medians = [&](const std::string& m) {
+    std::vector<double> sad, fg, bg, mix, psnr, spm;
+    for (const HardMatteRow& r : rows) {
+      if (r.method != m) continue;
+      sad.push_back(r.sad);
+      fg.push_back(r.sad_foreground);
+      bg.push_back(r.sad_background);
+      mix.push_back(r.sad_mixed);
+      psnr.push_back(r.psnr_db);
+      spm.push_back(r.seconds_per_mpix);
+    }
+    const double worst = psnr.empty() ? kNaN : *std::min_element(psnr.begin(), psnr.end());
+    return std::array<double, 7>{median(sad),  median(fg), median(bg), median(mix),
+                                 median(psnr), worst,      median(spm)};
+  };
+  for (const std::string& m : methods) {
+    const auto v = medians(m);
+    std::snprintf(line, sizeof line, "%-10s %8.3f %8.3f %8.3f %8.3f %8.2f %8.2f %9.3f\n", m.c_str(),
+                  v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+    t << line;
+  }
+  // The targets.
+  const auto lf = medians("lfedit");
+  size_t better = 0, images = 0;
+  for (const HardMatteRow& r : rows) {
+    if (r.method != "lfedit") continue;
+    ++images;
+    for (const HardMatteRow& d : rows)
+      if (d.method == "difference" && d.image == r.image && r.sad < d.sad) ++better;
+  }
+  t << "\ntargets: composite median " << number(lf[4], 2) << " dB (>= 32); better than difference "
+    << "keying (SAD) on " << better << " of " << images << " (all)";
+  if (std::find(methods.begin(), methods.end(), "infoflow") != methods.end()) {
+    const auto inf = medians("infoflow");
+    t << "; SAD median " << number(lf[0], 3) << " vs infoFlow's " << number(inf[0], 3)
+      << " (at most); time per Mpix " << number(lf[6], 3) << " vs infoFlow's " << number(inf[6], 3)
+      << " (at most half)";
+  }
+  t << "\n";
+  return t.str();
+}
+
 std::string bench_matte(const BenchMatteOptions& options) {
   const std::vector<BenchMatteRow> rows = bench_matte_rows(options);
 
@@ -444,10 +604,35 @@ std::string bench_matte(const BenchMatteOptions& options) {
 }
 
 int run_bench_matte(const std::vector<std::string>& argv) {
-  const Args args(argv,
-                  {"--data", "--scale", "--methods", "--trimap-dilate", "--seed", "-o", "--out"},
-                  {"--no-sweep"});
+  const Args args(
+      argv,
+      {"--data", "--scale", "--methods", "--trimap-dilate", "--seed", "-o", "--out", "--suite"},
+      {"--no-sweep", "--no-infoflow"});
   if (!args.positional().empty()) throw Error("unexpected argument '" + args.positional()[0] + "'");
+  const std::string suite = args.value("--suite").value_or("standard");
+  if (suite != "standard" && suite != "hard")
+    throw Error("--suite: expected standard or hard, got '" + suite + "'");
+  if (suite == "hard") {
+    HardMatteOptions h;
+    h.data = args.value("--data").value_or("../shared/data");
+    if (auto v = args.value("--scale")) {
+      h.scale = parse_number(*v, "--scale");
+      if (!(h.scale > 0.0 && h.scale <= 1.0))
+        throw Error("--scale: expected a number in (0, 1], got " + *v);
+    }
+    if (auto v = args.value("--seed")) h.seed = uint32_t(parse_positive_int(*v, "--seed"));
+    h.infoflow = !args.flag("--no-infoflow");
+    h.quiet = args.flag("--quiet");
+    const std::string table = bench_matte_hard(bench_matte_hard_rows(h));
+    std::cout << table;
+    const std::optional<std::string> out =
+        args.value("-o") ? args.value("-o") : args.value("--out");
+    if (out) {
+      fs::create_directories(*out);
+      write_file_atomic(fs::path(*out) / "bench_matte_hard.txt", table);
+    }
+    return 0;
+  }
   BenchMatteOptions options;
   options.data = args.value("--data").value_or("../shared/data/alphamatting_gt");
   if (auto v = args.value("--scale")) {

@@ -39,6 +39,41 @@ struct BenchMatteOptions {
   bool quiet = false;
 };
 
+// --- the hard suite (issue 23): `lfedit bench matte --suite hard` -----------------------------
+
+// One method on one composite of hard_composites(): errors split by the truth's regions.
+struct HardMatteRow {
+  std::string method;           // "lfedit" (matte_bayes, defaults), "difference", "infoflow"
+  std::string image;            // "GT01-dark"
+  std::string kind;             // "dark", "flipped", "palette"
+  double plate_match = 0.0;     // share of the object within 0.05 of the plate (0..1)
+  double sad = 0.0;             // thousands, every pixel
+  double sad_foreground = 0.0;  // where α* = 1
+  double sad_background = 0.0;  // where α* = 0
+  double sad_mixed = 0.0;       // where 0 < α* < 1
+  double psnr_db = 0.0;         // the matte over the flat new background against the truth's
+  double seconds = 0.0, seconds_per_mpix = 0.0;
+};
+
+struct HardMatteOptions {
+  std::filesystem::path data;  // ../shared/data
+  double scale = 0.4;          // alphamatting_gt's mattes scaled by this
+  int trimap_dilate = 7;       // infoFlow's true trimap grown by this (a 15×15 square's reach)
+  bool infoflow = true;        // also run infoFlow (the slowest by far)
+  uint32_t seed = 1;
+  bool quiet = false;
+};
+
+// The difference-keying baseline of the issue: α = clip(‖C − P‖₂ / 0.12) on the sRGB values,
+// F = C where α > 0.
+Matte difference_key_srgb(const Image& image, const Image& plate, double full = 0.12);
+// The foreground colour a known plate gives for α: F = clip((C − (1 − α)B) / α), 0 where α = 0.
+Matte matte_from_alpha(const std::vector<float>& alpha, const Image& image, const Image& plate);
+// Every method on every composite of the hard set.
+std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options);
+// The table: per image and method, then the medians and the issue's targets, met or not.
+std::string bench_matte_hard(const std::vector<HardMatteRow>& rows);
+
 // One matte of one image.
 struct BenchMatteRow {
   BenchMethod method = BenchMethod::Difference;

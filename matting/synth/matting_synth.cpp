@@ -136,13 +136,20 @@ Image mirrored(const Image& picture) {
   return out;
 }
 
-// Noise of σ in linear light, clipped to [0, 1], optionally through 8-bit sRGB.
-void add_noise(Image& image, double sigma, bool quantize8, std::mt19937& rng) {
+// Noise of σ in linear light (or on the sRGB-encoded values), clipped to [0, 1], optionally
+// through 8-bit sRGB.
+void add_noise(Image& image, double sigma, bool quantize8, std::mt19937& rng,
+               bool in_srgb = false) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (Rgba& p : image.pixels) {
     for (int c = 0; c < 3; ++c) {
       double v = p[c];
-      if (sigma > 0.0) v += sigma * gauss(rng);
+      if (sigma > 0.0 && in_srgb) {
+        const double e = std::clamp(double(linear_to_srgb(p[c])) + sigma * gauss(rng), 0.0, 1.0);
+        v = srgb_to_linear(float(e));
+      } else if (sigma > 0.0) {
+        v += sigma * gauss(rng);
+      }
       float f = float(std::clamp(v, 0.0, 1.0));
       if (quantize8) f = srgb8_to_linear_table()[linear_to_srgb8(f)];
       p[c] = f;
@@ -240,10 +247,13 @@ Composite make_composite(const std::vector<float>& alpha, int w, int h,
     out.truth_over_new.pixels[i] = over(out.new_background);
   }
   std::mt19937 rng(options.seed);
-  add_noise(out.image, options.noise, options.quantize8, rng);
-  add_noise(out.plate, options.noise, options.quantize8, rng);
-  add_noise(out.image2, options.noise, options.quantize8, rng);
-  add_noise(out.plate2, options.noise, options.quantize8, rng);
+  const bool s = options.noise_in_srgb;
+  add_noise(out.image, options.noise, options.quantize8, rng, s);
+  add_noise(out.plate, options.noise, options.quantize8, rng, s);
+  add_noise(out.image2, options.noise, options.quantize8, rng, s);
+  add_noise(out.plate2, options.noise, options.quantize8, rng, s);
+  out.plate_match = plate_match_share(out.alpha, out.foreground,
+                                      fit_picture(background_picture, w, h, "background"));
   return out;
 }
 
@@ -311,6 +321,261 @@ std::vector<Composite> standard_composites(const fs::path& gt_dir, double scale,
     c.name = files[k].stem().string();
     c.hard = hard;
     out.push_back(std::move(c));
+  }
+  return out;
+}
+
+double plate_match_share(const std::vector<float>& alpha, const std::vector<glm::vec3>& foreground,
+                         const Image& plate, double tolerance) {
+  LF_CHECK(alpha.size() == foreground.size() && alpha.size() == plate.pixels.size(),
+           "plate_match_share: sizes differ");
+  size_t object = 0, matched = 0;
+  for (size_t i = 0; i < alpha.size(); ++i) {
+    if (!(alpha[i] >= 0.5f)) continue;
+    ++object;
+    if (glm::length(foreground[i] - glm::vec3(plate.pixels[i])) <= float(tolerance)) ++matched;
+  }
+  return object > 0 ? double(matched) / double(object) : 0.0;
+}
+
+namespace {
+
+// The photographs of the hard set, in a fixed order; absent files are skipped.
+std::vector<Image> hard_set_pictures(const fs::path& data) {
+  std::vector<fs::path> files = {
+      data / "hci/cotton/input_Cam040.png",   data / "hci/dino/input_Cam040.png",
+      data / "chessboard_stereo/left03.jpg",  data / "lytro_checker_7x7/view_4_4.png",
+      data / "hci/dino/input_Cam000.png",     data / "hci/cotton/input_Cam080.png",
+      data / "chessboard_stereo/right07.jpg", data / "hci/dino/input_Cam080.png",
+  };
+  // Debian's opencv-doc: its sample photographs, where installed (nothing requires it).
+  const fs::path samples = "/usr/share/doc/opencv-doc/examples/data";
+  for (const char* name : {"fruits.jpg", "baboon.jpg", "building.jpg", "lena.jpg", "pic1.png",
+                           "home.jpg", "starry_night.jpg", "aero1.jpg"}) {
+    files.push_back(samples / name);
+  }
+  std::vector<Image> pictures;
+  ReadOptions options;
+  options.alpha = AlphaMode::Opaque;
+  for (const fs::path& file : files) {
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) pictures.push_back(read_image(file, options));
+  }
+  return pictures;
+}
+
+// Separable box blur of radius r per colour channel (edges clamped).
+Image box_blurred(const Image& in, int r) {
+  Image out = in;
+  const int w = in.width, h = in.height;
+  for (int pass = 0; pass < 2; ++pass) {
+    const Image src = out;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        glm::vec3 sum(0.0f);
+        for (int k = -r; k <= r; ++k) {
+          const int xx = pass == 0 ? std::clamp(x + k, 0, w - 1) : x;
+          const int yy = pass == 1 ? std::clamp(y + k, 0, h - 1) : y;
+          sum += glm::vec3(src.at(xx, yy));
+        }
+        out.at(x, y) = Rgba(sum / float(2 * r + 1), 1.0f);
+      }
+    }
+  }
+  return out;
+}
+
+// Every channel scaled into [0, top] linear.
+Image darkened(const Image& in, float top) {
+  Image out = in;
+  for (Rgba& p : out.pixels) p = Rgba(glm::vec3(p) * top, 1.0f);
+  return out;
+}
+
+// The picture darkened into [0, top] linear over a band across it (a smooth ramp of `band`
+// of the height, centred at `centre` of the height, along an oblique line).
+Image darkened_band(const Image& in, float top, double centre, double band) {
+  Image out = in;
+  const double h = in.height, w = in.width;
+  for (int y = 0; y < in.height; ++y) {
+    for (int x = 0; x < in.width; ++x) {
+      const double t = (y + 0.35 * (x - 0.5 * w)) / h;  // oblique
+      const double d = std::abs(t - centre) / (0.5 * band);
+      const double m = d < 0.8 ? 1.0 : d < 1.2 ? (1.2 - d) / 0.4 : 0.0;  // 1 inside, 0 out
+      Rgba& p = out.at(x, y);
+      const float k = float(1.0 - m + m * top);
+      p = Rgba(glm::vec3(p) * k, 1.0f);
+    }
+  }
+  return out;
+}
+
+// A mosaic of the picture's own tiles (side `tile`), shuffled, then blurred: its palette.
+Image shuffled_tiles(const Image& in, int tile, uint32_t seed) {
+  const int tx = std::max(1, in.width / tile), ty = std::max(1, in.height / tile);
+  std::vector<int> order(size_t(tx) * size_t(ty));
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+  std::mt19937 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  Image out(in.width, in.height, Rgba(0.0f, 0.0f, 0.0f, 1.0f));
+  for (int y = 0; y < in.height; ++y) {
+    for (int x = 0; x < in.width; ++x) {
+      const int cx = std::min(x / tile, tx - 1), cy = std::min(y / tile, ty - 1);
+      const int from = order[size_t(cy) * size_t(tx) + size_t(cx)];
+      const int sx = (from % tx) * tile + (x - cx * tile),
+                sy = (from / tx) * tile + (y - cy * tile);
+      out.at(x, y) = in.at(std::clamp(sx, 0, in.width - 1), std::clamp(sy, 0, in.height - 1));
+    }
+  }
+  return box_blurred(out, 2);
+}
+
+double smoothstep01(double e0, double e1, double v) {
+  const double t = std::clamp((v - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+}  // namespace
+
+std::vector<float> synthetic_alpha(const std::string& name, int w, int h, uint32_t seed) {
+  LF_CHECK(w > 0 && h > 0, "synthetic_alpha: empty size");
+  std::vector<float> a(size_t(w) * size_t(h), 0.0f);
+  const double cx = 0.5 * w, cy = 0.55 * h, r = 0.3 * std::min(w, h);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  if (name == "strands") {
+    // A core with hair: thin curved strands, each of partial coverage (a strand narrower than
+    // a pixel), radiating out and waving.
+    struct Strand {
+      double angle, wave, phase, width, opacity, length;
+    };
+    std::vector<Strand> strands;
+    for (int k = 0; k < 90; ++k) {
+      strands.push_back({2.0 * std::numbers::pi * unit(rng), 2.0 + 4.0 * unit(rng),
+                         2.0 * std::numbers::pi * unit(rng), 0.3 + 0.9 * unit(rng),
+                         0.35 + 0.6 * unit(rng), r * (0.5 + 0.9 * unit(rng))});
+    }
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const double dx = x + 0.5 - cx, dy = y + 0.5 - cy;
+        const double rho = std::hypot(dx, dy), theta = std::atan2(dy, dx);
+        double cover = 1.0 - smoothstep01(r * 0.75 - 1.5, r * 0.75 + 1.5, rho);
+        double clear = 1.0 - cover;
+        for (const Strand& st : strands) {
+          if (rho < r * 0.7 || rho > r * 0.75 + st.length) continue;
+          const double along = (rho - r * 0.75) / st.length;
+          const double bend = 0.12 * std::sin(st.wave * along + st.phase);
+          double dtheta = std::remainder(theta - st.angle - bend, 2.0 * std::numbers::pi);
+          const double across = std::abs(dtheta) * rho;  // pixels from the strand's centre
+          const double half = 0.5 * st.width * (1.0 - 0.6 * along);
+          const double c = std::clamp(half + 0.5 - across, 0.0, 1.0) * st.opacity *
+                           (1.0 - smoothstep01(0.7, 1.0, along));
+          clear *= 1.0 - c;
+        }
+        a[size_t(y) * size_t(w) + size_t(x)] = float(std::clamp(1.0 - clear, 0.0, 1.0));
+      }
+    }
+  } else if (name == "soft") {
+    // A blob whose edge fades over a wide band (motion or defocus blur): α falls from 1 to 0
+    // over some 14 px. Left of centre, so that a mirrored plate does not mirror it.
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const double dx = x + 0.5 - 0.8 * cx, dy = y + 0.5 - cy;
+        const double theta = std::atan2(dy, dx);
+        const double edge = r * (1.0 + 0.18 * std::sin(3.0 * theta) + 0.08 * std::cos(5.0 * theta));
+        const double v = 1.0 - smoothstep01(edge - 7.0, edge + 7.0, std::hypot(dx, dy));
+        a[size_t(y) * size_t(w) + size_t(x)] = float(v);
+      }
+    }
+  } else if (name == "holes") {
+    // An opaque rounded shape with two real holes (one round, one a slot), edges 1.5 px soft.
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const double px = x + 0.5, py = y + 0.5;
+        const double outer = std::max(std::abs(px - cx) - 1.2 * r, std::abs(py - cy) - 0.8 * r);
+        const double hole1 = std::hypot(px - (cx - 0.55 * r), py - cy) - 0.28 * r;
+        const double hole2 =
+            std::max(std::abs(px - (cx + 0.5 * r)) - 0.12 * r, std::abs(py - cy) - 0.45 * r);
+        const double d = std::max(outer, std::max(-hole1, -hole2));  // signed distance, <0 inside
+        a[size_t(y) * size_t(w) + size_t(x)] = float(1.0 - smoothstep01(-1.5, 1.5, d));
+      }
+    }
+  } else {
+    throw Error("synthetic_alpha: unknown shape '" + name + "' (strands, soft, holes)");
+  }
+  return a;
+}
+
+std::vector<Composite> hard_composites(const fs::path& data, double scale,
+                                       const CompositeOptions& options) {
+  if (!(scale > 0.0 && scale <= 1.0)) {
+    throw Error("hard_composites: scale " + std::to_string(scale) + " is outside (0, 1]");
+  }
+  struct AlphaSource {
+    std::string name;
+    std::vector<float> alpha;
+    int w, h;
+  };
+  std::vector<AlphaSource> alphas;
+  std::vector<fs::path> files;
+  std::error_code ec;
+  const fs::path gt_dir = data / "alphamatting_gt";
+  if (fs::is_directory(gt_dir, ec)) {
+    for (const auto& entry : fs::directory_iterator(gt_dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_regular_file() && name.rfind("GT", 0) == 0 && entry.path().extension() == ".png")
+        files.push_back(entry.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files) {
+    int w0 = 0, h0 = 0;
+    const std::vector<float> full = read_alpha_truth(f, &w0, &h0);
+    const int w = std::max(1, int(std::lround(w0 * scale)));
+    const int h = std::max(1, int(std::lround(h0 * scale)));
+    alphas.push_back({f.stem().string(), resize_plane(full, w0, h0, w, h), w, h});
+  }
+  const int sw = std::max(16, int(std::lround(800 * scale)));
+  const int sh = std::max(16, int(std::lround(540 * scale)));
+  uint32_t shape_seed = 77;
+  for (const char* name : {"strands", "soft", "holes"}) {
+    alphas.push_back({name, synthetic_alpha(name, sw, sh, shape_seed++), sw, sh});
+  }
+
+  const std::vector<Image> photos = hard_set_pictures(data);
+  Image flat(4, 4, Rgba(0.18f, 0.45f, 0.8f, 1.0f));
+  std::vector<Composite> out;
+  size_t index = 0;
+  for (size_t k = 0; k < alphas.size(); ++k) {
+    const AlphaSource& src = alphas[k];
+    const int w = src.w, h = src.h;
+    for (const char* kind : {"dark", "flipped", "palette"}) {
+      const auto picture = [&](size_t i, uint32_t fallback_seed) {
+        return photos.empty() ? procedural_picture(w, h, fallback_seed)
+                              : fit_picture(photos[i % photos.size()], w, h, "photo");
+      };
+      Image foreground = picture(index, 5000u + uint32_t(index));
+      Image plate;
+      const std::string kind_name = kind;
+      if (kind_name == "dark") {
+        foreground = darkened_band(foreground, 0.06f, 0.55, 0.3);
+        plate = darkened(box_blurred(picture(index + 3, 6000u + uint32_t(index)), 1), 0.06f);
+      } else if (kind_name == "flipped") {
+        plate = mirrored(foreground);
+      } else {
+        plate = shuffled_tiles(foreground, std::max(8, w / 10), 7000u + uint32_t(index));
+      }
+      CompositeOptions o = options;
+      o.seed = options.seed + uint32_t(index);
+      o.noise_in_srgb = true;
+      Composite c =
+          make_composite(src.alpha, w, h, foreground, plate, half_shifted(plate), flat, o);
+      c.name = src.name + "-" + kind_name;
+      c.kind = kind_name;
+      c.hard = true;
+      out.push_back(std::move(c));
+      ++index;
+    }
   }
   return out;
 }

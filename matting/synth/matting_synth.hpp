@@ -19,6 +19,9 @@ struct CompositeOptions {
   double noise = 0.01;    // σ of the Gaussian noise, linear light, per channel and image
   bool quantize8 = true;  // round every image and plate through 8-bit sRGB
   uint32_t seed = 1;      // std::mt19937 seed of the noise
+  // The noise added to the sRGB-encoded values instead (σ in code units / 255), as a camera's
+  // JPEG or PNG carries it: far less in linear light in the shadows than in the highlights.
+  bool noise_in_srgb = false;
 };
 
 struct Composite {
@@ -31,6 +34,10 @@ struct Composite {
   Image new_background;               // another picture to composite the matte over
   Image truth_over_new;               // αF + (1 − α)·new_background, linear, noise-free
   bool hard = false;                  // the plate is made from the foreground's own colours
+  std::string kind;                   // hard set: "dark", "flipped", "palette" or "plain"
+  // The share of the object (α* ≥ 0.5) whose true F is within 0.05 (linear RGB, Euclidean) of
+  // the plate behind it: where no single image can tell foreground from background.
+  double plate_match = 0.0;
 };
 
 // Composes one problem of size w×h from an alpha of w·h values. Each picture is resized to w×h
@@ -66,5 +73,32 @@ std::vector<float> resize_plane(const std::vector<float>& plane, int w, int h, i
 // lf::Error when the folder holds no GT*.png or scale is outside (0, 1].
 std::vector<Composite> standard_composites(const std::filesystem::path& gt_dir, double scale,
                                            const CompositeOptions& options);
+
+// The hard set (issue 23): composites like a studio's, where the plate shares the object's
+// colours over much of it. Alphas: every alphamatting_gt/GT*.png of `data` (scaled by `scale`)
+// and three synthetic ones of the same size class (hair-like strands round a core, a wide soft
+// edge, an opaque shape with two real holes). Foregrounds: real photographs of `data` (the HCI
+// views, the chessboard and Lytro shots; with Debian's opencv-doc installed, its sample
+// photographs too), a different one per composite; procedural pictures where none is there.
+// Each alpha is composited three times, each with its own plate:
+//  - "dark":    a dark object on a dark wall: the foreground darkened to under 0.06 linear over
+//               a band across it (30% of its height), the plate another photograph darkened to the
+//               same range;
+//  - "flipped": the plate is the foreground's photograph mirrored left to right;
+//  - "palette": the plate is a mosaic of the foreground's own photograph (32-px tiles shuffled,
+//               then blurred), so it carries the object's palette.
+// Noise σ = options.noise on the encoded sRGB values of image and plate independently, 8-bit;
+// the new background is flat linear (0.18, 0.45, 0.8). plate_match says how much of each
+// object the plate matches. lf::Error when scale is outside (0, 1].
+std::vector<Composite> hard_composites(const std::filesystem::path& data, double scale,
+                                       const CompositeOptions& options);
+
+// The synthetic alphas of the hard set, w×h: "strands", "soft" or "holes" (lf::Error for
+// another name).
+std::vector<float> synthetic_alpha(const std::string& name, int w, int h, uint32_t seed);
+
+// The share of pixels with α ≥ 0.5 whose F is within `tolerance` (Euclidean, linear RGB) of B.
+double plate_match_share(const std::vector<float>& alpha, const std::vector<glm::vec3>& foreground,
+                         const Image& plate, double tolerance = 0.05);
 
 }  // namespace lf::matting

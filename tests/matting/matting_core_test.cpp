@@ -67,6 +67,38 @@ TEST(MattingNoise, SeparatesReadAndShotNoise) {
   }
 }
 
+// Noise on the sRGB-encoded values (σ 0.01 in code units), as an 8-bit camera file carries it:
+// in linear light far smaller in the shadows than in the highlights. The object covers 80% of
+// the frame and differs from the plate by a little texture only (a plate of the object's own
+// colours): the quantiles of the difference alone would take the object for noise.
+TEST(MattingNoise, MeasuresSrgbNoiseUnderAnObjectCoveringMostOfTheFrame) {
+  const int w = 240, h = 200;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  auto encoded_noise = [&](double v) {
+    const double e = std::clamp(double(linear_to_srgb(float(v))) + 0.01 * n01(rng), 0.0, 1.0);
+    return srgb8_to_linear_table()[linear_to_srgb8(srgb_to_linear(float(e)))];
+  };
+  Image image(w, h), plate(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const double ramp = 0.02 + 0.8 * x / w;
+      const glm::dvec3 b(ramp, ramp * 0.9, 0.3 + 0.2 * std::sin(y * 0.05));
+      const bool object = std::abs(x - w / 2.0) < 0.45 * w && std::abs(y - h / 2.0) < 0.45 * h;
+      const glm::dvec3 c = object ? b * (1.0 + 0.5 * std::sin(x * 0.7) * std::cos(y * 0.6)) : b;
+      plate.at(x, y) = Rgba(encoded_noise(b.r), encoded_noise(b.g), encoded_noise(b.b), 1.0f);
+      image.at(x, y) = Rgba(encoded_noise(c.r), encoded_noise(c.g), encoded_noise(c.b), 1.0f);
+    }
+  }
+  const NoiseModel m = estimate_noise(image, plate);
+  for (double level : {0.05, 0.2, 0.6}) {
+    // One image's σ at this level: 0.01 through the derivative of the sRGB decoding.
+    const float s = linear_to_srgb(float(level));
+    const double truth = (srgb_to_linear(s + 0.001f) - srgb_to_linear(s - 0.001f)) / 0.002 * 0.01;
+    EXPECT_NEAR(std::sqrt(m.variance(0, level)), truth, 0.25 * truth) << "level " << level;
+  }
+}
+
 TEST(MattingNoise, DegenerateInputsGiveAFiniteFloor) {
   // Identical noise-free images: the floor, not zero.
   const Image flat(8, 8, Rgba(0.4f, 0.4f, 0.4f, 1.0f));
