@@ -130,6 +130,7 @@ add_executable(test_matting_bayes matting/bayes_test.cpp)
 target_link_libraries(test_matting_bayes PRIVATE lf_matting_bayes lf_matting_synth GTest::gtest_main
   lf_warnings)
 target_compile_definitions(test_matting_bayes PRIVATE LF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_matting_bayes PRIVATE ${PROJECT_SOURCE_DIR}/matting/bayes)
 lf_test_suite(test_matting_bayes)
 
 if(LF_BUILD_BENCH)

@@ -127,6 +127,13 @@ struct BayesOptions {
   // (its partial pixels next to the foreground grow the solved region), then, inward again,
   // with a prior as narrow as the spread of the neighbours' α, down to this.
   double coherent_prior_sigma = 0.1;
+  // Propagation: after the per-pixel solves, the unknown pixels' α together under the matting
+  // Laplacian (Levin et al.), the per-pixel α a data term of up to this weight where the plate
+  // decides it well and none where it does not (image ≈ plate): there α follows its
+  // surroundings. 0 (the default) leaves it out: measured with 10 (`lfedit bench matte --suite
+  // hard`, the README), it gained 0.3 dB of composite PSNR for 3% more SAD and a third more
+  // time.
+  double propagation_weight = 0.0;
 };
 
 struct MatteStats {

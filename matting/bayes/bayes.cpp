@@ -26,6 +26,7 @@
 #include <string>
 
 #include "bayes_morph.hpp"
+#include "bayes_propagate.hpp"
 #include "bayes_trimap.hpp"
 #include "lf/error.hpp"
 #include "lf/matting.hpp"
@@ -43,6 +44,7 @@ constexpr double kGrowAlpha = 0.75;  // a solved α below this next to the foreg
 constexpr double kGrowRadius = 3.0;  // ...has the label within this many pixels solved too,
 constexpr int kGrowRounds = 6;       // in at most this many rounds
 constexpr double kTrustDepth = 3.0;  // foreground samples count fully from this deep in the label
+constexpr double kFullInformation = 100.0;  // the α step's information for a full data weight
 
 using Mat3 = std::array<std::array<double, 3>, 3>;
 
@@ -353,6 +355,8 @@ void check_options(const BayesOptions& o) {
   if (!(o.ill_conditioned_sigmas >= 0.0)) bad("ill_conditioned_sigmas must be >= 0");
   if (!(o.alpha_prior_sigma > 0.0)) bad("alpha_prior_sigma must be positive");
   if (!(o.coherent_prior_sigma > 0.0)) bad("coherent_prior_sigma must be positive");
+  if (!(o.propagation_weight >= 0.0) || !std::isfinite(o.propagation_weight))
+    bad("propagation_weight must be a finite number >= 0");
 }
 
 double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
@@ -382,6 +386,8 @@ Matte matte_bayes(const Image& image, const Image& plate, const BayesOptions& op
   }
   const Trimap& trimap = automatic.trimap;
   const std::vector<uint8_t>& object = automatic.object;
+  if (user_trimap) automatic.ambiguous.assign(n, 0);
+  const std::vector<uint8_t>& ambiguous = automatic.ambiguous;
 
   Matte matte(w, h);
   std::vector<uint8_t> known(n, 0);
@@ -575,6 +581,43 @@ Matte matte_bayes(const Image& image, const Image& plate, const BayesOptions& op
     solve_all(todo, false);
   }
   if (!user_trimap && unknown > 0) solve_all(solved, true);
+
+  // Propagation (bayes_propagate.hpp): the solved pixels once more, together, with the matting
+  // Laplacian tying each to its neighbours and the per-pixel α as a data term, weighted by how
+  // well the plate decides it (the α step's information ‖F − B‖² in noise units, full weight
+  // from kFullInformation up; none where it was ill-conditioned).
+  if (unknown > 0 && options.propagation_weight > 0.0) {
+    std::vector<double> weight(n, 0.0);
+    const std::vector<uint8_t>& region = user_trimap ? todo : solved;
+    for (size_t i = 0; i < n; ++i) {
+      if (!region[i]) continue;
+      // Ambiguous: no data term; α follows the surroundings.
+      if (ambiguous[i] || matte.state[i] == PixelState::IllConditioned) continue;
+      const Observation o = observe(i);
+      const double a = matte.alpha[i];
+      const glm::dvec3 f = a > 0.0f ? glm::dvec3(matte.foreground[i]) : glm::dvec3(0.0);
+      // α = 0 keeps no F; the solve found it well-conditioned (not IllConditioned): half weight.
+      const double information =
+          a > 0.0f ? glm::dot(precision(o, a) * (f - o.b), f - o.b) : 0.5 * kFullInformation;
+      weight[i] = options.propagation_weight * std::min(1.0, information / kFullInformation);
+    }
+    std::vector<float> before = matte.alpha;
+    bayes::propagate_alpha(image, region, weight, matte.alpha);
+    for (size_t i = 0; i < n; ++i) {
+      if (!region[i] || std::abs(matte.alpha[i] - before[i]) <= 0.01f) continue;
+      const float a = matte.alpha[i];
+      const glm::vec3 c(image.pixels[i]), b(plate.pixels[i]);
+      if (a >= 0.1f) {
+        matte.foreground[i] = glm::clamp((c - (1.0f - a) * b) / a, 0.0f, 1.0f);
+      } else if (a > 0.0f) {
+        if (!(before[i] > 0.0f)) matte.foreground[i] = glm::clamp(c, 0.0f, 1.0f);
+      } else {
+        matte.foreground[i] = glm::vec3(0.0f);
+      }
+      for (int ch = 0; ch < 3; ++ch)
+        if (!std::isfinite(matte.foreground[i][ch])) matte.foreground[i][ch] = 0.0f;
+    }
+  }
 
   if (stats) {
     stats->pixels = n;

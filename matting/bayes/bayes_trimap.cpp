@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 #include "bayes_morph.hpp"
@@ -119,21 +120,72 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
     for (size_t i = 0; i < n; ++i) object[i] = object[i] || significant[i] ? 1 : 0;
   }
   object = fill_holes(object, w, h);
+
+  // Ambiguous pixels (issue 23): a region that matches the plate, enclosed by the object, whose
+  // every neighbour differs from the plate strongly (above foreground_sigmas: opaque object, not
+  // hair) and which lies deeper in the object than foreground_margin. Such a patch may be a hole
+  // showing the plate or a part of the object of the plate's colour, and one image cannot tell
+  // them apart (the other cameras of an array can: a hole shows the plate moving with the plate).
+  // What surrounds it decides: it is the object. Regions in hair, or open to the background,
+  // are left to the solve.
+  out.ambiguous.assign(n, 0);
+  {
+    const std::vector<uint8_t> deep = erode(object, w, h, options.foreground_margin);
+    std::vector<int> component(n, -1);
+    std::vector<size_t> stack, members;
+    for (size_t start = 0; start < n; ++start) {
+      if (component[start] >= 0 || !object[start] || z2[start] > tb2) continue;
+      // One 4-connected region of object pixels that match the plate.
+      members.clear();
+      stack.assign(1, start);
+      component[start] = int(start);
+      bool enclosed = true;
+      size_t rim = 0, strong = 0;
+      while (!stack.empty()) {
+        const size_t i = stack.back();
+        stack.pop_back();
+        members.push_back(i);
+        if (!deep[i]) enclosed = false;
+        const int x = int(i % size_t(w)), y = int(i / size_t(w));
+        const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+        for (int k = 0; k < 4; ++k) {
+          if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) {
+            enclosed = false;
+            continue;
+          }
+          const size_t j = size_t(ny[k]) * size_t(w) + size_t(nx[k]);
+          if (object[j] && z2[j] <= tb2) {
+            if (component[j] < 0) {
+              component[j] = int(start);
+              stack.push_back(j);
+            }
+            continue;
+          }
+          ++rim;
+          if (object[j] && z2[j] > tf2) ++strong;
+        }
+      }
+      if (enclosed && rim > 0 && double(strong) >= 0.9 * double(rim)) {
+        for (size_t i : members) out.ambiguous[i] = 1;
+      }
+    }
+  }
   const std::vector<uint8_t> near = dilate(object, w, h, std::max(options.background_margin, 0.0));
 
   std::vector<uint8_t> inside_clear(n, 0);
-  // Foreground: deep inside the object and clear of every pixel that matches the plate.
+  // Foreground: deep inside the object and clear of every pixel that matches the plate but is
+  // not ambiguous (a hole's edge is soft); ambiguous pixels are foreground too.
   std::vector<uint8_t> matches(n, 0);
-  for (size_t i = 0; i < n; ++i) matches[i] = z2[i] > tb2 ? 0 : 1;
+  for (size_t i = 0; i < n; ++i) matches[i] = z2[i] > tb2 || out.ambiguous[i] ? 0 : 1;
   const std::vector<uint8_t> inside = erode(object, w, h, options.foreground_margin);
   const std::vector<float> to_match = distance_to(matches, w, h);
   for (size_t i = 0; i < n; ++i) {
     inside_clear[i] = inside[i] && double(to_match[i]) > options.hole_margin ? 1 : 0;
   }
   for (size_t i = 0; i < n; ++i) {
-    trimap.label[i] = inside_clear[i] ? Trimap::kForeground
-                      : near[i]       ? Trimap::kUnknown
-                                      : Trimap::kBackground;
+    trimap.label[i] = inside_clear[i] || out.ambiguous[i] ? Trimap::kForeground
+                      : near[i]                           ? Trimap::kUnknown
+                                                          : Trimap::kBackground;
   }
   out.object = std::move(object);
   return out;

@@ -18,6 +18,11 @@ struct AutoTrimap {
   // unknown pixel outside it (in the background margin) has no evidence of foreground, so its
   // α prior is 0; inside, the neighbourhood's mean α.
   std::vector<uint8_t> object;
+  // Ambiguous (issue 23): the image matches the plate within the noise, and the plate's colour
+  // there is among the colours the object shows nearby, so the pixel may as well be object of
+  // the plate's colour as background. Unknown, never background by colour alone; its α comes
+  // from its surroundings (the propagation gives it no data term).
+  std::vector<uint8_t> ambiguous;
 };
 
 AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseModel& noise,

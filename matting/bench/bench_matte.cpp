@@ -373,14 +373,17 @@ std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options)
   CompositeOptions co;
   co.seed = options.seed;
   const std::vector<Composite> composites = hard_composites(options.data, options.scale, co);
-  const size_t methods = options.infoflow ? 3 : 2;
-  Progress progress("bench matte hard", methods * composites.size(), options.quiet);
+  std::vector<int> methods{0};
+  if (options.propagate) methods.push_back(1);
+  methods.push_back(2);
+  if (options.infoflow) methods.push_back(3);
+  Progress progress("bench matte hard", methods.size() * composites.size(), options.quiet);
   std::vector<HardMatteRow> rows;
   for (const Composite& c : composites) {
     const int w = c.image.width, h = c.image.height;
-    for (size_t m = 0; m < methods; ++m) {
+    for (int m : methods) {
       HardMatteRow row;
-      row.method = m == 0 ? "lfedit" : m == 1 ? "difference" : "infoflow";
+      row.method = m == 0 ? "lfedit" : m == 1 ? "propagate" : m == 2 ? "difference" : "infoflow";
       row.image = c.name;
       row.kind = c.kind;
       row.plate_match = c.plate_match;
@@ -389,6 +392,10 @@ std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options)
       if (m == 0) {
         matte = matte_bayes(c.image, c.plate, BayesOptions{});
       } else if (m == 1) {
+        BayesOptions o;
+        o.propagation_weight = 10.0;
+        matte = matte_bayes(c.image, c.plate, o);
+      } else if (m == 2) {
         matte = difference_key_srgb(c.image, c.plate);
       } else {
         const Trimap t = trimap_from_truth(c.alpha, w, h, options.trimap_dilate);
@@ -397,7 +404,7 @@ std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options)
         row.seconds = seconds_since(t0);
         matte = matte_from_alpha(a, c.image, c.plate);
       }
-      if (m != 2) row.seconds = seconds_since(t0);
+      if (m != 3) row.seconds = seconds_since(t0);
       row.seconds_per_mpix = row.seconds / (double(w) * double(h) * 1e-6);
       double fg = 0.0, bg = 0.0, mixed = 0.0;
       for (size_t i = 0; i < c.alpha.size(); ++i) {
@@ -423,7 +430,9 @@ std::string bench_matte_hard(const std::vector<HardMatteRow>& rows) {
   t << "hard composites: plates sharing the object's colours; noise 0.01 on sRGB values, 8-bit;\n"
        "SAD in thousands (fg: where the truth is 1, bg: 0, mixed: between); PSNR of the matte\n"
        "over a flat new background (linear 0.18, 0.45, 0.8) against the truth's, sRGB;\n"
-       "infoflow: OpenCV's, given the true trimap grown by 7 px, F from the plate\n";
+       "lfedit: lfedit matte's default; propagate: the same with the matting Laplacian's\n"
+       "propagation (BayesOptions::propagation_weight 10); infoflow: OpenCV's, given the true\n"
+       "trimap grown by 7 px, F from the plate\n";
   std::snprintf(line, sizeof line, "%-18s %-10s %6s %8s %8s %8s %8s %8s %9s\n", "image", "method",
                 "match%", "SAD", "SAD fg", "SAD bg", "SAD mix", "PSNR dB", "s/Mpix");
   t << line;

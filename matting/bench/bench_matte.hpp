@@ -43,7 +43,8 @@ struct BenchMatteOptions {
 
 // One method on one composite of hard_composites(): errors split by the truth's regions.
 struct HardMatteRow {
-  std::string method;           // "lfedit" (matte_bayes, defaults), "difference", "infoflow"
+  std::string method;           // "lfedit" (matte_bayes, defaults), "propagate" (with
+                                // propagation_weight 10), "difference", "infoflow"
   std::string image;            // "GT01-dark"
   std::string kind;             // "dark", "flipped", "palette"
   double plate_match = 0.0;     // share of the object within 0.05 of the plate (0..1)
@@ -60,6 +61,7 @@ struct HardMatteOptions {
   double scale = 0.4;          // alphamatting_gt's mattes scaled by this
   int trimap_dilate = 7;       // infoFlow's true trimap grown by this (a 15×15 square's reach)
   bool infoflow = true;        // also run infoFlow (the slowest by far)
+  bool propagate = true;       // also run lfedit with propagation
   uint32_t seed = 1;
   bool quiet = false;
 };

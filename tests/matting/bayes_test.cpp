@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bayes_propagate.hpp"
 #include "lf/error.hpp"
 #include "lf/image.hpp"
 #include "lf/matting.hpp"
@@ -334,6 +335,149 @@ TEST(MattingBayes, DISABLED_GroundTruthReport) {
     known += r.known;
   }
   std::printf("total SAD %.2f known %.2f mean PSNR %.2f\n", sad, known, psnr / 5);
+}
+
+// --- Ambiguous pixels (issue 23) ----------------------------------------------------------------
+
+// An opaque object over a textured plate whose centre has exactly the plate's colours (a patch
+// painted like the wall behind it), surrounded by clear foreground: with the automatic trimap
+// the patch is the object (α 1). One image cannot tell such a patch from a real hole of the same
+// shape (which shows the plate too): a hole deep in an opaque object is taken for object as well,
+// and only the other views of an array tell it apart (a hole shows the plate moving with the
+// plate). A gap in hair, or a notch open to the background, stays background.
+TEST(MattingBayes, APatchOfThePlatesColourInsideTheObjectIsTheObject) {
+  const int w = 120, h = 80;
+  Image plate_picture(w, h), f(w, h);
+  std::vector<float> alpha(size_t(w) * size_t(h), 0.0f);
+  auto patch = [](int x, int y) { return std::abs(x - 40) < 9 && std::abs(y - 40) < 9; };
+  // A notch cut into the object's right side, as deep as the patch is wide.
+  auto notch = [](int x, int y) { return x >= 88 && std::abs(y - 40) < 9; };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const glm::vec3 b(0.10f + 0.03f * std::sin(x * 0.4f), 0.12f,
+                        0.18f + 0.03f * std::cos(y * 0.3f));
+      plate_picture.at(x, y) = Rgba(b, 1.0f);
+      const bool inside = x >= 15 && x < 105 && y >= 12 && y < 68 && !notch(x, y);
+      alpha[size_t(y) * size_t(w) + size_t(x)] = inside ? 1.0f : 0.0f;
+      const glm::vec3 own(0.7f + 0.1f * std::sin(y * 0.5f), 0.3f,
+                          0.1f + 0.05f * std::cos(x * 0.6f));
+      f.at(x, y) = Rgba(patch(x, y) ? b : own, 1.0f);
+    }
+  const Problem c = compose(alpha, f, plate_picture, 0.005, 21);
+  MatteStats stats;
+  const Matte m = matte_bayes(c.image, c.plate, BayesOptions{}, nullptr, &stats);
+  expect_valid(m, w, h);
+  dump("ambiguous", m, alpha);
+  double in_patch = 0.0, in_notch = 0.0;
+  size_t count = 0, notch_count = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (patch(x, y)) {
+        in_patch += m.alpha[m.index(x, y)];
+        ++count;
+        EXPECT_NEAR(glm::length(m.foreground[m.index(x, y)] - glm::vec3(c.image.at(x, y))), 0.0f,
+                    1e-6f);
+      }
+      if (notch(x, y) && x < 105) {
+        in_notch += m.alpha[m.index(x, y)];
+        ++notch_count;
+      }
+    }
+  EXPECT_GT(in_patch / double(count), 0.95) << "the patch of the plate's colour";
+  EXPECT_LT(in_notch / double(notch_count), 0.05) << "the notch open to the background";
+}
+
+// --- Propagation (bayes_propagate.hpp) ----------------------------------------------------------
+
+// A strip of one colour, α fixed to 0 in its first column and 1 in its last, nothing said in
+// between: the Laplacian of a flat image is a smoothness term alone, and α a ramp.
+TEST(MattingPropagate, AFlatStripBetweenKnownEndsIsARamp) {
+  const int w = 41, h = 7;
+  const Image image(w, h, Rgba(0.3f, 0.4f, 0.5f, 1.0f));
+  std::vector<uint8_t> unknown(size_t(w) * h, 1);
+  std::vector<float> alpha(unknown.size(), 0.5f);
+  for (int y = 0; y < h; ++y) {
+    unknown[size_t(y) * w] = unknown[size_t(y) * w + w - 1] = 0;
+    alpha[size_t(y) * w] = 0.0f;
+    alpha[size_t(y) * w + w - 1] = 1.0f;
+  }
+  bayes::PropagateOptions o;
+  o.max_iterations = 2000;
+  o.tolerance = 1e-10;
+  const bayes::PropagateStats st =
+      bayes::propagate_alpha(image, unknown, std::vector<double>(unknown.size(), 0.0), alpha, o);
+  EXPECT_EQ(st.unknown, size_t((w - 2) * h));
+  EXPECT_LT(st.residual, 1e-8);
+  // Rising from end to end, symmetric about the middle, close to the straight line (each pixel
+  // of the border rows and columns lies in fewer windows, which bends it a little there).
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double a = alpha[size_t(y) * w + x];
+      EXPECT_NEAR(a, double(x) / (w - 1), 0.05) << x << "," << y;
+      EXPECT_NEAR(a + alpha[size_t(y) * w + (w - 1 - x)], 1.0, 1e-4) << x << "," << y;
+      if (x > 0) {
+        EXPECT_GT(a, alpha[size_t(y) * w + x - 1]) << x << "," << y;
+      }
+    }
+}
+
+// Two colours side by side, α known only at the far ends (0 on the left, 1 on the right): the
+// matting Laplacian lets α change where the colour does, so each half takes its end's value.
+TEST(MattingPropagate, AlphaChangesWhereTheColourDoes) {
+  const int w = 40, h = 9;
+  Image image(w, h);
+  std::vector<uint8_t> unknown(size_t(w) * h, 1);
+  std::vector<float> alpha(unknown.size(), 0.5f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      // Mild texture in each half: a flat half would leave the solve a pure smoothness term.
+      const float t = 0.02f * float((x * 7 + y * 3) % 5);
+      image.at(x, y) =
+          x < w / 2 ? Rgba(0.8f + t, 0.2f, 0.1f, 1.0f) : Rgba(0.1f, 0.3f + t, 0.9f, 1.0f);
+      if (x == 0 || x == w - 1) {
+        unknown[size_t(y) * w + x] = 0;
+        alpha[size_t(y) * w + x] = x == 0 ? 0.0f : 1.0f;
+      }
+    }
+  bayes::PropagateOptions o;
+  o.max_iterations = 3000;
+  o.tolerance = 1e-10;
+  bayes::propagate_alpha(image, unknown, std::vector<double>(unknown.size(), 0.0), alpha, o);
+  for (int y = 0; y < h; ++y) {
+    EXPECT_LT(alpha[size_t(y) * w + w / 2 - 3], 0.1) << y;
+    EXPECT_GT(alpha[size_t(y) * w + w / 2 + 2], 0.9) << y;
+  }
+}
+
+// A data term holds a pixel to its own α against its neighbours'; zero weight everywhere and no
+// known pixel leaves α as it was (the Laplacian's null space: nothing moves it); NaN in, finite
+// out.
+TEST(MattingPropagate, DataTermsHoldAndDegenerateInputsStayFinite) {
+  const int w = 15, h = 15;
+  const Image image(w, h, Rgba(0.5f, 0.5f, 0.5f, 1.0f));
+  std::vector<uint8_t> unknown(size_t(w) * h, 1);
+  std::vector<float> alpha(unknown.size(), 0.0f);
+  std::vector<double> weight(unknown.size(), 0.0);
+  for (int x = 0; x < w; ++x) unknown[size_t(x)] = 0;  // the top row known, α 0
+  const size_t centre = size_t(7) * w + 7;
+  alpha[centre] = 1.0f;
+  weight[centre] = 1e6;
+  bayes::propagate_alpha(image, unknown, weight, alpha);
+  EXPECT_NEAR(alpha[centre], 1.0, 1e-3);
+  for (float a : alpha) EXPECT_TRUE(std::isfinite(a) && a >= 0.0f && a <= 1.0f);
+
+  std::vector<float> free_alpha(unknown.size(), 0.3f);
+  bayes::propagate_alpha(image, std::vector<uint8_t>(unknown.size(), 1),
+                         std::vector<double>(unknown.size(), 0.0), free_alpha);
+  for (float a : free_alpha) EXPECT_NEAR(a, 0.3f, 1e-4f);
+
+  Image bad = image;
+  bad.pixels[centre] = Rgba(NAN, INFINITY, -1.0f, 1.0f);
+  std::vector<float> nan_alpha(unknown.size(), NAN);
+  for (int x = 0; x < w; ++x) nan_alpha[size_t(x)] = 0.0f;
+  std::vector<double> nan_weight(unknown.size(), NAN);
+  bayes::propagate_alpha(bad, unknown, nan_weight, nan_alpha);
+  for (float a : nan_alpha) EXPECT_TRUE(std::isfinite(a) && a >= 0.0f && a <= 1.0f);
 }
 
 // --- Stability -----------------------------------------------------------------------------

@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
 
 #include "bench_matte.hpp"
 #include "lf/matting.hpp"
@@ -216,6 +218,87 @@ TEST(MattingQuality, BenchMatteCommandWritesTableMarkdownAndCsv) {
   const test::CommandResult bad = test::run_lfedit("bench matte --methods nope");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("unknown method 'nope'"), std::string::npos) << bad.output;
+}
+
+// --- The hard set (issue 23) ------------------------------------------------------------------
+
+// What the set is: 24 composites, three plates for each of 8 alphas, each plate sharing the
+// object's colours over a real share of it; the same every time; the synthetic alphas as named.
+TEST(MattingQuality, HardSetPlatesShareTheObjectsColours) {
+  LF_REQUIRE_DATA("alphamatting_gt");
+  const std::vector<Composite> a = hard_composites(test::shared_data(), 0.2, {});
+  ASSERT_EQ(a.size(), 24u);
+  std::map<std::string, std::vector<double>> by_kind;
+  for (const Composite& c : a) {
+    EXPECT_TRUE(c.hard);
+    by_kind[c.kind].push_back(c.plate_match);
+    EXPECT_EQ(c.image.width, c.plate.width);
+    for (const Rgba& p : c.image.pixels) ASSERT_TRUE(std::isfinite(p.r) && p.r >= 0 && p.r <= 1);
+  }
+  ASSERT_EQ(by_kind.size(), 3u);
+  EXPECT_GT(median(by_kind["dark"]), 0.25);
+  EXPECT_GT(median(by_kind["flipped"]), 0.1);
+  EXPECT_GT(median(by_kind["palette"]), 0.08);
+  const std::vector<Composite> b = hard_composites(test::shared_data(), 0.2, {});
+  EXPECT_EQ(a[5].image.pixels[100].g, b[5].image.pixels[100].g);
+  EXPECT_EQ(a[17].plate.pixels[333].b, b[17].plate.pixels[333].b);
+
+  const std::vector<float> holes = synthetic_alpha("holes", 200, 120, 1);
+  EXPECT_EQ(holes[size_t(66) * 200 + 100], 1.0f);  // the body, between the holes
+  EXPECT_EQ(holes[size_t(66) * 200 + 80], 0.0f);   // the round hole
+  EXPECT_EQ(holes[size_t(5) * 200 + 5], 0.0f);     // outside
+  const std::vector<float> strands = synthetic_alpha("strands", 200, 120, 1);
+  const size_t partial = size_t(
+      std::count_if(strands.begin(), strands.end(), [](float v) { return v > 0.0f && v < 1.0f; }));
+  EXPECT_GT(partial, size_t(200 * 120 / 50)) << "hair is mostly partial coverage";
+  EXPECT_NE(test::error_of([] { synthetic_alpha("cloud", 4, 4, 1); }).find("cloud"),
+            std::string::npos);
+}
+
+// lfedit matte's default on the hard set (bench matte --suite hard without infoFlow), at the
+// figures the README gives less their margin: composite PSNR median 22.4 dB (1 dB margin),
+// SAD median 3.25 (10%), foreground SAD median 2.22 (10%), and better than difference keying
+// on every image.
+TEST(MattingQuality, HardSetFiguresAsTheReadmeStates) {
+  LF_REQUIRE_DATA("alphamatting_gt");
+  HardMatteOptions o;
+  o.data = test::shared_data();
+  o.infoflow = false;
+  o.propagate = false;
+  o.quiet = true;
+  const std::vector<HardMatteRow> rows = bench_matte_hard_rows(o);
+  std::vector<double> psnr, sad, fg;
+  std::map<std::string, double> keyed;
+  for (const HardMatteRow& r : rows)
+    if (r.method == "difference") keyed[r.image] = r.sad;
+  for (const HardMatteRow& r : rows) {
+    if (r.method != "lfedit") continue;
+    psnr.push_back(r.psnr_db);
+    sad.push_back(r.sad);
+    fg.push_back(r.sad_foreground);
+    EXPECT_LT(r.sad, keyed[r.image]) << r.image << ": no better than difference keying";
+  }
+  ASSERT_EQ(psnr.size(), 24u);
+  EXPECT_GE(median(psnr), 22.4 - 1.0);
+  EXPECT_LE(median(sad), 3.25 * 1.1);
+  EXPECT_LE(median(fg), 2.22 * 1.1);
+  std::printf("[ hard     ] lfedit: composite median %.2f dB, SAD median %.3f (fg %.3f)\n",
+              median(psnr), median(sad), median(fg));
+}
+
+TEST(MattingQuality, BenchMatteHardSuiteCommand) {
+  LF_REQUIRE_DATA("alphamatting_gt");
+  const fs::path out = test::scratch_dir() / "hard";
+  const test::CommandResult r =
+      test::run_lfedit("bench matte -q --suite hard --scale 0.1 --no-infoflow --data '" +
+                       test::shared_data().string() + "' -o '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("targets: composite median"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("holes-palette"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out / "bench_matte_hard.txt"));
+  const test::CommandResult bad = test::run_lfedit("bench matte --suite nope");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--suite"), std::string::npos) << bad.output;
 }
 
 }  // namespace
