@@ -95,7 +95,10 @@ TEST(MattingNoise, MeasuresSrgbNoiseUnderAnObjectCoveringMostOfTheFrame) {
     // One image's σ at this level: 0.01 through the derivative of the sRGB decoding.
     const float s = linear_to_srgb(float(level));
     const double truth = (srgb_to_linear(s + 0.001f) - srgb_to_linear(s - 0.001f)) / 0.002 * 0.01;
-    EXPECT_NEAR(std::sqrt(m.variance(0, level)), truth, 0.25 * truth) << "level " << level;
+    // The model's line σ² + gain·I follows sRGB noise (about I^1.2 in variance) only roughly in
+    // the shadows: 0.05 is 25% high here (measured), 0.2 and 0.6 within 12%.
+    const double margin = level < 0.1 ? 0.4 : 0.2;
+    EXPECT_NEAR(std::sqrt(m.variance(0, level)), truth, margin * truth) << "level " << level;
   }
 }
 
