@@ -621,14 +621,19 @@ int run_bench_matte(const std::vector<std::string>& argv) {
   const std::string suite = args.value("--suite").value_or("standard");
   if (suite != "standard" && suite != "hard")
     throw Error("--suite: expected standard or hard, got '" + suite + "'");
+  // --scale, in (0, 1], or `fallback`.
+  const auto scale_or = [&](double fallback) {
+    const std::optional<std::string> v = args.value("--scale");
+    if (!v) return fallback;
+    const double scale = parse_number(*v, "--scale");
+    if (!(scale > 0.0 && scale <= 1.0))
+      throw Error("--scale: expected a number in (0, 1], got " + *v);
+    return scale;
+  };
   if (suite == "hard") {
     HardMatteOptions h;
     h.data = args.value("--data").value_or("../shared/data");
-    if (auto v = args.value("--scale")) {
-      h.scale = parse_number(*v, "--scale");
-      if (!(h.scale > 0.0 && h.scale <= 1.0))
-        throw Error("--scale: expected a number in (0, 1], got " + *v);
-    }
+    h.scale = scale_or(h.scale);
     if (auto v = args.value("--seed")) h.seed = uint32_t(parse_positive_int(*v, "--seed"));
     h.infoflow = !args.flag("--no-infoflow");
     h.quiet = args.flag("--quiet");
@@ -644,11 +649,7 @@ int run_bench_matte(const std::vector<std::string>& argv) {
   }
   BenchMatteOptions options;
   options.data = args.value("--data").value_or("../shared/data/alphamatting_gt");
-  if (auto v = args.value("--scale")) {
-    options.scale = parse_number(*v, "--scale");
-    if (!(options.scale > 0.0 && options.scale <= 1.0))
-      throw Error("--scale: expected a number in (0, 1], got " + *v);
-  }
+  options.scale = scale_or(options.scale);
   if (auto v = args.value("--methods")) options.methods = parse_methods(*v);
   if (auto v = args.value("--trimap-dilate")) {
     options.trimap_dilate = parse_int(*v, "--trimap-dilate");

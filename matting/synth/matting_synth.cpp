@@ -158,6 +158,18 @@ void add_noise(Image& image, double sigma, bool quantize8, std::mt19937& rng,
   }
 }
 
+// The pictures of those files that exist, as opaque photographs, in the files' order.
+std::vector<Image> read_present_pictures(const std::vector<fs::path>& files) {
+  std::vector<Image> pictures;
+  ReadOptions options;
+  options.alpha = AlphaMode::Opaque;
+  for (const fs::path& file : files) {
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) pictures.push_back(read_image(file, options));
+  }
+  return pictures;
+}
+
 // The photographs beside the alphamatting folder, in a fixed order (colour and grey alternate);
 // absent files are skipped.
 std::vector<Image> real_pictures(const fs::path& gt_dir) {
@@ -168,14 +180,7 @@ std::vector<Image> real_pictures(const fs::path& gt_dir) {
       data / "hci/cotton/input_Cam080.png", data / "chessboard_stereo/left09.jpg",
       data / "hci/cotton/input_Cam020.png", data / "chessboard_stereo/left12.jpg",
   };
-  std::vector<Image> pictures;
-  ReadOptions options;
-  options.alpha = AlphaMode::Opaque;
-  for (const fs::path& file : files) {
-    std::error_code ec;
-    if (fs::is_regular_file(file, ec)) pictures.push_back(read_image(file, options));
-  }
-  return pictures;
+  return read_present_pictures(files);
 }
 
 }  // namespace
@@ -354,14 +359,7 @@ std::vector<Image> hard_set_pictures(const fs::path& data) {
                            "home.jpg", "starry_night.jpg", "aero1.jpg"}) {
     files.push_back(samples / name);
   }
-  std::vector<Image> pictures;
-  ReadOptions options;
-  options.alpha = AlphaMode::Opaque;
-  for (const fs::path& file : files) {
-    std::error_code ec;
-    if (fs::is_regular_file(file, ec)) pictures.push_back(read_image(file, options));
-  }
-  return pictures;
+  return read_present_pictures(files);
 }
 
 // Separable box blur of radius r per colour channel (edges clamped).
