@@ -182,6 +182,7 @@ json parameters_json(const MatteJob& job) {
     j["max_clusters"] = o.max_clusters;
     j["iterations"] = o.iterations;
     j["ill_conditioned_sigmas"] = o.ill_conditioned_sigmas;
+    j["propagation_weight"] = o.propagation_weight;
     j["trimap"] = job.trimap_dir ? "given" : "automatic";
   } else if (job.method == MatteMethod::Difference) {
     if (job.difference.noise) j["noise"] = *job.difference.noise;
@@ -357,7 +358,7 @@ constexpr const char* kMatteUsage =
     "usage: lfedit matte IMAGES_DIR --plates PLATES_DIR -o MATTES_DIR\n"
     "                    [--method bayes|triangulation|difference] [--trimap DIR]\n"
     "                    [--noise SIGMA] [--window N] [--clusters N] [--iterations N]\n"
-    "                    [--bits 8|16] [--force] [--quiet]\n"
+    "                    [--propagation W] [--bits 8|16] [--force] [--quiet]\n"
     "       lfedit matte IMAGES1,IMAGES2 --plates PLATES1,PLATES2 -o MATTES_DIR\n"
     "  pulls a matte from each camera image against its clean plate (the same camera\n"
     "  without the object). Images, plates and trimaps are paired by file name without\n"
@@ -375,9 +376,12 @@ constexpr const char* kMatteUsage =
     "                unknown); default: from the plate difference in units of the noise\n"
     "  --noise SIGMA camera noise, linear light (default: measured where image and plate\n"
     "                agree)\n"
-    "  --window N    bayes: neighbourhood side in pixels, odd (default 25)\n"
-    "  --clusters N  bayes: foreground colour clusters at most (default 5)\n"
+    "  --window N    bayes: neighbourhood side in pixels, odd (default 15)\n"
+    "  --clusters N  bayes: foreground colour clusters at most (default 3)\n"
     "  --iterations N bayes: alternating F/alpha solves per pixel at most (default 20)\n"
+    "  --propagation W bayes: after the per-pixel solves, the unknown pixels together under\n"
+    "                the matting Laplacian, the per-pixel alpha a data term of weight up to W\n"
+    "                (10 is what bench matte --suite hard measures; default 0: off)\n"
     "  --bits        PNG depth (default: 16 when an input has more than 8 bits, else 8)\n"
     "  --force       replace a MATTES_DIR that holds files (an earlier matte's, perhaps\n"
     "                touched up by hand: refused without it)\n";
@@ -401,7 +405,7 @@ std::vector<fs::path> folder_list(const std::string& text, const std::string& wh
 int run_matte(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"-o", "--output", "--plates", "--method", "--trimap", "--noise", "--window",
-                   "--clusters", "--iterations", "--bits"},
+                   "--clusters", "--iterations", "--propagation", "--bits"},
                   {"--force"});
   MatteJob job;
   job.quiet = args.flag("--quiet");
@@ -462,6 +466,12 @@ int run_matte(const std::vector<std::string>& argv) {
   if (auto v = args.value("--iterations")) {
     bayes_only("--iterations");
     job.bayes.iterations = parse_positive_int(*v, "--iterations");
+  }
+  if (auto v = args.value("--propagation")) {
+    bayes_only("--propagation");
+    job.bayes.propagation_weight = parse_number(*v, "--propagation");
+    if (!(job.bayes.propagation_weight >= 0.0) || job.bayes.propagation_weight > 1e6)
+      throw Error("--propagation: expected a weight from 0 to 1e6, got " + *v);
   }
   if (auto v = args.value("--bits")) {
     job.bits = parse_positive_int(*v, "--bits");

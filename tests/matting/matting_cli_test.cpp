@@ -180,6 +180,43 @@ TEST(MatteCli, TriangulationAndDifferenceFromTheCommandLine) {
   EXPECT_EQ(files_in(dir / "diff"), 10u);  // 9 mattes and matte.json
 }
 
+// --propagation: recorded in matte.json, the mattes' error against the truth within 10% of the
+// default's (measured on the hard suite it gains a little composite PSNR for a little SAD);
+// refused for another method and for a weight that is not a number from 0 to 1e6.
+TEST(MatteCli, PropagationFromTheCommandLine) {
+  const fs::path dir = scratch_dir();
+  const auto cap = matting::render_matting_capture(synth_spheres(), matting::synth_studio_wall(),
+                                                   small_array(32), 0.01, 4);
+  matting::write_matting_capture(cap, dir);
+  auto mean_error = [&](const std::string& out, const std::string& extra) {
+    const auto r = run_lfedit("matte " + q(dir / "images") + " --plates " + q(dir / "plates") +
+                              " -o " + q(dir / out) + " --quiet" + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    double err = 0.0;
+    size_t n = 0;
+    for (int i = 0; i < 9; ++i) {
+      const Image m = read_image(dir / out / matting::matting_view_file(i / 3, i % 3));
+      for (size_t p = 0; p < m.pixels.size(); ++p, ++n)
+        err += std::abs(m.pixels[p].a - cap.truth.views[size_t(i)].pixels[p].a);
+    }
+    return err / double(n);
+  };
+  const double plain = mean_error("plain", "");
+  const double propagated = mean_error("out", " --propagation 10");
+  EXPECT_LE(propagated, 1.1 * plain + 0.002) << "default " << plain;
+  std::ifstream in(dir / "out/matte.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["parameters"]["propagation_weight"], 10.0);
+  for (const std::string bad : {"--propagation -1", "--propagation x", "--propagation 1e9",
+                                "--method difference --propagation 5"}) {
+    const auto r = run_lfedit("matte " + q(dir / "images") + " --plates " + q(dir / "plates") +
+                              " -o " + q(dir / "bad") + " " + bad);
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_NE(r.output.find("--propagation"), std::string::npos) << bad << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir / "bad")) << bad;
+  }
+}
+
 TEST(MatteCli, AUserTrimapIsHonoured) {
   const fs::path dir = scratch_dir();
   const auto cap = matting::render_matting_capture(synth_spheres(), matting::synth_studio_wall(),
