@@ -69,20 +69,24 @@ PropagateStats propagate_alpha(const Image& image, const std::vector<uint8_t>& u
       colour[i][size_t(c)] = std::isfinite(v) ? linear_to_srgb(std::clamp(v, 0.0f, 1.0f)) : 0.0;
     }
 
-  // The windows that hold an unknown pixel: every window around one (centres inside the image).
+  // Calls fn(centre) for the centre of every 3×3 window that holds pixel i (centres inside the
+  // image, so at most 9).
+  const auto for_windows_of = [w, h](size_t i, const auto& fn) {
+    const int x = int(i % size_t(w)), y = int(i / size_t(w));
+    for (int cy = std::max(1, y - 1); cy <= std::min(h - 2, y + 1); ++cy)
+      for (int cx = std::max(1, x - 1); cx <= std::min(w - 2, x + 1); ++cx)
+        fn(size_t(cy) * size_t(w) + size_t(cx));
+  };
+
+  // The windows that hold an unknown pixel: every window around one.
   std::vector<int> window_at(n, -1);
   std::vector<Window> windows;
   for (size_t i : pixels) {
-    const int x = int(i % size_t(w)), y = int(i / size_t(w));
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int cx = x + dx, cy = y + dy;
-        if (cx < 1 || cy < 1 || cx >= w - 1 || cy >= h - 1) continue;
-        const size_t c = size_t(cy) * size_t(w) + size_t(cx);
-        if (window_at[c] >= 0) continue;
-        window_at[c] = int(windows.size());
-        windows.push_back({c, {}, {}});
-      }
+    for_windows_of(i, [&](size_t c) {
+      if (window_at[c] >= 0) return;
+      window_at[c] = int(windows.size());
+      windows.push_back({c, {}, {}});
+    });
   }
   const double eps = options.epsilon / 9.0;
   parallel_for(
@@ -137,20 +141,16 @@ PropagateStats propagate_alpha(const Image& image, const std::vector<uint8_t>& u
         0, pixels.size(),
         [&](size_t u) {
           const size_t i = pixels[u];
-          const int x = int(i % size_t(w)), y = int(i / size_t(w));
           double sum = 0.0;
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int cx = x + dx, cy = y + dy;
-              if (cx < 1 || cy < 1 || cx >= w - 1 || cy >= h - 1) continue;
-              const int k = window_at[size_t(cy) * size_t(w) + size_t(cx)];
-              const Window& win = windows[size_t(k)];
-              const auto& pw = per_window[size_t(k)];
-              double dot = 0.0;
-              for (int c = 0; c < 3; ++c)
-                dot += (colour[i][size_t(c)] - win.mean[size_t(c)]) * pw[size_t(c) + 1];
-              sum += v[i] - pw[0] - dot / 9.0;
-            }
+          for_windows_of(i, [&](size_t centre) {
+            const size_t k = size_t(window_at[centre]);
+            const Window& win = windows[k];
+            const auto& pw = per_window[k];
+            double dot = 0.0;
+            for (int c = 0; c < 3; ++c)
+              dot += (colour[i][size_t(c)] - win.mean[size_t(c)]) * pw[size_t(c) + 1];
+            sum += v[i] - pw[0] - dot / 9.0;
+          });
           out[u] = sum;
         },
         256);
@@ -162,18 +162,14 @@ PropagateStats propagate_alpha(const Image& image, const std::vector<uint8_t>& u
       0, pixels.size(),
       [&](size_t u) {
         const size_t i = pixels[u];
-        const int x = int(i % size_t(w)), y = int(i / size_t(w));
         double d = 0.0;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int cx = x + dx, cy = y + dy;
-            if (cx < 1 || cy < 1 || cx >= w - 1 || cy >= h - 1) continue;
-            const Window& win = windows[size_t(window_at[size_t(cy) * size_t(w) + size_t(cx)])];
-            std::array<double, 3> e;
-            for (int c = 0; c < 3; ++c) e[size_t(c)] = colour[i][size_t(c)] - win.mean[size_t(c)];
-            const std::array<double, 3> me = times(win.inverse, e);
-            d += 1.0 - 1.0 / 9.0 - (e[0] * me[0] + e[1] * me[1] + e[2] * me[2]) / 9.0;
-          }
+        for_windows_of(i, [&](size_t centre) {
+          const Window& win = windows[size_t(window_at[centre])];
+          std::array<double, 3> e;
+          for (int c = 0; c < 3; ++c) e[size_t(c)] = colour[i][size_t(c)] - win.mean[size_t(c)];
+          const std::array<double, 3> me = times(win.inverse, e);
+          d += 1.0 - 1.0 / 9.0 - (e[0] * me[0] + e[1] * me[1] + e[2] * me[2]) / 9.0;
+        });
         const double wt = std::isfinite(weight[i]) ? std::max(weight[i], 0.0) : 0.0;
         diagonal[u] = std::max(d + wt, 1e-9);
       },

@@ -128,24 +128,26 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
   // them apart (the other cameras of an array can: a hole shows the plate moving with the plate).
   // What surrounds it decides: it is the object. Regions in hair, or open to the background,
   // are left to the solve.
+  // Deep in the object: farther than foreground_margin from its outside (the foreground label's
+  // first condition too).
+  const std::vector<uint8_t> inside = erode(object, w, h, options.foreground_margin);
   out.ambiguous.assign(n, 0);
   {
-    const std::vector<uint8_t> deep = erode(object, w, h, options.foreground_margin);
-    std::vector<int> component(n, -1);
+    std::vector<uint8_t> seen(n, 0);
     std::vector<size_t> stack, members;
     for (size_t start = 0; start < n; ++start) {
-      if (component[start] >= 0 || !object[start] || z2[start] > tb2) continue;
+      if (seen[start] || !object[start] || z2[start] > tb2) continue;
       // One 4-connected region of object pixels that match the plate.
       members.clear();
       stack.assign(1, start);
-      component[start] = int(start);
+      seen[start] = 1;
       bool enclosed = true;
       size_t rim = 0, strong = 0;
       while (!stack.empty()) {
         const size_t i = stack.back();
         stack.pop_back();
         members.push_back(i);
-        if (!deep[i]) enclosed = false;
+        if (!inside[i]) enclosed = false;
         const int x = int(i % size_t(w)), y = int(i / size_t(w));
         const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
         for (int k = 0; k < 4; ++k) {
@@ -155,8 +157,8 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
           }
           const size_t j = size_t(ny[k]) * size_t(w) + size_t(nx[k]);
           if (object[j] && z2[j] <= tb2) {
-            if (component[j] < 0) {
-              component[j] = int(start);
+            if (!seen[j]) {
+              seen[j] = 1;
               stack.push_back(j);
             }
             continue;
@@ -177,7 +179,6 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
   // not ambiguous (a hole's edge is soft); ambiguous pixels are foreground too.
   std::vector<uint8_t> matches(n, 0);
   for (size_t i = 0; i < n; ++i) matches[i] = z2[i] > tb2 || out.ambiguous[i] ? 0 : 1;
-  const std::vector<uint8_t> inside = erode(object, w, h, options.foreground_margin);
   const std::vector<float> to_match = distance_to(matches, w, h);
   for (size_t i = 0; i < n; ++i) {
     inside_clear[i] = inside[i] && double(to_match[i]) > options.hole_margin ? 1 : 0;

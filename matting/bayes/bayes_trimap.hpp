@@ -18,10 +18,10 @@ struct AutoTrimap {
   // unknown pixel outside it (in the background margin) has no evidence of foreground, so its
   // α prior is 0; inside, the neighbourhood's mean α.
   std::vector<uint8_t> object;
-  // Ambiguous (issue 23): the image matches the plate within the noise, and the plate's colour
-  // there is among the colours the object shows nearby, so the pixel may as well be object of
-  // the plate's colour as background. Unknown, never background by colour alone; its α comes
-  // from its surroundings (the propagation gives it no data term).
+  // Ambiguous (issue 23): a region matching the plate within the noise, deep in the object and
+  // ringed by strong differences, which may as well be object of the plate's colour as a hole.
+  // Its surroundings decide: the trimap calls it foreground (the propagation gives any of it
+  // that is solved again no data term).
   std::vector<uint8_t> ambiguous;
 };
 

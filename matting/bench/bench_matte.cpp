@@ -2,7 +2,6 @@
 #include "bench_matte.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -373,29 +372,29 @@ std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options)
   CompositeOptions co;
   co.seed = options.seed;
   const std::vector<Composite> composites = hard_composites(options.data, options.scale, co);
-  std::vector<int> methods{0};
-  if (options.propagate) methods.push_back(1);
-  methods.push_back(2);
-  if (options.infoflow) methods.push_back(3);
+  std::vector<std::string> methods{"lfedit"};
+  if (options.propagate) methods.push_back("propagate");
+  methods.push_back("difference");
+  if (options.infoflow) methods.push_back("infoflow");
   Progress progress("bench matte hard", methods.size() * composites.size(), options.quiet);
   std::vector<HardMatteRow> rows;
   for (const Composite& c : composites) {
     const int w = c.image.width, h = c.image.height;
-    for (int m : methods) {
+    for (const std::string& m : methods) {
       HardMatteRow row;
-      row.method = m == 0 ? "lfedit" : m == 1 ? "propagate" : m == 2 ? "difference" : "infoflow";
+      row.method = m;
       row.image = c.name;
       row.kind = c.kind;
       row.plate_match = c.plate_match;
       Matte matte;
       auto t0 = std::chrono::steady_clock::now();
-      if (m == 0) {
+      if (m == "lfedit") {
         matte = matte_bayes(c.image, c.plate, BayesOptions{});
-      } else if (m == 1) {
+      } else if (m == "propagate") {
         BayesOptions o;
         o.propagation_weight = 10.0;
         matte = matte_bayes(c.image, c.plate, o);
-      } else if (m == 2) {
+      } else if (m == "difference") {
         matte = difference_key_srgb(c.image, c.plate);
       } else {
         const Trimap t = trimap_from_truth(c.alpha, w, h, options.trimap_dilate);
@@ -404,7 +403,7 @@ std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options)
         row.seconds = seconds_since(t0);
         matte = matte_from_alpha(a, c.image, c.plate);
       }
-      if (m != 3) row.seconds = seconds_since(t0);
+      if (m != "infoflow") row.seconds = seconds_since(t0);
       row.seconds_per_mpix = row.seconds / (double(w) * double(h) * 1e-6);
       double fg = 0.0, bg = 0.0, mixed = 0.0;
       for (size_t i = 0; i < c.alpha.size(); ++i) {
@@ -450,6 +449,9 @@ std::string bench_matte_hard(const std::vector<HardMatteRow>& rows) {
   std::snprintf(line, sizeof line, "%-10s %8s %8s %8s %8s %8s %8s %9s\n", "method", "SAD", "SAD fg",
                 "SAD bg", "SAD mix", "PSNR dB", "worst dB", "s/Mpix");
   t << line;
+  struct Medians {
+    double sad, fg, bg, mixed, psnr, worst_psnr, seconds_per_mpix;
+  };
   auto medians = [&](const std::string& m) {
     std::vector<double> sad, fg, bg, mix, psnr, spm;
     for (const HardMatteRow& r : rows) {
@@ -462,17 +464,17 @@ std::string bench_matte_hard(const std::vector<HardMatteRow>& rows) {
       spm.push_back(r.seconds_per_mpix);
     }
     const double worst = psnr.empty() ? kNaN : *std::min_element(psnr.begin(), psnr.end());
-    return std::array<double, 7>{median(sad),  median(fg), median(bg), median(mix),
-                                 median(psnr), worst,      median(spm)};
+    return Medians{median(sad),  median(fg), median(bg), median(mix),
+                   median(psnr), worst,      median(spm)};
   };
   for (const std::string& m : methods) {
-    const auto v = medians(m);
+    const Medians v = medians(m);
     std::snprintf(line, sizeof line, "%-10s %8.3f %8.3f %8.3f %8.3f %8.2f %8.2f %9.3f\n", m.c_str(),
-                  v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+                  v.sad, v.fg, v.bg, v.mixed, v.psnr, v.worst_psnr, v.seconds_per_mpix);
     t << line;
   }
   // The targets.
-  const auto lf = medians("lfedit");
+  const Medians lf = medians("lfedit");
   size_t better = 0, images = 0;
   for (const HardMatteRow& r : rows) {
     if (r.method != "lfedit") continue;
@@ -480,13 +482,14 @@ std::string bench_matte_hard(const std::vector<HardMatteRow>& rows) {
     for (const HardMatteRow& d : rows)
       if (d.method == "difference" && d.image == r.image && r.sad < d.sad) ++better;
   }
-  t << "\ntargets: composite median " << number(lf[4], 2) << " dB (>= 32); better than difference "
+  t << "\ntargets: composite median " << number(lf.psnr, 2)
+    << " dB (>= 32); better than difference "
     << "keying (SAD) on " << better << " of " << images << " (all)";
   if (std::find(methods.begin(), methods.end(), "infoflow") != methods.end()) {
-    const auto inf = medians("infoflow");
-    t << "; SAD median " << number(lf[0], 3) << " vs infoFlow's " << number(inf[0], 3)
-      << " (at most); time per Mpix " << number(lf[6], 3) << " vs infoFlow's " << number(inf[6], 3)
-      << " (at most half)";
+    const Medians inf = medians("infoflow");
+    t << "; SAD median " << number(lf.sad, 3) << " vs infoFlow's " << number(inf.sad, 3)
+      << " (at most); time per Mpix " << number(lf.seconds_per_mpix, 3) << " vs infoFlow's "
+      << number(inf.seconds_per_mpix, 3) << " (at most half)";
   }
   t << "\n";
   return t.str();

@@ -15,6 +15,10 @@ namespace {
 
 // Pixels clipped at either end of the range carry no noise to measure.
 bool clipped(float v) { return v <= 0.0f || v >= 0.999f; }
+// A channel whose image and plate values both carry their noise: finite and not clipped.
+bool usable(float a, float b) {
+  return std::isfinite(a) && std::isfinite(b) && !clipped(a) && !clipped(b);
+}
 
 // The noise floor, about one 8-bit sRGB step near black: below this no 8-bit camera image is
 // measured (a noise-free
@@ -42,6 +46,9 @@ NoiseModel estimate_noise(const Image& image, const Image& plate) {
   // or differs from the plate by a smooth offset (a dark object on a dark wall).
   constexpr int kBins = 16;
   constexpr int kBlock = 4;
+  const auto bin_of_level = [](float linear) {
+    return std::clamp(int(linear_to_srgb(linear) * kBins), 0, kBins - 1);
+  };
   constexpr double kQuantile = 0.05, kQuantileOfMean = 0.484;
   struct Block {
     size_t x0, y0;
@@ -61,7 +68,7 @@ NoiseModel estimate_noise(const Image& image, const Image& plate) {
           for (int x = 0; x < kBlock; ++x) {
             const float a = image.at(bx * kBlock + x, by * kBlock + y)[c];
             const float b = plate.at(bx * kBlock + x, by * kBlock + y)[c];
-            if (clipped(a) || clipped(b) || !std::isfinite(a) || !std::isfinite(b)) {
+            if (!usable(a, b)) {
               ok = false;
               break;
             }
@@ -76,7 +83,7 @@ NoiseModel estimate_noise(const Image& image, const Image& plate) {
         blk.mean[c] = s / m;
         blk.var[c] = std::max(0.0, (s2 - s * s / m) / (m - 1.0));
         blk.level[c] = level / m;
-        blk.bin[c] = std::clamp(int(linear_to_srgb(float(blk.level[c])) * kBins), 0, kBins - 1);
+        blk.bin[c] = bin_of_level(float(blk.level[c]));
       }
       if (ok) blocks.push_back(blk);
     }
@@ -129,6 +136,18 @@ NoiseModel estimate_noise(const Image& image, const Image& plate) {
       }
     }
   }
+  // Each pixel's bin per channel, and whether every channel is usable.
+  std::vector<std::array<int, 3>> bin_of(image.pixels.size());
+  std::vector<uint8_t> ok_pixel(image.pixels.size(), 0);
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    bool ok = true;
+    for (int c = 0; c < 3; ++c) {
+      const float a = image.pixels[i][c], b = plate.pixels[i][c];
+      if (!usable(a, b)) ok = false;
+      bin_of[i][size_t(c)] = ok ? bin_of_level(b) : 0;
+    }
+    ok_pixel[i] = ok ? 1 : 0;
+  }
   // The pixels' own view: in each bin the 25% quantile of |D| (0.3186 σ for a Gaussian). It is
   // too high where the object covers most of the bin, the blocks' too high where every block
   // holds some object (a picture of independent random pixels): the lower of the two.
@@ -136,9 +155,8 @@ NoiseModel estimate_noise(const Image& image, const Image& plate) {
     std::array<std::vector<float>, kBins> d;
     for (size_t i = 0; i < image.pixels.size(); ++i) {
       const float a = image.pixels[i][c], b = plate.pixels[i][c];
-      if (clipped(a) || clipped(b) || !std::isfinite(a) || !std::isfinite(b)) continue;
-      d[size_t(std::clamp(int(linear_to_srgb(b) * kBins), 0, kBins - 1))].push_back(
-          std::abs(a - b));
+      if (!usable(a, b)) continue;
+      d[size_t(bin_of_level(b))].push_back(std::abs(a - b));
     }
     for (int k = 0; k < kBins; ++k) {
       auto& list = d[size_t(k)];
@@ -153,29 +171,21 @@ NoiseModel estimate_noise(const Image& image, const Image& plate) {
   // the 99.9% point of χ²₁₅ / 15, 2.5 times it, in every channel): keep those within 3σ of the
   // plate in every channel and measure again (a Gaussian cut at ±3σ keeps 97.33% of its
   // variance), twice. Object pixels that happen to come near the plate stay out with their block.
-  std::vector<std::array<int, 3>> bin_of(image.pixels.size());
-  std::vector<uint8_t> ok_pixel(image.pixels.size(), 0), quiet(image.pixels.size(), 0);
+  // A bin's variance, never below the floor's (of a difference: twice one image's).
+  const auto floored = [&](int c, int bin) {
+    return std::max(bin_var[size_t(c)][size_t(bin)], 2.0 * kMinSigma * kMinSigma);
+  };
+  std::vector<uint8_t> quiet(image.pixels.size(), 0);
   for (const Block& blk : blocks) {
     bool noise_like = true;
-    for (int c = 0; c < 3 && noise_like; ++c) {
-      const double var =
-          std::max(bin_var[size_t(c)][size_t(blk.bin[c])], 2.0 * kMinSigma * kMinSigma);
-      noise_like = blk.var[c] <= 2.5 * var;
-    }
+    for (int c = 0; c < 3 && noise_like; ++c)
+      noise_like = blk.var[c] <= 2.5 * floored(c, blk.bin[c]);
     if (!noise_like) continue;
     for (int y = 0; y < kBlock; ++y)
       for (int x = 0; x < kBlock; ++x)
         quiet[(blk.y0 + size_t(y)) * size_t(image.width) + blk.x0 + size_t(x)] = 1;
   }
-  for (size_t i = 0; i < image.pixels.size(); ++i) {
-    bool ok = true;
-    for (int c = 0; c < 3; ++c) {
-      const float a = image.pixels[i][c], b = plate.pixels[i][c];
-      if (clipped(a) || clipped(b) || !std::isfinite(a) || !std::isfinite(b)) ok = false;
-      bin_of[i][size_t(c)] = ok ? std::clamp(int(linear_to_srgb(b) * kBins), 0, kBins - 1) : 0;
-    }
-    ok_pixel[i] = ok && quiet[i] ? 1 : 0;
-  }
+  for (size_t i = 0; i < image.pixels.size(); ++i) ok_pixel[i] = ok_pixel[i] && quiet[i] ? 1 : 0;
   std::array<std::array<double, kBins>, 3> level{}, kept{};
   size_t count = 0;
   for (int round = 0; round < 2; ++round) {
@@ -187,9 +197,8 @@ NoiseModel estimate_noise(const Image& image, const Image& plate) {
       if (!ok_pixel[i]) continue;
       bool agree = true;
       for (int c = 0; c < 3 && agree; ++c) {
-        const double var =
-            std::max(bin_var[size_t(c)][size_t(bin_of[i][size_t(c)])], 2.0 * kMinSigma * kMinSigma);
-        agree = std::abs(double(image.pixels[i][c]) - plate.pixels[i][c]) < 3.0 * std::sqrt(var);
+        agree = std::abs(double(image.pixels[i][c]) - plate.pixels[i][c]) <
+                3.0 * std::sqrt(floored(c, bin_of[i][size_t(c)]));
       }
       if (!agree) continue;
       ++count;

@@ -251,14 +251,13 @@ Composite make_composite(const std::vector<float>& alpha, int w, int h,
     out.image2.pixels[i] = over(out.plate2);
     out.truth_over_new.pixels[i] = over(out.new_background);
   }
+  out.plate_match = plate_match_share(out.alpha, out.foreground, out.plate);  // noise-free
   std::mt19937 rng(options.seed);
   const bool s = options.noise_in_srgb;
   add_noise(out.image, options.noise, options.quantize8, rng, s);
   add_noise(out.plate, options.noise, options.quantize8, rng, s);
   add_noise(out.image2, options.noise, options.quantize8, rng, s);
   add_noise(out.plate2, options.noise, options.quantize8, rng, s);
-  out.plate_match = plate_match_share(out.alpha, out.foreground,
-                                      fit_picture(background_picture, w, h, "background"));
   return out;
 }
 
@@ -282,15 +281,14 @@ std::vector<float> read_alpha_truth(const fs::path& file, int* w, int* h) {
   return alpha;
 }
 
-std::vector<Composite> standard_composites(const fs::path& gt_dir, double scale,
-                                           const CompositeOptions& options) {
-  if (!(scale > 0.0 && scale <= 1.0)) {
-    throw Error("standard_composites: scale " + std::to_string(scale) + " is outside (0, 1]");
-  }
+namespace {
+
+// The ground-truth alphas GT*.png of a folder, sorted by name; none when it is not a folder.
+std::vector<fs::path> gt_alpha_files(const fs::path& dir) {
   std::vector<fs::path> files;
   std::error_code ec;
-  if (fs::is_directory(gt_dir, ec)) {
-    for (const auto& entry : fs::directory_iterator(gt_dir, ec)) {
+  if (fs::is_directory(dir, ec)) {
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const std::string name = entry.path().filename().string();
       if (entry.is_regular_file() && name.rfind("GT", 0) == 0 &&
           entry.path().extension() == ".png") {
@@ -298,17 +296,34 @@ std::vector<Composite> standard_composites(const fs::path& gt_dir, double scale,
       }
     }
   }
-  if (files.empty()) throw Error("no ground-truth mattes GT*.png in " + gt_dir.string());
   std::sort(files.begin(), files.end());
+  return files;
+}
+
+// A ground-truth alpha read and downscaled by `scale` (area average); its size in *w, *h.
+std::vector<float> scaled_alpha_truth(const fs::path& file, double scale, int* w, int* h) {
+  int w0 = 0, h0 = 0;
+  const std::vector<float> full = read_alpha_truth(file, &w0, &h0);
+  *w = std::max(1, int(std::lround(w0 * scale)));
+  *h = std::max(1, int(std::lround(h0 * scale)));
+  return resize_plane(full, w0, h0, *w, *h);
+}
+
+}  // namespace
+
+std::vector<Composite> standard_composites(const fs::path& gt_dir, double scale,
+                                           const CompositeOptions& options) {
+  if (!(scale > 0.0 && scale <= 1.0)) {
+    throw Error("standard_composites: scale " + std::to_string(scale) + " is outside (0, 1]");
+  }
+  const std::vector<fs::path> files = gt_alpha_files(gt_dir);
+  if (files.empty()) throw Error("no ground-truth mattes GT*.png in " + gt_dir.string());
 
   const std::vector<Image> photos = real_pictures(gt_dir);
   std::vector<Composite> out;
   for (size_t k = 0; k < files.size(); ++k) {
-    int w0 = 0, h0 = 0;
-    const std::vector<float> full = read_alpha_truth(files[k], &w0, &h0);
-    const int w = std::max(1, int(std::lround(w0 * scale)));
-    const int h = std::max(1, int(std::lround(h0 * scale)));
-    const std::vector<float> alpha = resize_plane(full, w0, h0, w, h);
+    int w = 0, h = 0;
+    const std::vector<float> alpha = scaled_alpha_truth(files[k], scale, &w, &h);
 
     const Image foreground = procedural_picture(w, h, 1000u + uint32_t(k));
     const auto picture = [&](size_t index, uint32_t fallback_seed) {
@@ -515,23 +530,10 @@ std::vector<Composite> hard_composites(const fs::path& data, double scale,
     int w, h;
   };
   std::vector<AlphaSource> alphas;
-  std::vector<fs::path> files;
-  std::error_code ec;
-  const fs::path gt_dir = data / "alphamatting_gt";
-  if (fs::is_directory(gt_dir, ec)) {
-    for (const auto& entry : fs::directory_iterator(gt_dir, ec)) {
-      const std::string name = entry.path().filename().string();
-      if (entry.is_regular_file() && name.rfind("GT", 0) == 0 && entry.path().extension() == ".png")
-        files.push_back(entry.path());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  for (const fs::path& f : files) {
-    int w0 = 0, h0 = 0;
-    const std::vector<float> full = read_alpha_truth(f, &w0, &h0);
-    const int w = std::max(1, int(std::lround(w0 * scale)));
-    const int h = std::max(1, int(std::lround(h0 * scale)));
-    alphas.push_back({f.stem().string(), resize_plane(full, w0, h0, w, h), w, h});
+  for (const fs::path& f : gt_alpha_files(data / "alphamatting_gt")) {
+    AlphaSource a{f.stem().string(), {}, 0, 0};
+    a.alpha = scaled_alpha_truth(f, scale, &a.w, &a.h);
+    alphas.push_back(std::move(a));
   }
   const int sw = std::max(16, int(std::lround(800 * scale)));
   const int sh = std::max(16, int(std::lround(540 * scale)));
@@ -547,11 +549,11 @@ std::vector<Composite> hard_composites(const fs::path& data, double scale,
   for (size_t k = 0; k < alphas.size(); ++k) {
     const AlphaSource& src = alphas[k];
     const int w = src.w, h = src.h;
+    const auto picture = [&](size_t i, uint32_t fallback_seed) {
+      return photos.empty() ? procedural_picture(w, h, fallback_seed)
+                            : fit_picture(photos[i % photos.size()], w, h, "photo");
+    };
     for (const char* kind : {"dark", "flipped", "palette"}) {
-      const auto picture = [&](size_t i, uint32_t fallback_seed) {
-        return photos.empty() ? procedural_picture(w, h, fallback_seed)
-                              : fit_picture(photos[i % photos.size()], w, h, "photo");
-      };
       Image foreground = picture(index, 5000u + uint32_t(index));
       Image plate;
       const std::string kind_name = kind;

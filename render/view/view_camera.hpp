@@ -16,15 +16,18 @@ void widen_to_all_views(SceneNeeds& needs);
 // The light fields a scene has open, by path, for analyze_scene to take as they are.
 LightFieldMap opened(const Scene& scene, const SceneNeeds& needs);
 
+// How long a frame may take while the user drags, by default (lfedit view --frame-budget).
+inline constexpr double kFrameBudgetMs = 50.0;
+
 // Progressive refinement: the lens samples each sum draws while the user drags. As many as the
 // still frame's cost per sample (still_ms over still_samples, its samples a pixel) fits into
 // budget_ms, shared among the sums a pixel meets (samples_at_8, the samples a pixel at 8 a sum,
 // over 8), between 1 and 8; 8 before any still frame was timed.
 int drag_lens_limit(double still_ms, long long still_samples, long long samples_at_8,
-                    double budget_ms = 50.0);
+                    double budget_ms = kFrameBudgetMs);
 // The next drag frame's count after a frame at `limit` took frame_ms: down in proportion where it
 // ran over budget_ms by a tenth, up by one where it took under 70% of it; between 1 and 8.
-int next_drag_lens_limit(int limit, double frame_ms, double budget_ms = 50.0);
+int next_drag_lens_limit(int limit, double frame_ms, double budget_ms = kFrameBudgetMs);
 
 class ViewCamera {
  public:

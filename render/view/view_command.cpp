@@ -416,7 +416,7 @@ class Viewer {
   bool text_dirty_ = false;
   int reloads_ = 0;
   double frame_ms_ = 0.0, still_ms_ = 0.0;
-  double frame_budget_ms_ = 50.0;  // --frame-budget
+  double frame_budget_ms_;  // --frame-budget
   long long samples_ = 1, full_samples_ = 1;
   std::string camera_text_;
   bool busy_ = false;
@@ -741,7 +741,7 @@ int run_view(const std::vector<std::string>& argv) {
   RenderOptions options;
   if (auto size = args.value("--size"))
     parse_size(*size, "--size", &options.width, &options.height);
-  double frame_budget_ms = 50.0;
+  double frame_budget_ms = view::kFrameBudgetMs;
   if (auto b = args.value("--frame-budget")) {
     frame_budget_ms = parse_number(*b, "--frame-budget");
     if (!(frame_budget_ms > 0.0)) throw Error("--frame-budget must be a positive number of ms");
