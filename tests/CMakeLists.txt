@@ -133,6 +133,14 @@ target_compile_definitions(test_matting_bayes PRIVATE LF_SOURCE_DIR="${PROJECT_S
 target_include_directories(test_matting_bayes PRIVATE ${PROJECT_SOURCE_DIR}/matting/bayes)
 lf_test_suite(test_matting_bayes)
 
+# The array mode: the other cameras' evidence (matting/bayes/bayes_array.cpp) on the synthetic
+# array with a real hole and a plate-coloured patch (matting/synth/matting_array.cpp).
+add_executable(test_matting_array matting/array_test.cpp)
+target_link_libraries(test_matting_array PRIVATE lf_matting_bayes lf_matting_synth
+  GTest::gtest_main lf_warnings)
+target_compile_definitions(test_matting_array PRIVATE LF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+lf_test_suite(test_matting_array)
+
 if(LF_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "lf/image.hpp"
+#include "lf/lightfield.hpp"
 
 namespace lf::matting {
 
@@ -153,10 +154,67 @@ NoiseModel estimate_noise(const Image& image, const Image& plate);
 Trimap trimap_from_plate(const Image& image, const Image& plate, const NoiseModel& noise,
                          const BayesOptions& options);
 
-// Known-background Bayesian matting. `trimap`: a user trimap (else automatic). lf::Error when
-// sizes differ.
+// What the other cameras of an array say of a pixel the image alone cannot decide (one that
+// matches its plate inside the object): array_evidence below.
+enum class ArrayLabel : uint8_t {
+  None = 0,    // not such a pixel, or the array cannot tell either
+  Hole = 1,    // it shows the plate: in the other views no surface in the object's depth
+               // range has its colour
+  Object = 2,  // object of the plate's colour: the other views see the same colour at one
+               // depth in the range, and there it differs from their plates
+};
+
+// Known-background Bayesian matting. `trimap`: a user trimap (else automatic). `array`: per
+// pixel an ArrayLabel (array_evidence) that the automatic trimap follows: a hole is background,
+// an Object pixel foreground (ignored with a user trimap). lf::Error when sizes differ.
 Matte matte_bayes(const Image& image, const Image& plate, const BayesOptions& options,
-                  const Trimap* trimap = nullptr, MatteStats* stats = nullptr);
+                  const Trimap* trimap = nullptr, MatteStats* stats = nullptr,
+                  const std::vector<uint8_t>* array = nullptr);
+
+// --- Camera arrays -------------------------------------------------------------------------
+
+// The views of a rectified array (all of one size, on the ST rectangle of `layout`, in its
+// row-major order), each with its own plate, and the array's geometry.
+struct ArrayOptions {
+  // The object's depth range, metres from the camera plane; unset: estimated by a plane sweep
+  // of the clearly foreground pixels of the central views (lf::Error when they have too little
+  // texture to say, naming --depth).
+  std::optional<double> near, far;
+  int window = 5;  // the photo-consistency window's side, pixels (odd)
+  // Views compared with each view: all others up to this many, else this many spread over the
+  // distances.
+  int max_views = 8;
+};
+
+struct ArrayViewCounts {
+  size_t candidates = 0;  // pixels inside the object that match the plate
+  size_t object = 0;      // of those, labelled Object
+  size_t hole = 0;        // labelled Hole
+};
+
+struct ArrayEvidence {
+  std::vector<std::vector<uint8_t>> labels;  // per view, per pixel an ArrayLabel
+  std::vector<ArrayViewCounts> counts;
+  double near = 0.0, far = 0.0;  // the depth range swept, metres
+  bool estimated = false;        // the range was estimated (not given)
+  double seconds = 0.0;
+};
+
+// The array's evidence on every view's pixels that match their plate inside the object (the
+// automatic trimap's object, deeper than foreground_margin): a plane sweep over the object's
+// depth range compares the pixel's window with the other views' windows where a surface at that
+// depth would appear (their images bilinear, differences in units of both noises plus half a
+// pixel of the local gradient; the best half of the views, for occlusions). Object: at the best
+// depth the views agree, and in at least a quarter of them (one at least) an agreeing view's
+// pixel differs from its plate. Hole: no depth in the range comes near agreement, or depths
+// behind it (the wall's) explain the pixel clearly better and the views agreeing there all see
+// their plate. Otherwise None (a wall of one colour, say: nothing moves against it). A
+// connected region of such pixels of which a fifth is decided takes the label of 90% of those
+// decided. Noise as matte_bayes measures it (options.noise if given). lf::Error when views or
+// plates differ in size or count from the layout, or there is only one view.
+ArrayEvidence array_evidence(const std::vector<const Image*>& images,
+                             const std::vector<const Image*>& plates, const LightFieldInfo& layout,
+                             const BayesOptions& bayes, const ArrayOptions& options);
 
 // --- Triangulation -------------------------------------------------------------------------
 

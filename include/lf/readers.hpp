@@ -129,6 +129,17 @@ struct GridReport {
 LightFieldInfo ingest_grid(const std::filesystem::path& manifest, const std::filesystem::path& out,
                            const IngestOptions& options = {}, GridReport* report = nullptr);
 
+// What a grid manifest describes without reading its views: the geometry (grid, camera
+// positions, UV and ST rectangles) for views of width x height, and the file each view is
+// named by (row-major; for "images" and "files" they need not exist yet: `lfedit matte
+// --array` reads the layout of a manifest that names the mattes it is about to write). The
+// manifest's errors as for ingest_grid.
+struct GridLayout {
+  LightFieldInfo info;
+  std::vector<std::filesystem::path> files;
+};
+GridLayout read_grid_layout(const std::filesystem::path& manifest, int width, int height);
+
 // The image file name a grid pattern gives view (row, col) of a grid with `cols` columns;
 // errors name `where` (the manifest and field).
 std::string expand_grid_pattern(const std::string& pattern, int row, int col, int cols,

@@ -255,12 +255,28 @@ void check_named_files(const JsonFields& f, const char* field, const std::vector
 
 }  // namespace
 
-LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
-                           const IngestOptions& options, GridReport* report_out) {
-  detail::refuse_existing_output(out, options.force);
+namespace {
+
+// What a grid manifest says before any view is read: the views' files and the cameras' places.
+struct ParsedGrid {
+  json root;
+  int rows = 0, cols = 0;
+  std::vector<fs::path> files;  // row-major
+  detail::GridPositions xy;
+  double spacing = 0.0;
+  bool match = false;  // the views found by "match"
+  ReadOptions read;
   GridReport report;
-  const JsonFields f(manifest);
-  const json root = f.parse();
+};
+
+// Reads the manifest's fields; with `check_files`, the files it names must exist (and no other
+// image files lie beside them unless allow_extra). "match" always lists the folder.
+ParsedGrid parse_grid(const JsonFields& f, const fs::path& manifest, const IngestOptions& options,
+                      bool check_files) {
+  ParsedGrid g;
+  GridReport& report = g.report;
+  g.root = f.parse();
+  const json& root = g.root;
   if (f.has(root, "format") && f.string(root["format"], "format") != "lfedit-grid")
     f.fail("format", "expected \"lfedit-grid\", got " + f.found(root["format"]));
   const int modes =
@@ -301,7 +317,8 @@ LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
     }
     if (rows * cols > 1 && files[0] == files[1])
       f.fail("images", "\"" + pattern + "\" names every view the same file (no {row} or {col})");
-    check_named_files(f, "images", files, rows, cols, options.allow_extra, &report);
+    if (check_files)
+      check_named_files(f, "images", files, rows, cols, options.allow_extra, &report);
   } else if (f.has(root, "files")) {
     const json& list = f.array(root, "", "files");
     if (list.size() != size_t(rows) * cols) {
@@ -321,7 +338,8 @@ LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
                        "]; every view needs its own file");
       }
     }
-    check_named_files(f, "files", files, rows, cols, options.allow_extra, &report);
+    if (check_files)
+      check_named_files(f, "files", files, rows, cols, options.allow_extra, &report);
   } else {
     const std::string where = manifest.string() + ": match";
     const std::string pattern = f.string(root["match"], "match");
@@ -368,14 +386,14 @@ LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
     for (std::string& note : grid.notes) report.warnings.push_back(std::move(note));
   }
 
-  ReadOptions read;
+  ReadOptions& read = g.read;
   read.color_space = f.has(root, "color_space")
                          ? f.color_space(root["color_space"], "color_space")
                          : (linear_extension(files[0]) ? ColorSpace::Linear : ColorSpace::Srgb);
   read.alpha = f.has(root, "alpha") ? f.alpha(root["alpha"], "alpha") : AlphaMode::Opaque;
 
-  double spacing = 0.0;
-  detail::GridPositions xy;
+  double& spacing = g.spacing;
+  detail::GridPositions& xy = g.xy;
   if (!name_xy.empty()) {
     // The names decide; "spacing" only fills in the missing axis of a one-row/column grid.
     xy = std::move(name_xy);
@@ -400,24 +418,58 @@ LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
                       : "x right, y up (from the grid order: col 0 left, row 0 top)";
   }
   report.files = files;
+  g.rows = rows;
+  g.cols = cols;
+  g.files = std::move(files);
+  g.match = match;
+  return g;
+}
+
+// The light field geometry of the parsed grid for views of width x height.
+LightFieldInfo parsed_geometry(const JsonFields& f, const ParsedGrid& g, const fs::path& manifest,
+                               int width, int height) {
+  const detail::StPlane st = read_st(f, g.root, width, height);
+  LightFieldInfo info =
+      detail::grid_geometry(g.rows, g.cols, g.xy, g.spacing, st, width, height,
+                            manifest.string() + (g.match ? ": match" : ": positions"));
+  info.color_space = *g.read.color_space;
+  info.alpha = *g.read.alpha;
+  return info;
+}
+
+}  // namespace
+
+GridLayout read_grid_layout(const fs::path& manifest, int width, int height) {
+  if (width < 1 || height < 1) throw Error(manifest.string() + ": the views have no pixels");
+  const JsonFields f(manifest);
+  ParsedGrid g = parse_grid(f, manifest, IngestOptions{true, {}}, /*check_files=*/false);
+  GridLayout layout;
+  layout.info = parsed_geometry(f, g, manifest, width, height);
+  layout.files = std::move(g.files);
+  return layout;
+}
+
+LightFieldInfo ingest_grid(const fs::path& manifest, const fs::path& out,
+                           const IngestOptions& options, GridReport* report_out) {
+  detail::refuse_existing_output(out, options.force);
+  const JsonFields f(manifest);
+  ParsedGrid g = parse_grid(f, manifest, options, /*check_files=*/true);
+  GridReport& report = g.report;
+  const std::vector<fs::path>& files = g.files;
+  const ReadOptions& read = g.read;
   for (const std::string& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!report.ignored.empty()) {
     std::fprintf(stderr, "note: %s: match: %zu files do not match and are ignored: %s\n",
                  manifest.string().c_str(), report.ignored.size(),
                  detail::list_file_names(report.ignored).c_str());
   }
+  std::error_code ec;
 
   // The ST extent may follow from the view aspect, so the first view is looked at first.
   if (!fs::is_regular_file(files[0], ec))
     throw Error(files[0].string() + ": missing view (row 0, col 0) named by " + manifest.string());
   const Image first = read_image(files[0], read);
-  const detail::StPlane st = read_st(f, root, first.width, first.height);
-
-  LightFieldInfo info = detail::grid_geometry(
-      rows, cols, xy, spacing, st, first.width, first.height,
-      manifest.string() + (name_xy.empty() && !match ? ": positions" : ": match"));
-  info.color_space = *read.color_space;
-  info.alpha = *read.alpha;
+  LightFieldInfo info = parsed_geometry(f, g, manifest, first.width, first.height);
   info.provenance.source = "grid:" + detail::source_path(manifest);
   info.provenance.tool = "lfedit ingest grid";
   info.provenance.axes = report.axes;

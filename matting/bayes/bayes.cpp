@@ -364,7 +364,8 @@ double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fall
 }  // namespace
 
 Matte matte_bayes(const Image& image, const Image& plate, const BayesOptions& options,
-                  const Trimap* user_trimap, MatteStats* stats) {
+                  const Trimap* user_trimap, MatteStats* stats,
+                  const std::vector<uint8_t>* array_labels) {
   const auto t0 = std::chrono::steady_clock::now();
   detail::check_same_size(image, "image", plate, "its plate");
   check_options(options);
@@ -373,7 +374,12 @@ Matte matte_bayes(const Image& image, const Image& plate, const BayesOptions& op
 
   const NoiseModel noise = detail::noise_model(image, plate, options.noise);
 
-  bayes::AutoTrimap automatic = bayes::automatic_trimap(image, plate, noise, options);
+  if (array_labels && array_labels->size() != n) {
+    throw Error("the array's labels are for " + std::to_string(array_labels->size()) +
+                " pixels but the image has " + std::to_string(n));
+  }
+  bayes::AutoTrimap automatic =
+      bayes::automatic_trimap(image, plate, noise, options, user_trimap ? nullptr : array_labels);
   if (user_trimap) {
     if (user_trimap->width != w || user_trimap->height != h || user_trimap->label.size() != n) {
       throw Error("the trimap is " + std::to_string(user_trimap->width) + "x" +

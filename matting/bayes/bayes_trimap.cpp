@@ -54,22 +54,8 @@ std::vector<double> box_mean(const std::vector<double>& v, int width, int height
 
 namespace bayes {
 
-AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseModel& noise,
-                            const BayesOptions& options) {
-  if (image.width != plate.width || image.height != plate.height) {
-    throw Error("image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
-                " but its plate is " + std::to_string(plate.width) + "x" +
-                std::to_string(plate.height));
-  }
-  const int w = image.width, h = image.height;
-  const size_t n = size_t(w) * size_t(h);
-  AutoTrimap out;
-  out.trimap = Trimap(w, h, Trimap::kBackground);
-  out.object.assign(n, 0);
-  Trimap& trimap = out.trimap;
-  if (n == 0) return out;
-
-  // z² per pixel.
+std::vector<double> plate_z2(const Image& image, const Image& plate, const NoiseModel& noise) {
+  const size_t n = image.pixels.size();
   std::vector<double> z2(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     double q = 0.0;
@@ -85,6 +71,25 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
     }
     z2[i] = channels > 0 ? q / channels : 0.0;
   }
+  return z2;
+}
+
+AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseModel& noise,
+                            const BayesOptions& options, const std::vector<uint8_t>* array) {
+  if (image.width != plate.width || image.height != plate.height) {
+    throw Error("image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                " but its plate is " + std::to_string(plate.width) + "x" +
+                std::to_string(plate.height));
+  }
+  const int w = image.width, h = image.height;
+  const size_t n = size_t(w) * size_t(h);
+  AutoTrimap out;
+  out.trimap = Trimap(w, h, Trimap::kBackground);
+  out.object.assign(n, 0);
+  Trimap& trimap = out.trimap;
+  if (n == 0) return out;
+
+  const std::vector<double> z2 = plate_z2(image, plate, noise);
 
   const double tb2 = options.background_sigmas * options.background_sigmas;
   const double tf2 = options.foreground_sigmas * options.foreground_sigmas;
@@ -172,6 +177,20 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
       }
     }
   }
+  // The other cameras' evidence (bayes_array.cpp) overrides what this image cannot tell: a hole
+  // is background, object of the plate's colour foreground.
+  std::vector<uint8_t> hole(n, 0);
+  if (array) {
+    LF_CHECK(array->size() == n, "automatic_trimap: array labels of another size");
+    for (size_t i = 0; i < n; ++i) {
+      if ((*array)[i] == uint8_t(ArrayLabel::Hole) && object[i] && z2[i] <= tb2) {
+        hole[i] = 1;
+        out.ambiguous[i] = 0;
+      } else if ((*array)[i] == uint8_t(ArrayLabel::Object) && object[i]) {
+        out.ambiguous[i] = 1;
+      }
+    }
+  }
   const std::vector<uint8_t> near = dilate(object, w, h, std::max(options.background_margin, 0.0));
 
   std::vector<uint8_t> inside_clear(n, 0);
@@ -184,9 +203,10 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
     inside_clear[i] = inside[i] && double(to_match[i]) > options.hole_margin ? 1 : 0;
   }
   for (size_t i = 0; i < n; ++i) {
-    trimap.label[i] = inside_clear[i] || out.ambiguous[i] ? Trimap::kForeground
-                      : near[i]                           ? Trimap::kUnknown
-                                                          : Trimap::kBackground;
+    trimap.label[i] = hole[i]                             ? Trimap::kBackground
+                      : inside_clear[i] || out.ambiguous[i] ? Trimap::kForeground
+                      : near[i]                             ? Trimap::kUnknown
+                                                            : Trimap::kBackground;
   }
   out.object = std::move(object);
   return out;
@@ -196,7 +216,7 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
 
 Trimap trimap_from_plate(const Image& image, const Image& plate, const NoiseModel& noise,
                          const BayesOptions& options) {
-  return bayes::automatic_trimap(image, plate, noise, options).trimap;
+  return bayes::automatic_trimap(image, plate, noise, options, nullptr).trimap;
 }
 
 }  // namespace lf::matting

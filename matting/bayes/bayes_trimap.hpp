@@ -25,7 +25,12 @@ struct AutoTrimap {
   std::vector<uint8_t> ambiguous;
 };
 
+// z² per pixel: the mean over the channels of (C − B)² / (var C + var B) (1 on average where
+// only noise differs); channels clipped in both say nothing.
+std::vector<double> plate_z2(const Image& image, const Image& plate, const NoiseModel& noise);
+
+// `array`: per pixel an ArrayLabel from the other cameras (array_evidence), or null.
 AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseModel& noise,
-                            const BayesOptions& options);
+                            const BayesOptions& options, const std::vector<uint8_t>* array);
 
 }  // namespace lf::matting::bayes

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "lf/synthetic.hpp"
 
@@ -39,5 +40,41 @@ std::string matting_view_file(int row, int col);
 // turns the capture into the object's light field.
 void write_matting_capture(const MattingCapture& capture, const std::filesystem::path& dir,
                            const std::string& mattes = "mattes");
+
+// The hard set's camera array (issue 23): a flat object 0.3 m in front of a wall, seen by a grid
+// of cameras, each with its own clean plate. The object's colours are one photograph, the
+// wall's another (the hard set's photographs under `data`, procedural pictures without them);
+// its shape an opaque rounded rectangle with soft (1.5 px) edges and two discs: a real hole
+// (alpha 0: the wall shows through, moving with the wall from view to view) and a patch whose
+// colours are the wall's as the centre camera sees it behind the patch (invisible against the
+// plate in that view, moving with the object in the others). Rendered in linear light at one
+// point sample per pixel (textures bilinear), the ST plane between object and wall (both
+// move between views), then noise of σ on the encoded sRGB values of images and plates
+// independently, 8-bit.
+struct ArrayCaptureOptions {
+  int rows = 3;
+  int cols = 3;
+  double spacing = 0.055;      // metres between neighbouring cameras
+  double object_depth = 0.8;   // the object's plane is z = -object_depth
+  double wall_gap = 0.3;       // the wall is that far behind it
+  double st_depth = 1.0;       // the ST plane
+  double st_half_width = 0.3;  // square views of the ST rectangle
+  int size = 240;              // view side in pixels
+  double noise = 0.01;         // σ on the sRGB code values (in units of full scale)
+  uint32_t seed = 1;
+  // Extreme cases: a wall of one colour (its picture's mean: nothing moves against it) and an
+  // object of one colour (nothing to find its depth by).
+  bool flat_wall = false;
+  bool flat_object = false;
+};
+
+struct ArrayMattingCapture {
+  MattingCapture capture;
+  // Per view (row-major), the pixels at least 2 px inside the hole and inside the patch.
+  std::vector<std::vector<uint8_t>> hole, patch;
+};
+
+ArrayMattingCapture array_matting_capture(const std::filesystem::path& data,
+                                          const ArrayCaptureOptions& options);
 
 }  // namespace lf::matting

@@ -51,6 +51,8 @@ std::vector<Tap> axis_taps(int n, int out) {
   return taps;
 }
 
+}  // namespace
+
 // The picture centre-cropped to the aspect ratio of w×h, then resampled to w×h (opaque).
 Image fit_picture(const Image& picture, int w, int h, const char* what) {
   if (picture.width <= 0 || picture.height <= 0) {
@@ -80,6 +82,7 @@ Image fit_picture(const Image& picture, int w, int h, const char* what) {
   }
   return out;
 }
+
 
 // A colourful, textured picture: per channel three plane waves of random direction, period
 // (8 % to 40 % of the picture's larger side) and phase, plus a slow hue rotation, mapped into
@@ -118,6 +121,8 @@ Image procedural_picture(int w, int h, uint32_t seed) {
   return out;
 }
 
+namespace {
+
 // Every linear channel moved by half the range: |B1 − B2| = 0.5 per channel.
 Image half_shifted(const Image& picture) {
   Image out = picture;
@@ -136,10 +141,11 @@ Image mirrored(const Image& picture) {
   return out;
 }
 
+}  // namespace
+
 // Noise of σ in linear light (or on the sRGB-encoded values), clipped to [0, 1], optionally
 // through 8-bit sRGB.
-void add_noise(Image& image, double sigma, bool quantize8, std::mt19937& rng,
-               bool in_srgb = false) {
+void add_noise(Image& image, double sigma, bool quantize8, std::mt19937& rng, bool in_srgb) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (Rgba& p : image.pixels) {
     for (int c = 0; c < 3; ++c) {
@@ -157,6 +163,8 @@ void add_noise(Image& image, double sigma, bool quantize8, std::mt19937& rng,
     p.a = 1.0f;
   }
 }
+
+namespace {
 
 // The pictures of those files that exist, as opaque photographs, in the files' order.
 std::vector<Image> read_present_pictures(const std::vector<fs::path>& files) {
@@ -358,8 +366,6 @@ double plate_match_share(const std::vector<float>& alpha, const std::vector<glm:
   return object > 0 ? double(matched) / double(object) : 0.0;
 }
 
-namespace {
-
 // The photographs of the hard set, in a fixed order; absent files are skipped.
 std::vector<Image> hard_set_pictures(const fs::path& data) {
   std::vector<fs::path> files = {
@@ -376,6 +382,8 @@ std::vector<Image> hard_set_pictures(const fs::path& data) {
   }
   return read_present_pictures(files);
 }
+
+namespace {
 
 // Separable box blur of radius r per colour channel (edges clamped).
 Image box_blurred(const Image& in, int r) {

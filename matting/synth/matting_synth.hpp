@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <glm/glm.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -100,5 +101,18 @@ std::vector<float> synthetic_alpha(const std::string& name, int w, int h, uint32
 // The share of pixels with α ≥ 0.5 whose F is within `tolerance` (Euclidean, linear RGB) of B.
 double plate_match_share(const std::vector<float>& alpha, const std::vector<glm::vec3>& foreground,
                          const Image& plate, double tolerance = 0.05);
+
+// The pieces the sets are made of, for other synthetic problems (the array capture):
+// The picture centre-cropped to the aspect ratio of w×h, then resampled to w×h (opaque);
+// lf::Error naming `what` when it is empty.
+Image fit_picture(const Image& picture, int w, int h, const char* what);
+// A colourful, textured procedural picture, a function of the seed (where no photograph is).
+Image procedural_picture(int w, int h, uint32_t seed);
+// Camera noise: σ added in linear light (in_srgb: to the sRGB-encoded values), values clipped to
+// [0, 1], with quantize8 rounded through 8-bit sRGB; alpha set to 1.
+void add_noise(Image& image, double sigma, bool quantize8, std::mt19937& rng, bool in_srgb);
+// The hard set's photographs under `data` (and opencv-doc's samples), those present, in a fixed
+// order; empty when there are none.
+std::vector<Image> hard_set_pictures(const std::filesystem::path& data);
 
 }  // namespace lf::matting
