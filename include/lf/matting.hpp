@@ -184,6 +184,7 @@ struct ArrayOptions {
   // Views compared with each view: all others up to this many, else this many spread over the
   // distances.
   int max_views = 8;
+  bool quiet = true;  // false: progress on a terminal (pixels swept of all)
 };
 
 struct ArrayViewCounts {

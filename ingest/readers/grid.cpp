@@ -338,8 +338,7 @@ ParsedGrid parse_grid(const JsonFields& f, const fs::path& manifest, const Inges
                        "]; every view needs its own file");
       }
     }
-    if (check_files)
-      check_named_files(f, "files", files, rows, cols, options.allow_extra, &report);
+    if (check_files) check_named_files(f, "files", files, rows, cols, options.allow_extra, &report);
   } else {
     const std::string where = manifest.string() + ": match";
     const std::string pattern = f.string(root["match"], "match");

@@ -30,16 +30,16 @@ namespace lf::matting {
 
 namespace {
 
-constexpr double kConsistent = 3.0;     // best cost at or below: one depth explains the pixel
-constexpr double kInconsistent = 8.0;   // best cost at or above: none does
-constexpr double kAgree = 6.0;          // one view's cost at or below: it sees the same colour
-constexpr double kSupportShare = 0.25;  // of the compared views that must differ from the plate
-constexpr double kBackgroundGain = 1.0; // how much better the wall's depths must explain a hole
-constexpr double kDecidedShare = 0.2;   // of a region decided pixel by pixel, for a vote
-constexpr double kVoteShare = 0.9;      // of those, that decides the region whole
-constexpr double kCoarseStepPx = 1.0;   // the range estimate's step at the widest baseline
-constexpr double kFineStepPx = 0.5;     // the candidates' step
-constexpr size_t kRangeSamples = 1500;  // per view, for the range estimate
+constexpr double kConsistent = 3.0;      // best cost at or below: one depth explains the pixel
+constexpr double kInconsistent = 8.0;    // best cost at or above: none does
+constexpr double kAgree = 6.0;           // one view's cost at or below: it sees the same colour
+constexpr double kSupportShare = 0.25;   // of the compared views that must differ from the plate
+constexpr double kBackgroundGain = 1.0;  // how much better the wall's depths must explain a hole
+constexpr double kDecidedShare = 0.2;    // of a region decided pixel by pixel, for a vote
+constexpr double kVoteShare = 0.9;       // of those, that decides the region whole
+constexpr double kCoarseStepPx = 1.0;    // the range estimate's step at the widest baseline
+constexpr double kFineStepPx = 0.5;      // the candidates' step
+constexpr size_t kRangeSamples = 1500;   // per view, for the range estimate
 constexpr size_t kMinRangeSamples = 30;
 constexpr double kMaxM = 1.0 - 1e-3;  // m < 1: a finite depth
 
@@ -47,12 +47,12 @@ struct View {
   const Image* image = nullptr;
   NoiseModel noise;
   std::vector<double> z2;
-  std::vector<glm::vec3> var;   // the image's noise variance per channel
-  std::vector<glm::vec3> slack; // (half a pixel of gradient)² per channel
-  std::vector<uint8_t> inside;  // the automatic trimap's object, deeper than foreground_margin
-  std::vector<uint8_t> clear;   // its foreground label where the plate differs strongly
-  glm::dvec2 pos{0.0};          // the camera in ST pixels: x right, y down
-  std::vector<size_t> others;   // the views compared with this one
+  std::vector<glm::vec3> var;    // the image's noise variance per channel
+  std::vector<glm::vec3> slack;  // (half a pixel of gradient)² per channel
+  std::vector<uint8_t> inside;   // the automatic trimap's object, deeper than foreground_margin
+  std::vector<uint8_t> clear;    // its foreground label where the plate differs strongly
+  glm::dvec2 pos{0.0};           // the camera in ST pixels: x right, y down
+  std::vector<size_t> others;    // the views compared with this one
 };
 
 glm::vec3 bilinear(const Image& im, double x, double y) {
@@ -165,8 +165,8 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
   const size_t nv = images.size();
   if (nv != plates.size() || nv != size_t(layout.rows) * size_t(layout.cols)) {
     throw Error("array: " + std::to_string(nv) + " images and " + std::to_string(plates.size()) +
-                " plates for a " + std::to_string(layout.rows) + "x" +
-                std::to_string(layout.cols) + " array");
+                " plates for a " + std::to_string(layout.rows) + "x" + std::to_string(layout.cols) +
+                " array");
   }
   if (nv < 2) throw Error("array: one camera is not an array");
   if (options.window < 1 || options.window % 2 == 0 || options.max_views < 1)
@@ -205,12 +205,12 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
       for (int x = 0; x < w; ++x) {
         const size_t i = size_t(y) * size_t(w) + size_t(x);
         const glm::vec3 c(im.pixels[i]);
-        const glm::vec3 gx =
-            (glm::vec3(im.at(std::min(x + 1, w - 1), y)) - glm::vec3(im.at(std::max(x - 1, 0), y))) *
-            0.5f;
-        const glm::vec3 gy =
-            (glm::vec3(im.at(x, std::min(y + 1, h - 1))) - glm::vec3(im.at(x, std::max(y - 1, 0)))) *
-            0.5f;
+        const glm::vec3 gx = (glm::vec3(im.at(std::min(x + 1, w - 1), y)) -
+                              glm::vec3(im.at(std::max(x - 1, 0), y))) *
+                             0.5f;
+        const glm::vec3 gy = (glm::vec3(im.at(x, std::min(y + 1, h - 1))) -
+                              glm::vec3(im.at(x, std::max(y - 1, 0)))) *
+                             0.5f;
         for (int ch = 0; ch < 3; ++ch) {
           vw.var[i][ch] = float(vw.noise.variance(ch, c[ch]));
           vw.slack[i][ch] = 0.25f * (gx[ch] * gx[ch] + gy[ch] * gy[ch]);
@@ -304,10 +304,10 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
     for (double b : best)
       if (std::isfinite(b)) found.push_back(b);
     if (found.size() < kMinRangeSamples) {
-      throw Error("array: the object's depth cannot be estimated (" +
-                  std::to_string(found.size()) +
+      throw Error("array: the object's depth cannot be estimated (" + std::to_string(found.size()) +
                   " textured foreground pixels agree across the views; " +
-                  std::to_string(kMinRangeSamples) + " needed): give its range with --depth NEAR:FAR");
+                  std::to_string(kMinRangeSamples) +
+                  " needed): give its range with --depth NEAR:FAR");
     }
     const double margin = 2.0 * kCoarseStepPx / widest;
     m_lo = quantile(found, 0.05) - margin;
@@ -333,12 +333,17 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
     }
   }
   std::vector<uint8_t> decided(candidates.size(), uint8_t(ArrayLabel::None));
+  Progress progress("array: pixels swept", candidates.size(), options.quiet);
   parallel_for(
       0, candidates.size(),
       [&](size_t c) {
         thread_local std::vector<double> scratch;
         const auto [v, i] = candidates[c];
         const int x = int(i % size_t(w)), y = int(i / size_t(w));
+        struct Tick {
+          Progress& p;
+          ~Tick() { p.advance(); }
+        } tick{progress};
         const auto best_of = [&](const std::vector<double>& range, double* at) {
           double best = HUGE_VAL;
           for (double m : range) {
@@ -370,6 +375,7 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
         }
       },
       64);
+  progress.finish();
   for (size_t c = 0; c < candidates.size(); ++c)
     out.labels[candidates[c].first][candidates[c].second] = decided[c];
 
@@ -403,7 +409,7 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
         }
       }
       const double size = double(members.size()), votes = double(object + hole);
-      const ArrayLabel all = votes < kDecidedShare * size       ? ArrayLabel::None
+      const ArrayLabel all = votes < kDecidedShare * size           ? ArrayLabel::None
                              : double(object) >= kVoteShare * votes ? ArrayLabel::Object
                              : double(hole) >= kVoteShare * votes   ? ArrayLabel::Hole
                                                                     : ArrayLabel::None;

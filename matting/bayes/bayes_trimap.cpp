@@ -203,7 +203,7 @@ AutoTrimap automatic_trimap(const Image& image, const Image& plate, const NoiseM
     inside_clear[i] = inside[i] && double(to_match[i]) > options.hole_margin ? 1 : 0;
   }
   for (size_t i = 0; i < n; ++i) {
-    trimap.label[i] = hole[i]                             ? Trimap::kBackground
+    trimap.label[i] = hole[i]                               ? Trimap::kBackground
                       : inside_clear[i] || out.ambiguous[i] ? Trimap::kForeground
                       : near[i]                             ? Trimap::kUnknown
                                                             : Trimap::kBackground;

@@ -16,6 +16,7 @@
 
 #include "args.hpp"
 #include "lf/error.hpp"
+#include "matting_capture.hpp"
 #include "matting_synth.hpp"
 #include "parallel.hpp"
 #include "plot.hpp"
@@ -168,14 +169,19 @@ std::vector<BenchMethod> parse_methods(const std::string& text) {
 }
 
 constexpr const char* kBenchMatteUsage =
-    "usage: lfedit bench matte [--suite standard|hard] [--data DIR] [--scale S]\n"
+    "usage: lfedit bench matte [--suite standard|hard|array] [--data DIR] [--scale S]\n"
     "                          [--methods M,M,...] [--no-sweep] [--no-infoflow]\n"
     "                          [--trimap-dilate PX] [--seed N] [-o OUT_DIR] [-q]\n"
     "  --suite hard: the studio-like composites whose plates share the object's colours\n"
     "  (DIR default ../shared/data: its alphas and photographs; scale default 0.4): lfedit's\n"
     "  default matte, difference keying and infoFlow with the true trimap, per image SAD split\n"
     "  into foreground, background and mixed pixels, the composite's PSNR, time; -o writes\n"
-    "  bench_matte_hard.txt. The rest is the standard suite:\n"
+    "  bench_matte_hard.txt.\n"
+    "  --suite array: synthetic camera arrays (3x3 with DIR's photographs, 1x5 procedural) of a\n"
+    "  flat object with a real hole and a plate-coloured patch before a wall, each view\n"
+    "  matted alone and with the array's evidence (lfedit matte --array): SAD, PSNR, the\n"
+    "  hole's and the patch's alpha, time; views 240 px times S (default 1); -o writes\n"
+    "  bench_matte_array.txt. The rest is the standard suite:\n"
     "  matting methods on synthetic composites with a known answer: every GT*.png of DIR\n"
     "  (default ../shared/data/alphamatting_gt) as alpha, downscaled by S (default 0.5), times\n"
     "  a textured foreground over photographs from DIR/.. (every second plate made from the\n"
@@ -495,6 +501,134 @@ std::string bench_matte_hard(const std::vector<HardMatteRow>& rows) {
   return t.str();
 }
 
+std::vector<ArrayMatteRow> bench_matte_array_rows(const ArraySuiteOptions& options) {
+  struct Setup {
+    std::string name;
+    ArrayCaptureOptions capture;
+    bool photographs;
+  };
+  std::vector<Setup> setups;
+  {
+    Setup a{"3x3 photographs", {}, true};
+    a.capture.size = options.size;
+    setups.push_back(a);
+    Setup b{"1x5 procedural", {}, false};
+    b.capture.rows = 1;
+    b.capture.cols = 5;
+    b.capture.spacing = 0.07;
+    b.capture.object_depth = b.capture.st_depth = 1.5;
+    b.capture.st_half_width = 0.45;
+    b.capture.size = options.size * 5 / 6;
+    b.capture.noise = 0.02;
+    b.capture.seed = 5;
+    setups.push_back(b);
+  }
+  const Image flat(4, 4, Rgba(0.18f, 0.45f, 0.8f, 1.0f));
+  std::vector<ArrayMatteRow> rows;
+  Progress progress("bench matte array", setups.size(), options.quiet);
+  for (const Setup& setup : setups) {
+    const ArrayMattingCapture a = array_matting_capture(
+        setup.photographs ? options.data : fs::path("/nonexistent"), setup.capture);
+    const MattingCapture& cap = a.capture;
+    const size_t nv = cap.images.views.size();
+    std::vector<const Image*> images, plates;
+    for (size_t v = 0; v < nv; ++v) {
+      images.push_back(&cap.images.views[v]);
+      plates.push_back(&cap.plates.views[v]);
+    }
+    const BayesOptions bayes;
+    const ArrayEvidence evidence = array_evidence(images, plates, cap.images.info, bayes, {});
+    for (size_t v = 0; v < nv; ++v) {
+      const Image& truth = cap.truth.views[v];
+      const int w = truth.width, h = truth.height;
+      Image background(w, h);
+      for (Rgba& p : background.pixels) p = flat.pixels[0];
+      Image truth_over(w, h);
+      for (size_t i = 0; i < truth.pixels.size(); ++i) {
+        const Rgba& t = truth.pixels[i];
+        truth_over.pixels[i] =
+            Rgba(glm::vec3(t) + (1.0f - t.a) * glm::vec3(background.pixels[i]), 1.0f);
+      }
+      for (const char* method : {"single", "array"}) {
+        const bool with_array = std::string(method) == "array";
+        const auto t0 = std::chrono::steady_clock::now();
+        const Matte m = matte_bayes(*images[v], *plates[v], bayes, nullptr, nullptr,
+                                    with_array ? &evidence.labels[v] : nullptr);
+        ArrayMatteRow r;
+        r.capture = setup.name;
+        r.method = method;
+        r.view = int(v);
+        r.seconds = seconds_since(t0) + (with_array ? evidence.seconds / double(nv) : 0.0);
+        double fg = 0.0, bg = 0.0, mixed = 0.0, hole = 0.0, patch = 0.0;
+        size_t nh = 0, np = 0;
+        for (size_t i = 0; i < truth.pixels.size(); ++i) {
+          const float t = truth.pixels[i].a;
+          const double e = std::abs(double(m.alpha[i]) - double(t));
+          (t >= 1.0f ? fg : t <= 0.0f ? bg : mixed) += e;
+          if (a.hole[v][i]) hole += m.alpha[i], ++nh;
+          if (a.patch[v][i]) patch += m.alpha[i], ++np;
+        }
+        r.sad_foreground = fg * 1e-3;
+        r.sad_background = bg * 1e-3;
+        r.sad_mixed = mixed * 1e-3;
+        r.sad = r.sad_foreground + r.sad_background + r.sad_mixed;
+        r.hole_alpha = nh ? hole / double(nh) : kNaN;
+        r.patch_alpha = np ? patch / double(np) : kNaN;
+        r.psnr_db = psnr_srgb(composite_over(m, background), truth_over);
+        rows.push_back(r);
+      }
+    }
+    progress.advance();
+  }
+  progress.finish();
+  return rows;
+}
+
+std::string bench_matte_array(const std::vector<ArrayMatteRow>& rows) {
+  std::ostringstream t;
+  char line[256];
+  t << "array captures: a flat object 0.3 m before a wall, one real hole and one patch of the\n"
+       "wall's colours (as the centre camera sees it); every view matted alone (single) and with\n"
+       "the other views' evidence (array); SAD in thousands; PSNR over a flat new background;\n"
+       "hole/patch: mean alpha 2 px inside them (truth 0 and 1); seconds per view (array: its\n"
+       "share of the evidence included)\n";
+  std::snprintf(line, sizeof line, "%-16s %-7s %4s %7s %7s %7s %7s %8s %6s %6s %8s\n", "capture",
+                "method", "view", "SAD", "SAD fg", "SAD bg", "SAD mix", "PSNR dB", "hole", "patch",
+                "seconds");
+  t << line;
+  for (const ArrayMatteRow& r : rows) {
+    std::snprintf(line, sizeof line,
+                  "%-16s %-7s %4d %7.3f %7.3f %7.3f %7.3f %8.2f %6.3f %6.3f %8.3f\n",
+                  r.capture.c_str(), r.method.c_str(), r.view, r.sad, r.sad_foreground,
+                  r.sad_background, r.sad_mixed, r.psnr_db, r.hole_alpha, r.patch_alpha, r.seconds);
+    t << line;
+  }
+  t << "\nper capture and method: median SAD and PSNR, worst hole (max) and patch (min) alpha\n";
+  std::vector<std::pair<std::string, std::string>> groups;
+  for (const ArrayMatteRow& r : rows)
+    if (std::find(groups.begin(), groups.end(), std::pair{r.capture, r.method}) == groups.end())
+      groups.push_back({r.capture, r.method});
+  for (const auto& [capture, method] : groups) {
+    std::vector<double> sad, psnr, secs;
+    double worst_hole = 0.0, worst_patch = 1.0;
+    for (const ArrayMatteRow& r : rows) {
+      if (r.capture != capture || r.method != method) continue;
+      sad.push_back(r.sad);
+      psnr.push_back(r.psnr_db);
+      secs.push_back(r.seconds);
+      worst_hole = std::max(worst_hole, r.hole_alpha);
+      worst_patch = std::min(worst_patch, r.patch_alpha);
+    }
+    std::snprintf(line, sizeof line,
+                  "%-16s %-7s SAD %7.3f  PSNR %6.2f dB  hole <= %5.3f  patch >= %5.3f  %6.3f s\n",
+                  capture.c_str(), method.c_str(), median(sad), median(psnr), worst_hole,
+                  worst_patch, median(secs));
+    t << line;
+  }
+  t << "targets (array): hole <= 0.05 and patch >= 0.95 in every view\n";
+  return t.str();
+}
+
 std::string bench_matte(const BenchMatteOptions& options) {
   const std::vector<BenchMatteRow> rows = bench_matte_rows(options);
 
@@ -622,8 +756,8 @@ int run_bench_matte(const std::vector<std::string>& argv) {
       {"--no-sweep", "--no-infoflow"});
   if (!args.positional().empty()) throw Error("unexpected argument '" + args.positional()[0] + "'");
   const std::string suite = args.value("--suite").value_or("standard");
-  if (suite != "standard" && suite != "hard")
-    throw Error("--suite: expected standard or hard, got '" + suite + "'");
+  if (suite != "standard" && suite != "hard" && suite != "array")
+    throw Error("--suite: expected standard, hard or array, got '" + suite + "'");
   // --scale, in (0, 1], or `fallback`.
   const auto scale_or = [&](double fallback) {
     const std::optional<std::string> v = args.value("--scale");
@@ -633,6 +767,21 @@ int run_bench_matte(const std::vector<std::string>& argv) {
       throw Error("--scale: expected a number in (0, 1], got " + *v);
     return scale;
   };
+  if (suite == "array") {
+    ArraySuiteOptions a;
+    a.data = args.value("--data").value_or("../shared/data");
+    a.quiet = args.flag("--quiet");
+    if (args.value("--scale")) a.size = std::max(32, int(std::lround(240 * scale_or(1.0))));
+    const std::string table = bench_matte_array(bench_matte_array_rows(a));
+    std::cout << table;
+    const std::optional<std::string> out =
+        args.value("-o") ? args.value("-o") : args.value("--out");
+    if (out) {
+      fs::create_directories(*out);
+      write_file_atomic(fs::path(*out) / "bench_matte_array.txt", table);
+    }
+    return 0;
+  }
   if (suite == "hard") {
     HardMatteOptions h;
     h.data = args.value("--data").value_or("../shared/data");

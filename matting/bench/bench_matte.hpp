@@ -76,6 +76,29 @@ std::vector<HardMatteRow> bench_matte_hard_rows(const HardMatteOptions& options)
 // The table: per image and method, then the medians and the issue's targets, met or not.
 std::string bench_matte_hard(const std::vector<HardMatteRow>& rows);
 
+// --- the array suite (issue 23): `lfedit bench matte --suite array` --------------------------
+
+// One view of an array capture (matting_capture.hpp: a flat object with a real hole and a
+// plate-coloured patch before a wall), matted alone ("single": matte_bayes, defaults) or with
+// the array's evidence ("array").
+struct ArrayMatteRow {
+  std::string capture;  // "3x3 photographs", "1x5 procedural"
+  std::string method;   // "single", "array"
+  int view = 0;
+  double sad = 0.0, sad_foreground = 0.0, sad_background = 0.0, sad_mixed = 0.0;
+  double psnr_db = 0.0;      // over the flat new background (linear 0.18, 0.45, 0.8)
+  double hole_alpha = 0.0;   // mean α 2 px inside the hole (truth 0)
+  double patch_alpha = 0.0;  // mean α 2 px inside the patch (truth 1)
+  double seconds = 0.0;      // array: its share of the evidence's time included
+};
+struct ArraySuiteOptions {
+  std::filesystem::path data;  // the photographs (../shared/data); procedural without
+  int size = 240;              // view side
+  bool quiet = false;
+};
+std::vector<ArrayMatteRow> bench_matte_array_rows(const ArraySuiteOptions& options);
+std::string bench_matte_array(const std::vector<ArrayMatteRow>& rows);
+
 // One matte of one image.
 struct BenchMatteRow {
   BenchMethod method = BenchMethod::Difference;

@@ -6,14 +6,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "files.hpp"
 #include "lf/error.hpp"
+#include "lf/readers.hpp"
 #include "parallel.hpp"
 
 namespace lf {
@@ -145,7 +149,77 @@ void check_size(const Image& image, const Pair& p, const fs::path& file) {
   }
 }
 
-matting::Matte matte_one(const MatteJob& job, const Pair& p, matting::MatteStats* stats) {
+// The images and plates of an array, all in memory (the evidence compares every view with
+// others), and each image's view.
+struct ArrayInputs {
+  LightFieldInfo layout;
+  std::vector<size_t> pair_of_view;  // row-major views -> pairs
+  std::vector<size_t> view_of_pair;
+  std::vector<Image> images, plates;  // by pair
+  matting::ArrayEvidence evidence;    // by view
+};
+
+// Matches the manifest's views to the images by file name without extension: every view needs
+// an image and every image must be a view. Errors name the manifest, the view and the file.
+void match_array_views(const fs::path& manifest, const std::vector<Pair>& pairs, ArrayInputs& in) {
+  {
+    std::error_code ec;
+    if (!fs::is_regular_file(manifest, ec))
+      throw Error(manifest.string() + ": --array: no such file");
+    std::ifstream file(manifest, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(file)),
+                           std::istreambuf_iterator<char>());
+    const json root = json::parse(text, nullptr, false);
+    if (root.is_object() && root.contains("format") && root["format"] == "lfedit-rig") {
+      throw Error(manifest.string() +
+                  ": --array: a rig (lfedit-rig) of unrectified cameras; the array mode takes "
+                  "rectified views and their grid manifest (lfedit-grid) only");
+    }
+  }
+  const ImageHeader& first = pairs[0].header;
+  for (const Pair& p : pairs) {
+    if (p.header.width != first.width || p.header.height != first.height) {
+      throw Error(p.image.string() + " is " + size_text(p.header) + " but " +
+                  pairs[0].image.string() + " is " + size_text(first) +
+                  ": the views of an array (--array) must all be one size");
+    }
+  }
+  const GridLayout grid = read_grid_layout(manifest, first.width, first.height);
+  in.layout = grid.info;
+  std::map<std::string, size_t> by_name;
+  for (size_t i = 0; i < pairs.size(); ++i) by_name[pairs[i].name] = i;
+  in.view_of_pair.assign(pairs.size(), SIZE_MAX);
+  for (size_t v = 0; v < grid.files.size(); ++v) {
+    const std::string stem = grid.files[v].stem().string();
+    const auto it = by_name.find(stem);
+    const int cols = in.layout.cols;
+    if (it == by_name.end()) {
+      throw Error(manifest.string() + ": view (row " + std::to_string(int(v) / cols) + ", col " +
+                  std::to_string(int(v) % cols) + ") is '" + grid.files[v].filename().string() +
+                  "' but there is no image named '" + stem + ".*' among the images (" +
+                  pairs[0].image.parent_path().string() + ")");
+    }
+    if (in.view_of_pair[it->second] != SIZE_MAX) {
+      throw Error(manifest.string() + ": two views are named '" + stem + "'");
+    }
+    in.view_of_pair[it->second] = v;
+    in.pair_of_view.push_back(it->second);
+  }
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    if (in.view_of_pair[i] == SIZE_MAX) {
+      throw Error(pairs[i].image.string() + ": not a view of the array " + manifest.string() +
+                  " (its views are named like '" + grid.files[0].filename().string() + "')");
+    }
+  }
+}
+
+matting::Matte matte_one(const MatteJob& job, const Pair& p, matting::MatteStats* stats,
+                         const ArrayInputs* array = nullptr, size_t index = 0) {
+  if (array) {
+    const size_t view = array->view_of_pair[index];
+    return matting::matte_bayes(array->images[index], array->plates[index], job.bayes, nullptr,
+                                stats, &array->evidence.labels[view]);
+  }
   const Image image = read_photo(p.image);
   const Image plate = read_photo(p.plate);
   check_size(image, p, p.image);
@@ -184,6 +258,7 @@ json parameters_json(const MatteJob& job) {
     j["ill_conditioned_sigmas"] = o.ill_conditioned_sigmas;
     j["propagation_weight"] = o.propagation_weight;
     j["trimap"] = job.trimap_dir ? "given" : "automatic";
+    if (job.array) j["array"] = job.array->string();
   } else if (job.method == MatteMethod::Difference) {
     if (job.difference.noise) j["noise"] = *job.difference.noise;
     j["low_sigmas"] = job.difference.low_sigmas;
@@ -204,6 +279,12 @@ std::string report_json(const MatteJob& job, const MatteJobReport& report) {
   j["alpha"] = "straight";
   j["color_space"] = "srgb";
   j["seconds"] = finite_or_zero(report.seconds);
+  if (report.array) {
+    j["array"] = {{"near_m", finite_or_zero(report.array_near)},
+                  {"far_m", finite_or_zero(report.array_far)},
+                  {"depth_estimated", report.array_estimated},
+                  {"seconds", finite_or_zero(report.array_seconds)}};
+  }
   json list = json::array();
   for (const MatteJobImage& m : report.images) {
     const matting::MatteStats& s = m.stats;
@@ -220,6 +301,11 @@ std::string report_json(const MatteJob& job, const MatteJobReport& report) {
                        finite_or_zero(s.noise.gain.b)};
     e["noise_measured"] = s.noise.measured;
     e["seconds"] = finite_or_zero(s.seconds);
+    if (report.array) {
+      e["array_candidates"] = m.array.candidates;
+      e["array_object"] = m.array.object;
+      e["array_hole"] = m.array.hole;
+    }
     list.push_back(e);
   }
   j["images"] = list;
@@ -234,6 +320,10 @@ MatteJobReport run_matte_job(const MatteJob& job) {
     throw Error("--bits: expected 8 or 16, got " + std::to_string(job.bits));
   if (job.trimap_dir && job.method != MatteMethod::Bayes)
     throw Error("--trimap: only for --method bayes");
+  if (job.array && job.method != MatteMethod::Bayes)
+    throw Error("--array: only for --method bayes");
+  if (job.array && job.trimap_dir)
+    throw Error("--array: not with --trimap (a given trimap decides every pixel itself)");
   int max_bits = 8;
   const std::vector<Pair> pairs = pair_inputs(job, &max_bits);
 
@@ -248,6 +338,9 @@ MatteJobReport run_matte_job(const MatteJob& job) {
   }
   if (job.trimap_dir && same_folder(*job.trimap_dir, out))
     throw Error(out.string() + ": the output folder is the trimap folder");
+
+  ArrayInputs array;
+  if (job.array) match_array_views(*job.array, pairs, array);
 
   MatteJobReport report;
   report.bits = job.bits != 0 ? job.bits : (max_bits > 8 ? 16 : 8);
@@ -283,6 +376,43 @@ MatteJobReport run_matte_job(const MatteJob& job) {
   };
 
   try {
+    if (job.array) {
+      // Every view in memory, then the evidence of all of them together.
+      array.images.resize(pairs.size());
+      array.plates.resize(pairs.size());
+      parallel_for(0, pairs.size(), [&](size_t i) {
+        try {
+          array.images[i] = read_photo(pairs[i].image);
+          check_size(array.images[i], pairs[i], pairs[i].image);
+          array.plates[i] = read_photo(pairs[i].plate);
+          check_size(array.plates[i], pairs[i], pairs[i].plate);
+        } catch (const Error& e) {
+          const std::string what = e.what();
+          if (what.find(pairs[i].image.string()) != std::string::npos ||
+              what.find(pairs[i].plate.string()) != std::string::npos)
+            throw;
+          throw Error(pairs[i].image.string() + ": " + what);
+        }
+      });
+      std::vector<const Image*> images, plates;
+      for (size_t p : array.pair_of_view) {
+        images.push_back(&array.images[p]);
+        plates.push_back(&array.plates[p]);
+      }
+      try {
+        array.evidence =
+            matting::array_evidence(images, plates, array.layout, job.bayes, job.array_options);
+      } catch (const Error& e) {
+        throw Error(job.array->string() + ": " + e.what());
+      }
+      report.array = true;
+      report.array_near = array.evidence.near;
+      report.array_far = array.evidence.far;
+      report.array_estimated = array.evidence.estimated;
+      report.array_seconds = array.evidence.seconds;
+      for (size_t i = 0; i < pairs.size(); ++i)
+        report.images[i].array = array.evidence.counts[array.view_of_pair[i]];
+    }
     Progress progress("mattes", pairs.size(), job.quiet);
     WriteOptions write;
     write.png_bits = report.bits;
@@ -294,7 +424,7 @@ MatteJobReport run_matte_job(const MatteJob& job) {
       r.height = p.header.height;
       const auto t0 = Clock::now();
       try {
-        const matting::Matte matte = matte_one(job, p, &r.stats);
+        const matting::Matte matte = matte_one(job, p, &r.stats, job.array ? &array : nullptr, i);
         write_image(staging / r.name, matting::matte_to_image(matte), write);
       } catch (const Error& e) {
         // Name the image whatever the inner message named.
@@ -349,6 +479,22 @@ std::string matte_report_table(const MatteJobReport& report) {
                 "from the neighbourhood where foreground and plate agree; noise: sigma, linear)\n",
                 report.images.size(), report.bits, report.seconds);
   s << line;
+  if (report.array) {
+    size_t candidates = 0, object = 0, hole = 0;
+    for (const MatteJobImage& m : report.images) {
+      candidates += m.array.candidates;
+      object += m.array.object;
+      hole += m.array.hole;
+    }
+    std::snprintf(line, sizeof line,
+                  "array: depth %.3f to %.3f m (%s), %.2f s; of %zu pixels matching their plate "
+                  "inside the object, %zu object of the plate's colour, %zu holes, %zu left to "
+                  "each image\n",
+                  report.array_near, report.array_far,
+                  report.array_estimated ? "estimated" : "given", report.array_seconds, candidates,
+                  object, hole, candidates - object - hole);
+    s << line;
+  }
   return s.str();
 }
 
@@ -358,7 +504,8 @@ constexpr const char* kMatteUsage =
     "usage: lfedit matte IMAGES_DIR --plates PLATES_DIR -o MATTES_DIR\n"
     "                    [--method bayes|triangulation|difference] [--trimap DIR]\n"
     "                    [--noise SIGMA] [--window N] [--clusters N] [--iterations N]\n"
-    "                    [--propagation W] [--bits 8|16] [--force] [--quiet]\n"
+    "                    [--propagation W] [--array MANIFEST [--depth NEAR:FAR]]\n"
+    "                    [--bits 8|16] [--force] [--quiet]\n"
     "       lfedit matte IMAGES1,IMAGES2 --plates PLATES1,PLATES2 -o MATTES_DIR\n"
     "  pulls a matte from each camera image against its clean plate (the same camera\n"
     "  without the object). Images, plates and trimaps are paired by file name without\n"
@@ -382,6 +529,15 @@ constexpr const char* kMatteUsage =
     "  --propagation W bayes: after the per-pixel solves, the unknown pixels together under\n"
     "                the matting Laplacian, the per-pixel alpha a data term of weight up to W\n"
     "                (10 is what bench matte --suite hard measures; default 0: off)\n"
+    "  --array MANIFEST bayes: the images are the views of a rectified camera array, each with\n"
+    "                its own plate; MANIFEST is its grid manifest (lfedit ingest grid's format,\n"
+    "                views matched to images by file name without extension; the files it\n"
+    "                names need not exist yet, e.g. the mattes about to be written). Where one\n"
+    "                image matches its plate inside the object, the other views decide: object\n"
+    "                of the plate's colour (it moves with the object) or a real hole (it shows\n"
+    "                the plate, moving with the plate). All views are held in memory\n"
+    "  --depth NEAR:FAR with --array: the object's depth range in metres from the cameras\n"
+    "                (default: estimated from its clearly foreground, textured pixels)\n"
     "  --bits        PNG depth (default: 16 when an input has more than 8 bits, else 8)\n"
     "  --force       replace a MATTES_DIR that holds files (an earlier matte's, perhaps\n"
     "                touched up by hand: refused without it)\n";
@@ -405,10 +561,11 @@ std::vector<fs::path> folder_list(const std::string& text, const std::string& wh
 int run_matte(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"-o", "--output", "--plates", "--method", "--trimap", "--noise", "--window",
-                   "--clusters", "--iterations", "--propagation", "--bits"},
+                   "--clusters", "--iterations", "--propagation", "--array", "--depth", "--bits"},
                   {"--force"});
   MatteJob job;
   job.quiet = args.flag("--quiet");
+  job.array_options.quiet = job.quiet;
   job.image_dirs =
       folder_list(args.need(0, "the images folder (lfedit matte IMAGES_DIR ...)"), "IMAGES_DIR");
   if (args.positional().size() > 1)
@@ -472,6 +629,22 @@ int run_matte(const std::vector<std::string>& argv) {
     job.bayes.propagation_weight = parse_number(*v, "--propagation");
     if (!(job.bayes.propagation_weight >= 0.0) || job.bayes.propagation_weight > 1e6)
       throw Error("--propagation: expected a weight from 0 to 1e6, got " + *v);
+  }
+  if (auto v = args.value("--array")) {
+    bayes_only("--array");
+    job.array = fs::path(*v);
+  }
+  if (auto v = args.value("--depth")) {
+    if (!job.array) throw Error("--depth: only with --array");
+    const size_t colon = v->find(':');
+    if (colon == std::string::npos)
+      throw Error("--depth: expected NEAR:FAR in metres (e.g. 0.6:1.2), got '" + *v + "'");
+    const double near = parse_number(v->substr(0, colon), "--depth NEAR");
+    const double far = parse_number(v->substr(colon + 1), "--depth FAR");
+    if (!(near > 0.0) || !(far > near) || !std::isfinite(far))
+      throw Error("--depth: expected 0 < NEAR < FAR (metres), got '" + *v + "'");
+    job.array_options.near = near;
+    job.array_options.far = far;
   }
   if (auto v = args.value("--bits")) {
     job.bits = parse_positive_int(*v, "--bits");

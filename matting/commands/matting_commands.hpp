@@ -24,6 +24,11 @@ struct MatteJob {
   MatteMethod method = MatteMethod::Bayes;
   std::optional<std::filesystem::path> trimap_dir;  // bayes only
   matting::BayesOptions bayes;
+  // bayes: the images are the views of a rectified camera array described by this grid
+  // manifest (lfedit-grid; views matched to images by file name without extension), each with
+  // its own plate: the other views' evidence decides what one image cannot (array_evidence).
+  std::optional<std::filesystem::path> array;
+  matting::ArrayOptions array_options;
   matting::DifferenceOptions difference;
   int bits = 0;  // PNG sample depth, 8 or 16; 0: 16 when an input is deeper than 8 bits
   bool quiet = false;
@@ -37,10 +42,16 @@ struct MatteJobImage {
   int width = 0;
   int height = 0;
   matting::MatteStats stats;
+  matting::ArrayViewCounts array;  // with --array
 };
 
 struct MatteJobReport {
   std::vector<MatteJobImage> images;
+  // With --array: the depth range swept and whether it was estimated, and the evidence's time.
+  bool array = false;
+  double array_near = 0.0, array_far = 0.0;
+  bool array_estimated = false;
+  double array_seconds = 0.0;
   int bits = 8;
   double seconds = 0.0;
 };

@@ -37,8 +37,9 @@ ArrayMattingCapture array_matting_capture(const std::filesystem::path& data,
   if (o.rows < 1 || o.cols < 1 || o.rows * o.cols < 2 || o.size < 32 || !(o.spacing > 0.0) ||
       !(o.object_depth > 0.0) || !(o.wall_gap > 0.0) || !(o.st_depth > 0.0) ||
       !(o.st_half_width > 0.0) || !(o.noise >= 0.0) || o.noise > 0.5) {
-    throw Error("array_matting_capture: bad options (at least 2 cameras, 32 px views, positive "
-                "distances, noise in [0, 0.5])");
+    throw Error(
+        "array_matting_capture: bad options (at least 2 cameras, 32 px views, positive "
+        "distances, noise in [0, 0.5])");
   }
   const int n = o.size;
   const double zo = o.object_depth, zw = o.object_depth + o.wall_gap, d = o.st_depth;
@@ -49,8 +50,8 @@ ArrayMattingCapture array_matting_capture(const std::filesystem::path& data,
   const int nw = int(std::lround(1.35 * n));
 
   const std::vector<Image> photos = hard_set_pictures(data);
-  Image object_picture = photos.empty() ? procedural_picture(n, n, 9101u)
-                                        : fit_picture(photos[0], n, n, "object");
+  Image object_picture =
+      photos.empty() ? procedural_picture(n, n, 9101u) : fit_picture(photos[0], n, n, "object");
   Image wall_picture = photos.size() < 2 ? procedural_picture(nw, nw, 9102u)
                                          : fit_picture(photos[1], nw, nw, "wall");
   const auto flatten = [](Image& picture) {
@@ -110,8 +111,7 @@ ArrayMattingCapture array_matting_capture(const std::filesystem::path& data,
         // The patch: the wall as the centre camera (at the origin) sees it behind the point.
         const glm::dvec3 behind = wall_at(on_object.x * zw / zo, on_object.y * zw / zo);
         const double in_patch = 1.0 - smooth(-0.75, 0.75, patch);
-        const glm::dvec3 f =
-            glm::mix(bilinear(object_picture, px, py), behind, in_patch);
+        const glm::dvec3 f = glm::mix(bilinear(object_picture, px, py), behind, in_patch);
         const size_t k = size_t(y) * size_t(n) + size_t(x);
         truth.pixels[k] = Rgba(glm::vec3(f * alpha), float(alpha));
         image.pixels[k] = Rgba(glm::vec3(f * alpha + wall * (1.0 - alpha)), 1.0f);

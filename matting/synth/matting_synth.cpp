@@ -83,7 +83,6 @@ Image fit_picture(const Image& picture, int w, int h, const char* what) {
   return out;
 }
 
-
 // A colourful, textured picture: per channel three plane waves of random direction, period
 // (8 % to 40 % of the picture's larger side) and phase, plus a slow hue rotation, mapped into
 // [0.04, 0.96] linear. Depends only on the seed and on positions relative to the size.

@@ -30,7 +30,8 @@ double mean_over(const Matte& matte, const std::vector<uint8_t>& mask) {
 
 double sad(const Matte& matte, const Image& truth) {
   double s = 0.0;
-  for (size_t i = 0; i < truth.pixels.size(); ++i) s += std::abs(matte.alpha[i] - truth.pixels[i].a);
+  for (size_t i = 0; i < truth.pixels.size(); ++i)
+    s += std::abs(matte.alpha[i] - truth.pixels[i].a);
   return s / 1000.0;
 }
 
@@ -60,11 +61,12 @@ void print_view(const ArrayMattingCapture& a, const Matte& single, const Matte& 
     hn += a.hole[v][i];
     pn += a.patch[v][i];
   }
-  std::printf("view %zu: hole %zu px (object %zu, hole %zu), patch %zu px (object %zu, hole %zu) | "
-              "single hole %.3f patch %.3f sad %.3f | array hole %.3f patch %.3f sad %.3f\n",
-              v, hn, ho, hh, pn, po, ph, mean_over(single, a.hole[v]), mean_over(single, a.patch[v]),
-              sad(single, a.capture.truth.views[v]), mean_over(array, a.hole[v]),
-              mean_over(array, a.patch[v]), sad(array, a.capture.truth.views[v]));
+  std::printf(
+      "view %zu: hole %zu px (object %zu, hole %zu), patch %zu px (object %zu, hole %zu) | "
+      "single hole %.3f patch %.3f sad %.3f | array hole %.3f patch %.3f sad %.3f\n",
+      v, hn, ho, hh, pn, po, ph, mean_over(single, a.hole[v]), mean_over(single, a.patch[v]),
+      sad(single, a.capture.truth.views[v]), mean_over(array, a.hole[v]),
+      mean_over(array, a.patch[v]), sad(array, a.capture.truth.views[v]));
 }
 
 Mattes matte_capture(const ArrayMattingCapture& a, const ArrayOptions& options = {}) {
@@ -79,8 +81,8 @@ Mattes matte_capture(const ArrayMattingCapture& a, const ArrayOptions& options =
   m.evidence = array_evidence(images, plates, c.images.info, bayes, options);
   for (size_t v = 0; v < images.size(); ++v) {
     m.single.push_back(matte_bayes(*images[v], *plates[v], bayes));
-    m.array.push_back(matte_bayes(*images[v], *plates[v], bayes, nullptr, nullptr,
-                                  &m.evidence.labels[v]));
+    m.array.push_back(
+        matte_bayes(*images[v], *plates[v], bayes, nullptr, nullptr, &m.evidence.labels[v]));
   }
   return m;
 }

@@ -239,6 +239,77 @@ TEST(MatteCli, AUserTrimapIsHonoured) {
   EXPECT_EQ(m.at(20, 30).a, 0.0f);
 }
 
+// --array: the synthetic array with a real hole and a plate-coloured patch, through the
+// command line; the mattes are views for ingest grid through the same manifest.
+TEST(MatteCli, AnArrayTellsTheHoleFromThePatch) {
+  const fs::path dir = scratch_dir();
+  matting::ArrayCaptureOptions o;
+  o.size = 120;
+  const matting::ArrayMattingCapture a =
+      matting::array_matting_capture(std::string(LF_SOURCE_DIR) + "/../shared/data", o);
+  matting::write_matting_capture(a.capture, dir);
+  const std::string base =
+      "matte " + q(dir / "images") + " --plates " + q(dir / "plates") + " -o " + q(dir / "mattes");
+  auto r = run_lfedit(base + " --array " + q(dir / "capture.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("array: depth"), std::string::npos) << r.output;
+  for (int v = 0; v < 9; ++v) {
+    const Image m = read_image(dir / "mattes" / matting::matting_view_file(v / 3, v % 3));
+    double hole = 0.0, patch = 0.0;
+    size_t nh = 0, np = 0;
+    for (size_t p = 0; p < m.pixels.size(); ++p) {
+      if (a.hole[size_t(v)][p]) hole += m.pixels[p].a, ++nh;
+      if (a.patch[size_t(v)][p]) patch += m.pixels[p].a, ++np;
+    }
+    ASSERT_GT(nh, 0u);
+    ASSERT_GT(np, 0u);
+    EXPECT_LE(hole / double(nh), 0.05) << "view " << v;
+    EXPECT_GE(patch / double(np), 0.95) << "view " << v;
+  }
+  std::ifstream in(dir / "mattes/matte.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["array"]["depth_estimated"].get<bool>());
+  EXPECT_LT(j["array"]["near_m"].get<double>(), 0.8);
+  EXPECT_GT(j["array"]["far_m"].get<double>(), 0.8);
+  EXPECT_GT(j["images"][4]["array_object"].get<int>(), 0);
+  EXPECT_EQ(j["parameters"]["array"], (dir / "capture.json").string());
+  r = run_lfedit("ingest grid " + q(dir / "capture.json") + " -o " + q(dir / "object.lf"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+
+  // A given range; then the refusals, each naming what is wrong and writing nothing.
+  r = run_lfedit(base + " --force --quiet --array " + q(dir / "capture.json") + " --depth 0.7:0.9");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream again(dir / "mattes/matte.json");
+  const auto k = nlohmann::json::parse(again);
+  EXPECT_FALSE(k["array"]["depth_estimated"].get<bool>());
+  EXPECT_NEAR(k["array"]["near_m"].get<double>(), 0.7, 1e-9);
+  const std::string out =
+      "matte " + q(dir / "images") + " --plates " + q(dir / "plates") + " -o " + q(dir / "bad");
+  const auto refused = [&](const std::string& args, const std::string& named) {
+    const auto res = run_lfedit(out + " " + args);
+    EXPECT_NE(res.exit_code, 0) << args;
+    EXPECT_NE(res.output.find(named), std::string::npos) << args << "\n" << res.output;
+    EXPECT_FALSE(fs::exists(dir / "bad")) << args;
+  };
+  refused("--depth 0.7:0.9", "only with --array");
+  refused("--array " + q(dir / "capture.json") + " --depth 0.9:0.7", "--depth");
+  refused("--array " + q(dir / "capture.json") + " --depth near", "--depth");
+  refused("--array " + q(dir / "capture.json") + " --method difference", "--array");
+  refused("--array " + q(dir / "nothing.json"), "nothing.json");
+  std::ofstream(dir / "rig.json") << R"({"format": "lfedit-rig", "grid": {"rows": 3, "cols": 3}})";
+  refused("--array " + q(dir / "rig.json"), "rig");
+  std::ofstream(dir / "other.json") << R"({"images": "x/cam_{row}_{col}.png", "grid": )"
+                                    << R"({"rows": 3, "cols": 3}, "spacing": 0.05, )"
+                                    << R"("st": {"depth": 1.0, "half_width": 0.3}})";
+  refused("--array " + q(dir / "other.json"), "cam_0_0");
+  std::ofstream(dir / "broken.json") << R"({"images": "x/view_{row:02}_{col:02}.png", "grid": )"
+                                     << R"({"rows": 3, "cols": "three"}})";
+  refused("--array " + q(dir / "broken.json"), "grid.cols");
+  fs::remove(dir / "images/view_01_02.png");
+  fs::remove(dir / "plates/view_01_02.png");
+  refused("--array " + q(dir / "capture.json"), "row 1, col 2");
+}
+
 // Bad input: every case exits non-zero, names what is wrong and writes nothing.
 class MatteCliBadInput : public ::testing::Test {
  protected:

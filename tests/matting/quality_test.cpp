@@ -301,5 +301,22 @@ TEST(MattingQuality, BenchMatteHardSuiteCommand) {
   EXPECT_NE(bad.output.find("--suite"), std::string::npos) << bad.output;
 }
 
+// The array suite through the command: the table, and the array's medians against the single
+// views' (the figures themselves are asserted in tests/matting/array_test.cpp).
+TEST(MattingQuality, BenchMatteArraySuiteCommand) {
+  const fs::path out = test::scratch_dir() / "array";
+  const test::CommandResult r =
+      test::run_lfedit("bench matte -q --suite array --scale 0.5 --data '" +
+                       test::shared_data().string() + "' -o '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1x5 procedural   array"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("targets (array)"), std::string::npos) << r.output;
+  const std::vector<ArrayMatteRow> rows = bench_matte_array_rows({test::shared_data(), 120, true});
+  double single = 0.0, array = 0.0;
+  for (const ArrayMatteRow& row : rows) (row.method == "array" ? array : single) += row.sad;
+  EXPECT_LT(array, 0.6 * single);
+  EXPECT_TRUE(fs::exists(out / "bench_matte_array.txt"));
+}
+
 }  // namespace
 }  // namespace lf::matting
