@@ -2,10 +2,12 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "lf/camera.hpp"
 #include "lf/lightfield.hpp"
 
 namespace lf {
@@ -257,5 +259,31 @@ struct RigReport {
 LightFieldInfo ingest_rig(const std::filesystem::path& rig_json,
                           const std::filesystem::path& images_dir, const std::filesystem::path& out,
                           const IngestOptions& options = {}, RigReport* report = nullptr);
+
+// A rig's rectification in memory, image by image (`lfedit matte --array RIG.json`): RIG.json
+// read and checked as ingest_rig does (the same errors; the images' headers are read for their
+// sizes), views row-major as in the light field ingest_rig makes.
+class RigRectifier {
+ public:
+  RigRectifier(const std::filesystem::path& rig_json, const std::filesystem::path& images_dir);
+  ~RigRectifier();
+  RigRectifier(const RigRectifier&) = delete;
+  RigRectifier& operator=(const RigRectifier&) = delete;
+
+  const LightFieldInfo& info() const;  // grid, camera positions, the common ST rectangle, size
+  const RigReport& report() const;
+  const std::filesystem::path& image(int view) const;  // the image file of view `view`
+  // `raw` (the camera's image, premultiplied linear, the size its file has) as view `view`: the
+  // same warp as ingest_rig's. lf::Error for another size.
+  Image rectify(int view, const Image& raw) const;
+  // Where the raw image point `raw` (pixel corner convention: centres at +0.5) lands in the
+  // view (texels, the same convention), or nothing outside the view or where the lens model has
+  // no inverse.
+  std::optional<Vec2> to_view(int view, const Vec2& raw) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace lf

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -385,9 +386,22 @@ std::string RigReport::summary() const {
   return s.str();
 }
 
-LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, const fs::path& out,
-                          const IngestOptions& options, RigReport* report) {
-  detail::refuse_existing_output(out, options.force);
+namespace {
+
+// Everything a rig's views are made from, before any image is read.
+struct RigSetup {
+  std::vector<RigCamera> cameras;
+  std::vector<int> slot;  // camera index of each grid place (row-major view)
+  RigReport report;
+  LightFieldInfo info;  // the light field's geometry: grid, positions, the common rectangle
+  ReadOptions read;
+  bool opaque = true;
+  int filter = cv::INTER_LANCZOS4;
+};
+
+RigSetup prepare_rig(const fs::path& rig_json, const fs::path& images_dir,
+                     const IngestOptions& options) {
+  RigSetup setup;
   const JsonFields f(rig_json);
   const json root = f.parse();
   if (f.has(root, "format") && f.string(root["format"], "format") != "lfedit-rig")
@@ -412,7 +426,7 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
     f.fail("view_size", std::to_string(full_w) + "x" + std::to_string(full_h) + " is " +
                             std::to_string(int64_t(full_w) * full_h) +
                             " texels a view, more than the 268435456 (2^28) lfedit rectifies");
-  int filter = cv::INTER_LANCZOS4;
+  int& filter = setup.filter;
   if (f.has(root, "filter")) {
     const std::string name = f.string(root["filter"], "filter");
     if (name == "cubic") {
@@ -428,8 +442,9 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
                           std::to_string(rows) + "x" + std::to_string(cols) + "), got " +
                           std::to_string(cams.size()));
   }
-  std::vector<int> slot(cams.size(), -1);  // camera index of each grid place
-  std::vector<RigCamera> cameras;
+  std::vector<int>& slot = setup.slot;
+  slot.assign(cams.size(), -1);
+  std::vector<RigCamera>& cameras = setup.cameras;
   for (size_t i = 0; i < cams.size(); ++i) {
     RigCamera cam;
     cam.field = "cameras[" + std::to_string(i) + "]";
@@ -496,7 +511,7 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
   std::vector<Coverage> covers;
   for (const RigCamera& cam : cameras)
     covers.push_back(coverage_of(f, cam, full_w, full_h, &common));
-  RigReport rep;
+  RigReport& rep = setup.report;
   rep.full_width = full_w;
   rep.full_height = full_h;
   if (!largest_rectangle(common, full_w, full_h, &rep.x0, &rep.y0, &rep.x1, &rep.y1)) {
@@ -535,14 +550,15 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
   detail::GridPositions xy(cameras.size());
   for (size_t i = 0; i < slot.size(); ++i) xy[i] = cameras[size_t(slot[i])].position;
   const int width = rep.x1 - rep.x0, height = rep.y1 - rep.y0;
-  LightFieldInfo info = detail::grid_geometry(rows, cols, xy, 0.0, st, width, height,
-                                              rig_json.string() + ": cameras[].position");
+  LightFieldInfo& info = setup.info;
+  info = detail::grid_geometry(rows, cols, xy, 0.0, st, width, height,
+                               rig_json.string() + ": cameras[].position");
   const Rect full = info.st;
   info.st = Rect{full.at(double(rep.x0) / full_w, 1.0 - double(rep.y1) / full_h),
                  full.right * (double(width) / full_w), full.up * (double(height) / full_h)};
   rep.st = info.st;
 
-  ReadOptions read;
+  ReadOptions& read = setup.read;
   {
     std::string ext = cameras[0].image.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -555,7 +571,7 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
   if (f.has(root, "alpha")) read.alpha = f.alpha(root["alpha"], "alpha");
   const bool any_alpha =
       std::any_of(cameras.begin(), cameras.end(), [](const RigCamera& c) { return c.has_alpha; });
-  const bool opaque =
+  const bool opaque = setup.opaque =
       options.alpha_dir.empty() && (read.alpha == AlphaMode::Opaque || (!read.alpha && !any_alpha));
   info.color_space = *read.color_space;
   info.alpha = opaque ? AlphaMode::Opaque : AlphaMode::Straight;
@@ -567,51 +583,119 @@ LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, 
     info.provenance.calibration_rms_px = f.number(root["calibration_rms_px"], "calibration_rms_px");
   }
 
+  return setup;
+}
+
+// Camera `cam`'s raw image (premultiplied linear, its own size) warped onto the common rectangle.
+Image rectify(const RigSetup& setup, const RigCamera& cam, const Image& raw) {
+  const RigReport& rep = setup.report;
+  const int width = setup.info.width, height = setup.info.height;
+  const int filter = setup.filter;
+  const bool opaque = setup.opaque;
+  const LightFieldInfo& info = setup.info;
+  // OpenCV puts pixel centres at integers, the rig's convention at +0.5; the crop moves
+  // the origin to the common rectangle's corner.
+  const cv::Matx33d to_crop =
+      translation(-0.5 - rep.x0, -0.5 - rep.y0) * cam.h * translation(0.5, 0.5);
+  // OpenCV only reads src.
+  const cv::Mat src(raw.height, raw.width, CV_32FC4, const_cast<Rgba*>(raw.pixels.data()));
+  Image view(width, height);
+  cv::Mat dst(height, width, CV_32FC4, view.pixels.data());
+  // Premultiplied, so that colour and coverage are filtered alike and a soft edge blends
+  // towards clear, not towards black; replicated borders keep the filter's taps that fall
+  // just outside the image from darkening the crop's edge.
+  if (!cam.undistort) {
+    cv::warpPerspective(src, dst, cv::Mat(to_crop), dst.size(), filter, cv::BORDER_REPLICATE);
+  } else {
+    // One resampling through homography and lens: each texel's point in the raw image
+    // (OpenCV's convention for remap), sampled there with the same filter.
+    cv::Mat map(height, width, CV_32FC2);
+    for (int y = 0; y < height; ++y) {
+      auto* row = map.ptr<cv::Vec2f>(y);
+      for (int x = 0; x < width; ++x) {
+        const Vec2 p = opencv_point(raw_point(cam, rep.x0 + x + 0.5, rep.y0 + y + 0.5));
+        row[x] = cv::Vec2f(float(p.x), float(p.y));
+      }
+    }
+    cv::remap(src, dst, map, cv::noArray(), filter, cv::BORDER_REPLICATE);
+  }
+  // Windowed-sinc filters ring: keep coverage in [0, 1] and colour non-negative (and, for
+  // 8-bit storage, within its coverage).
+  for (Rgba& p : view.pixels) {
+    p.a = opaque ? 1.0f : std::clamp(p.a, 0.0f, 1.0f);
+    const float top = info.color_space == ColorSpace::Srgb ? p.a : HUGE_VALF;
+    p.r = std::clamp(p.r, 0.0f, top);
+    p.g = std::clamp(p.g, 0.0f, top);
+    p.b = std::clamp(p.b, 0.0f, top);
+  }
+  return view;
+}
+
+}  // namespace
+
+struct RigRectifier::Impl {
+  RigSetup setup;
+};
+
+RigRectifier::RigRectifier(const fs::path& rig_json, const fs::path& images_dir)
+    : impl_(std::make_unique<Impl>()) {
+  IngestOptions quiet;
+  quiet.quiet = true;
+  impl_->setup = prepare_rig(rig_json, images_dir, quiet);
+}
+RigRectifier::~RigRectifier() = default;
+
+const LightFieldInfo& RigRectifier::info() const { return impl_->setup.info; }
+
+const RigReport& RigRectifier::report() const { return impl_->setup.report; }
+
+const fs::path& RigRectifier::image(int view) const {
+  return impl_->setup.cameras[size_t(impl_->setup.slot.at(size_t(view)))].image;
+}
+
+Image RigRectifier::rectify(int view, const Image& raw) const {
+  const RigCamera& cam = impl_->setup.cameras[size_t(impl_->setup.slot.at(size_t(view)))];
+  if (raw.width != cam.width || raw.height != cam.height) {
+    throw Error("camera " + cam.name + ": the image is " + std::to_string(raw.width) + "x" +
+                std::to_string(raw.height) + ", its camera's " + std::to_string(cam.width) + "x" +
+                std::to_string(cam.height));
+  }
+  return lf::rectify(impl_->setup, cam, raw);
+}
+
+std::optional<Vec2> RigRectifier::to_view(int view, const Vec2& raw) const {
+  const RigSetup& setup = impl_->setup;
+  const RigCamera& cam = setup.cameras[size_t(setup.slot.at(size_t(view)))];
+  Vec2 q = raw;
+  if (cam.undistort) {
+    const std::optional<Vec2> n =
+        undistort(cam.distortion, to_normalized(cam.intrinsics, opencv_point(raw)));
+    if (!n) return std::nullopt;
+    q = corner_point(to_pixel(cam.intrinsics, *n));
+  }
+  const cv::Vec3d p = cam.h * cv::Vec3d(q.x, q.y, 1.0);
+  if (!(std::abs(p[2]) > 0.0)) return std::nullopt;
+  const Vec2 st(p[0] / p[2] - setup.report.x0, p[1] / p[2] - setup.report.y0);
+  if (!(st.x >= 0.0 && st.y >= 0.0 && st.x < setup.info.width && st.y < setup.info.height))
+    return std::nullopt;
+  return st;
+}
+
+LightFieldInfo ingest_rig(const fs::path& rig_json, const fs::path& images_dir, const fs::path& out,
+                          const IngestOptions& options, RigReport* report) {
+  detail::refuse_existing_output(out, options.force);
+  const RigSetup setup = prepare_rig(rig_json, images_dir, options);
   write_lightfield(
-      out, info,
+      out, setup.info,
       [&](int v) {
-        const RigCamera& cam = cameras[size_t(slot[size_t(v)])];
-        Image raw = detail::read_view(cam.image, read, cam.matte);
+        const RigCamera& cam = setup.cameras[size_t(setup.slot[size_t(v)])];
+        const Image raw = detail::read_view(cam.image, setup.read, cam.matte);
         if (raw.width != cam.width || raw.height != cam.height)
           throw Error(cam.image.string() + ": changed size while being read");
-        // OpenCV puts pixel centres at integers, the rig's convention at +0.5; the crop moves
-        // the origin to the common rectangle's corner.
-        const cv::Matx33d to_crop =
-            translation(-0.5 - rep.x0, -0.5 - rep.y0) * cam.h * translation(0.5, 0.5);
-        const cv::Mat src(raw.height, raw.width, CV_32FC4, raw.pixels.data());
-        Image view(width, height);
-        cv::Mat dst(height, width, CV_32FC4, view.pixels.data());
-        // Premultiplied, so that colour and coverage are filtered alike and a soft edge blends
-        // towards clear, not towards black; replicated borders keep the filter's taps that fall
-        // just outside the image from darkening the crop's edge.
-        if (!cam.undistort) {
-          cv::warpPerspective(src, dst, cv::Mat(to_crop), dst.size(), filter, cv::BORDER_REPLICATE);
-        } else {
-          // One resampling through homography and lens: each texel's point in the raw image
-          // (OpenCV's convention for remap), sampled there with the same filter.
-          cv::Mat map(height, width, CV_32FC2);
-          for (int y = 0; y < height; ++y) {
-            auto* row = map.ptr<cv::Vec2f>(y);
-            for (int x = 0; x < width; ++x) {
-              const Vec2 p = opencv_point(raw_point(cam, rep.x0 + x + 0.5, rep.y0 + y + 0.5));
-              row[x] = cv::Vec2f(float(p.x), float(p.y));
-            }
-          }
-          cv::remap(src, dst, map, cv::noArray(), filter, cv::BORDER_REPLICATE);
-        }
-        // Windowed-sinc filters ring: keep coverage in [0, 1] and colour non-negative (and, for
-        // 8-bit storage, within its coverage).
-        for (Rgba& p : view.pixels) {
-          p.a = opaque ? 1.0f : std::clamp(p.a, 0.0f, 1.0f);
-          const float top = info.color_space == ColorSpace::Srgb ? p.a : HUGE_VALF;
-          p.r = std::clamp(p.r, 0.0f, top);
-          p.g = std::clamp(p.g, 0.0f, top);
-          p.b = std::clamp(p.b, 0.0f, top);
-        }
-        return view;
+        return lf::rectify(setup, cam, raw);
       },
       options.quiet);
-  if (report) *report = rep;
+  if (report) *report = setup.report;
   return read_manifest(out / "lightfield.json");
 }
 

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <iterator>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -155,47 +156,56 @@ struct ArrayInputs {
   LightFieldInfo layout;
   std::vector<size_t> pair_of_view;  // row-major views -> pairs
   std::vector<size_t> view_of_pair;
-  std::vector<Image> images, plates;  // by pair
-  matting::ArrayEvidence evidence;    // by view
+  std::vector<Image> images, plates;         // by pair, as read
+  std::unique_ptr<RigRectifier> rig;         // a rig's cameras: rectified for the evidence
+  matting::ArrayEvidence evidence;           // by view
+  std::vector<std::vector<uint8_t>> labels;  // by pair, on the image's own pixels
 };
 
 // Matches the manifest's views to the images by file name without extension: every view needs
 // an image and every image must be a view. Errors name the manifest, the view and the file.
 void match_array_views(const fs::path& manifest, const std::vector<Pair>& pairs, ArrayInputs& in) {
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec))
+    throw Error(manifest.string() + ": --array: no such file");
+  bool rig = false;
   {
-    std::error_code ec;
-    if (!fs::is_regular_file(manifest, ec))
-      throw Error(manifest.string() + ": --array: no such file");
     std::ifstream file(manifest, std::ios::binary);
     const std::string text((std::istreambuf_iterator<char>(file)),
                            std::istreambuf_iterator<char>());
     const json root = json::parse(text, nullptr, false);
-    if (root.is_object() && root.contains("format") && root["format"] == "lfedit-rig") {
-      throw Error(manifest.string() +
-                  ": --array: a rig (lfedit-rig) of unrectified cameras; the array mode takes "
-                  "rectified views and their grid manifest (lfedit-grid) only");
-    }
+    rig = root.is_object() && root.contains("format") && root["format"] == "lfedit-rig";
   }
-  const ImageHeader& first = pairs[0].header;
-  for (const Pair& p : pairs) {
-    if (p.header.width != first.width || p.header.height != first.height) {
-      throw Error(p.image.string() + " is " + size_text(p.header) + " but " +
-                  pairs[0].image.string() + " is " + size_text(first) +
-                  ": the views of an array (--array) must all be one size");
+  std::vector<fs::path> files;
+  if (rig) {
+    // Unrectified cameras: RIG.json's images are named relative to the images' folder.
+    in.rig = std::make_unique<RigRectifier>(manifest, pairs[0].image.parent_path());
+    in.layout = in.rig->info();
+    for (int v = 0; v < in.layout.rows * in.layout.cols; ++v) files.push_back(in.rig->image(v));
+  } else {
+    const ImageHeader& first = pairs[0].header;
+    for (const Pair& p : pairs) {
+      if (p.header.width != first.width || p.header.height != first.height) {
+        throw Error(p.image.string() + " is " + size_text(p.header) + " but " +
+                    pairs[0].image.string() + " is " + size_text(first) +
+                    ": the views of a rectified array (--array with a grid manifest) must all be "
+                    "one size");
+      }
     }
+    GridLayout grid = read_grid_layout(manifest, first.width, first.height);
+    in.layout = grid.info;
+    files = std::move(grid.files);
   }
-  const GridLayout grid = read_grid_layout(manifest, first.width, first.height);
-  in.layout = grid.info;
   std::map<std::string, size_t> by_name;
   for (size_t i = 0; i < pairs.size(); ++i) by_name[pairs[i].name] = i;
   in.view_of_pair.assign(pairs.size(), SIZE_MAX);
-  for (size_t v = 0; v < grid.files.size(); ++v) {
-    const std::string stem = grid.files[v].stem().string();
+  for (size_t v = 0; v < files.size(); ++v) {
+    const std::string stem = files[v].stem().string();
     const auto it = by_name.find(stem);
     const int cols = in.layout.cols;
     if (it == by_name.end()) {
       throw Error(manifest.string() + ": view (row " + std::to_string(int(v) / cols) + ", col " +
-                  std::to_string(int(v) % cols) + ") is '" + grid.files[v].filename().string() +
+                  std::to_string(int(v) % cols) + ") is '" + files[v].filename().string() +
                   "' but there is no image named '" + stem + ".*' among the images (" +
                   pairs[0].image.parent_path().string() + ")");
     }
@@ -208,7 +218,7 @@ void match_array_views(const fs::path& manifest, const std::vector<Pair>& pairs,
   for (size_t i = 0; i < pairs.size(); ++i) {
     if (in.view_of_pair[i] == SIZE_MAX) {
       throw Error(pairs[i].image.string() + ": not a view of the array " + manifest.string() +
-                  " (its views are named like '" + grid.files[0].filename().string() + "')");
+                  " (its views are named like '" + files[0].filename().string() + "')");
     }
   }
 }
@@ -216,9 +226,8 @@ void match_array_views(const fs::path& manifest, const std::vector<Pair>& pairs,
 matting::Matte matte_one(const MatteJob& job, const Pair& p, matting::MatteStats* stats,
                          const ArrayInputs* array = nullptr, size_t index = 0) {
   if (array) {
-    const size_t view = array->view_of_pair[index];
     return matting::matte_bayes(array->images[index], array->plates[index], job.bayes, nullptr,
-                                stats, &array->evidence.labels[view]);
+                                stats, &array->labels[index]);
   }
   const Image image = read_photo(p.image);
   const Image plate = read_photo(p.plate);
@@ -394,10 +403,22 @@ MatteJobReport run_matte_job(const MatteJob& job) {
           throw Error(pairs[i].image.string() + ": " + what);
         }
       });
+      // A rig's cameras are rectified for the evidence, and its labels carried back to each
+      // camera's own pixels.
+      std::vector<Image> rectified_images, rectified_plates;
+      if (array.rig) {
+        rectified_images.resize(pairs.size());
+        rectified_plates.resize(pairs.size());
+        parallel_for(0, pairs.size(), [&](size_t i) {
+          const int v = int(array.view_of_pair[i]);
+          rectified_images[i] = array.rig->rectify(v, array.images[i]);
+          rectified_plates[i] = array.rig->rectify(v, array.plates[i]);
+        });
+      }
       std::vector<const Image*> images, plates;
       for (size_t p : array.pair_of_view) {
-        images.push_back(&array.images[p]);
-        plates.push_back(&array.plates[p]);
+        images.push_back(array.rig ? &rectified_images[p] : &array.images[p]);
+        plates.push_back(array.rig ? &rectified_plates[p] : &array.plates[p]);
       }
       try {
         array.evidence =
@@ -405,6 +426,35 @@ MatteJobReport run_matte_job(const MatteJob& job) {
       } catch (const Error& e) {
         throw Error(job.array->string() + ": " + e.what());
       }
+      array.labels.resize(pairs.size());
+      parallel_for(0, pairs.size(), [&](size_t i) {
+        const size_t v = array.view_of_pair[i];
+        if (!array.rig) {
+          array.labels[i] = array.evidence.labels[v];
+          return;
+        }
+        const Image& raw = array.images[i];
+        const size_t vw = size_t(array.layout.width), vh = size_t(array.layout.height);
+        std::vector<uint8_t>& labels = array.labels[i];
+        labels.assign(raw.pixels.size(), uint8_t(matting::ArrayLabel::None));
+        for (int y = 0; y < raw.height; ++y) {
+          for (int x = 0; x < raw.width; ++x) {
+            const std::optional<Vec2> st = array.rig->to_view(int(v), Vec2(x + 0.5, y + 0.5));
+            if (!st) continue;
+            // The texel's label, else a neighbour's: the rectified texels that matched their
+            // plate are not exactly the camera's pixels that do (resampling smooths the noise).
+            const long tx = long(st->x), ty = long(st->y);
+            uint8_t label = uint8_t(matting::ArrayLabel::None);
+            for (int k = 0; k < 9 && label == uint8_t(matting::ArrayLabel::None); ++k) {
+              const long nx = tx + (k == 0 ? 0 : (k - 1) % 3 - 1);
+              const long ny = ty + (k == 0 ? 0 : (k - 1) / 3 - 1);
+              if (nx < 0 || ny < 0 || nx >= long(vw) || ny >= long(vh)) continue;
+              label = array.evidence.labels[v][size_t(ny) * vw + size_t(nx)];
+            }
+            labels[size_t(y) * size_t(raw.width) + size_t(x)] = label;
+          }
+        }
+      });
       report.array = true;
       report.array_near = array.evidence.near;
       report.array_far = array.evidence.far;

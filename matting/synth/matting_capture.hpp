@@ -4,6 +4,7 @@
 // object's own light field, with exact alpha, is the answer matting should recover.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -66,15 +67,34 @@ struct ArrayCaptureOptions {
   // object of one colour (nothing to find its depth by).
   bool flat_wall = false;
   bool flat_object = false;
+  // Also the unrectified cameras of a rig: camera v's raw image (size × size) is the scene
+  // through its own homography H_v from raw pixels to ST texels: a zoom of 1.15 about the
+  // centre, a turn of rig_turn_deg·(v − centre view) and a shift of v px along x.
+  bool rig = false;
+  double rig_turn_deg = 2.0;
 };
 
 struct ArrayMattingCapture {
   MattingCapture capture;
   // Per view (row-major), the pixels at least 2 px inside the hole and inside the patch.
   std::vector<std::vector<uint8_t>> hole, patch;
+  // With options.rig: the raw cameras, row-major; their images and plates noisy like the
+  // views, the truth premultiplied; homography: row-major 3×3, raw pixel corner coordinates to
+  // ST texels of the whole ST rectangle (what RIG.json holds).
+  std::vector<Image> raw_images, raw_plates, raw_truth;
+  std::vector<std::vector<uint8_t>> raw_hole, raw_patch;
+  std::vector<std::array<double, 9>> homography;
 };
 
 ArrayMattingCapture array_matting_capture(const std::filesystem::path& data,
                                           const ArrayCaptureOptions& options);
+
+// Writes a rig capture (options.rig): DIR/images/view_RR_CC.png and DIR/plates/ (the raw
+// cameras, 8-bit sRGB) and DIR/rig.json (lfedit-rig: the grid, the ST plane, the view size,
+// each camera's image, place, position and homography), so that
+//   lfedit matte DIR/images --plates DIR/plates -o DIR/mattes --array DIR/rig.json
+//   lfedit ingest rig DIR/rig.json DIR/mattes -o OBJECT.lf
+// work on it. lf::Error without the raw cameras.
+void write_rig_capture(const ArrayMattingCapture& capture, const std::filesystem::path& dir);
 
 }  // namespace lf::matting

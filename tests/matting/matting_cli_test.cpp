@@ -297,7 +297,7 @@ TEST(MatteCli, AnArrayTellsTheHoleFromThePatch) {
   refused("--array " + q(dir / "capture.json") + " --method difference", "--array");
   refused("--array " + q(dir / "nothing.json"), "nothing.json");
   std::ofstream(dir / "rig.json") << R"({"format": "lfedit-rig", "grid": {"rows": 3, "cols": 3}})";
-  refused("--array " + q(dir / "rig.json"), "rig");
+  refused("--array " + q(dir / "rig.json"), "rig.json: st");
   std::ofstream(dir / "other.json") << R"({"images": "x/cam_{row}_{col}.png", "grid": )"
                                     << R"({"rows": 3, "cols": 3}, "spacing": 0.05, )"
                                     << R"("st": {"depth": 1.0, "half_width": 0.3}})";
@@ -308,6 +308,40 @@ TEST(MatteCli, AnArrayTellsTheHoleFromThePatch) {
   fs::remove(dir / "images/view_01_02.png");
   fs::remove(dir / "plates/view_01_02.png");
   refused("--array " + q(dir / "capture.json"), "row 1, col 2");
+}
+
+// --array RIG.json: unrectified cameras (each turned, zoomed and shifted by its homography),
+// rectified for the evidence, the labels carried back to each camera's pixels; the mattes are
+// the rig's images for ingest rig.
+TEST(MatteCli, ARigOfUnrectifiedCamerasTellsTheHoleFromThePatch) {
+  const fs::path dir = scratch_dir();
+  matting::ArrayCaptureOptions o;
+  o.size = 120;
+  o.rig = true;
+  const matting::ArrayMattingCapture a =
+      matting::array_matting_capture(std::string(LF_SOURCE_DIR) + "/../shared/data", o);
+  matting::write_rig_capture(a, dir);
+  auto r = run_lfedit("matte " + q(dir / "images") + " --plates " + q(dir / "plates") + " -o " +
+                      q(dir / "mattes") + " --array " + q(dir / "rig.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (int v = 0; v < 9; ++v) {
+    const Image m = read_image(dir / "mattes" / matting::matting_view_file(v / 3, v % 3));
+    double hole = 0.0, patch = 0.0, sad = 0.0;
+    size_t nh = 0, np = 0;
+    for (size_t p = 0; p < m.pixels.size(); ++p) {
+      if (a.raw_hole[size_t(v)][p]) hole += m.pixels[p].a, ++nh;
+      if (a.raw_patch[size_t(v)][p]) patch += m.pixels[p].a, ++np;
+      sad += std::abs(m.pixels[p].a - a.raw_truth[size_t(v)].pixels[p].a);
+    }
+    ASSERT_GT(nh, 0u);
+    ASSERT_GT(np, 0u);
+    EXPECT_LE(hole / double(nh), 0.05) << "view " << v;
+    EXPECT_GE(patch / double(np), 0.95) << "view " << v;
+    EXPECT_LT(sad / 1000.0, 0.2) << "view " << v;  // measured 0.09 to 0.11
+  }
+  r = run_lfedit("ingest rig " + q(dir / "rig.json") + " " + q(dir / "mattes") + " -o " +
+                 q(dir / "object.lf"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
 }
 
 // Bad input: every case exits non-zero, names what is wrong and writes nothing.
