@@ -6,10 +6,13 @@
 // that matches its plate inside the object is
 //  - object of the plate's colour when at one m in the object's range the other views show the
 //    same colour (its window against theirs, the best half of them: a point may be occluded in
-//    some) and, there, some of them differ from their plate (the plate behind it is another
-//    part of the wall in every camera);
-//  - a hole when no m in the range comes near agreement: it shows the wall, whose points move
-//    with the wall's depth, outside the object's range.
+//    some) and, there, a quarter of them see a pixel that differs from its plate (the plate
+//    behind the point is another part of the wall in every camera);
+//  - a hole when no m in the range comes near agreement, or when the m's behind the range (the
+//    wall's) explain it clearly better and the views agreeing there all see their plate: it
+//    shows the wall, whose points move with the wall's depth;
+//  - undecided otherwise (a wall of one colour: nothing moves against it).
+// A connected region of such pixels that is decided in good part takes its majority's label.
 // Costs are in units of both images' noise plus half a pixel of the local gradient (bilinear
 // resampling of texture is not exact), averaged over the window and the colour channels: about
 // 1 where the views agree.
@@ -46,8 +49,7 @@ constexpr double kMaxM = 1.0 - 1e-3;  // m < 1: a finite depth
 struct View {
   const Image* image = nullptr;
   NoiseModel noise;
-  std::vector<double> z2;
-  std::vector<glm::vec3> var;    // the image's noise variance per channel
+  std::vector<float> z2;
   std::vector<glm::vec3> slack;  // (half a pixel of gradient)² per channel
   std::vector<uint8_t> inside;   // the automatic trimap's object, deeper than foreground_margin
   std::vector<uint8_t> clear;    // its foreground label where the plate differs strongly
@@ -92,7 +94,10 @@ class Sweep {
         const glm::vec3 cb = bilinear(*b.image, xb, yb);
         for (int c = 0; c < 3; ++c) {
           const double d = double(cb[c]) - double(ca[c]);
-          const double var = std::max(double(a.var[ka][c] + b.var[kb][c] + a.slack[ka][c]), 1e-12);
+          const double var = std::max(a.noise.variance(c, ca[c]) +
+                                          b.noise.variance(c, b.image->pixels[kb][c]) +
+                                          double(a.slack[ka][c]),
+                                      1e-12);
           sum += d * d / var;
         }
         count += 3;
@@ -193,28 +198,26 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
     View& vw = views[v];
     vw.image = images[v];
     vw.noise = detail::noise_model(*images[v], *plates[v], bayes.noise);
-    vw.z2 = bayes::plate_z2(*images[v], *plates[v], vw.noise);
+    {
+      const std::vector<double> z2 = bayes::plate_z2(*images[v], *plates[v], vw.noise);
+      vw.z2.assign(z2.begin(), z2.end());
+    }
     const bayes::AutoTrimap t =
         bayes::automatic_trimap(*images[v], *plates[v], vw.noise, bayes, nullptr);
     vw.inside = bayes::erode(t.object, w, h, bayes.foreground_margin);
     vw.clear.assign(n, 0);
-    vw.var.resize(n);
     vw.slack.resize(n);
     const Image& im = *images[v];
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const size_t i = size_t(y) * size_t(w) + size_t(x);
-        const glm::vec3 c(im.pixels[i]);
         const glm::vec3 gx = (glm::vec3(im.at(std::min(x + 1, w - 1), y)) -
                               glm::vec3(im.at(std::max(x - 1, 0), y))) *
                              0.5f;
         const glm::vec3 gy = (glm::vec3(im.at(x, std::min(y + 1, h - 1))) -
                               glm::vec3(im.at(x, std::max(y - 1, 0)))) *
                              0.5f;
-        for (int ch = 0; ch < 3; ++ch) {
-          vw.var[i][ch] = float(vw.noise.variance(ch, c[ch]));
-          vw.slack[i][ch] = 0.25f * (gx[ch] * gx[ch] + gy[ch] * gy[ch]);
-        }
+        for (int ch = 0; ch < 3; ++ch) vw.slack[i][ch] = 0.25f * (gx[ch] * gx[ch] + gy[ch] * gy[ch]);
         vw.clear[i] = t.trimap.label[i] == Trimap::kForeground && vw.z2[i] > tf2 ? 1 : 0;
       }
     }
@@ -270,7 +273,10 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
       for (size_t i = 0; i < n; ++i) {
         if (!vw.clear[i]) continue;
         double g = 0.0;
-        for (int c = 0; c < 3; ++c) g += vw.slack[i][c] / std::max(double(vw.var[i][c]), 1e-12);
+        for (int c = 0; c < 3; ++c) {
+          const double var = vw.noise.variance(c, vw.image->pixels[i][c]);
+          g += vw.slack[i][c] / std::max(var, 1e-12);
+        }
         if (g >= 3.0 * 0.25) textured.push_back(i);  // a gradient of a noise σ a pixel or more
       }
       const size_t stride = std::max<size_t>(1, textured.size() / kRangeSamples);
