@@ -4,32 +4,44 @@
 // A table maps an incoming ray to the ray that leaves an optical object, sampled on a 4D grid
 // and read with quadrilinear interpolation. Its frame is a centre c and an orthonormal,
 // right-handed basis (x, y, z) with z pointing toward the viewer: the rays a table covers travel
-// along -z. An incoming ray is indexed by two planes:
-//   plane A, the position plane through c with normal z: the ray's line crosses it at
-//            c + px x + py y, with |px|, |py| <= half_width;
-//   plane B, the parallel plane one metre further along -z, its coordinates measured from the
-//            point below the ray's point on A: the ray's direction is sx x + sy y - z, with
-//            |sx|, |sy| <= max_slope.
-// A ray whose direction does not point along -z, or that falls outside either square, is outside
-// the table and reads as a miss.
+// along -z. Two layouts:
 //
-// Grid node (i, j, k, l) — i < nx, j < ny along px, py; k < nsx, l < nsy along sx, sy — sits at
-//   px = half_width * (2 i / (nx - 1) - 1), py likewise with j and ny,
-//   sx = max_slope * (2 k / (nsx - 1) - 1), sy likewise with l and nsy,
-// and holds eight floats: the point of the outgoing ray nearest c, minus c, in the table frame
-// (3); a hit flag, 1 where the object sends the ray on and 0 where the ray misses it (a miss
-// node is all zeros); the outgoing ray's unit direction in the table frame (3); and 0. Nodes
-// are stored with k fastest, then l, j, i: node (i, j, k, l) starts at float
+// Version 2 (what build_sphere_table writes). An incoming line of unit direction u (u . z < 0)
+// is indexed by its slopes and by where it passes the centre, in its own frame:
+//   slopes  (sx, sy) = (u . x, u . y) / -(u . z), |sx|, |sy| <= max_slope;
+//   frame   e1 = x − (x . u) u normalized, e2 = u × e1 (with u, right-handed);
+//   impact  h, the line's point nearest c, minus c, and b = |h| (the impact parameter);
+//   radius  q = w(b), with w(b) = R (2 / pi) asin(b / R) up to R = the sphere's radius (in the
+//           header) and w(b) = b beyond: uniform in the angle of incidence inside the
+//           silhouette, where the outgoing ray changes fastest near the rim;
+//   position (q1, q2) = (q / b) (h . e1, h . e2), |q1|, |q2| <= half_width (0, 0 when b = 0).
+// Node (i, j, k, l) sits at q1 = half_width (2 i / (nx − 1) − 1), q2 likewise with j and ny,
+// sx = max_slope (2 k / (nsx − 1) − 1), sy likewise with l and nsy, and holds eight floats in
+// the incoming line's frame (e1, e2, u): the outgoing line's point nearest c, minus c, minus h
+// (3; 0 for a line the object leaves as it is); a
+// hit flag, 1 where the object sends the node's line on, 0 where it misses; the outgoing unit
+// direction (3); and the signed distance (R − q) / R, positive inside the silhouette. A miss
+// node holds what the object sends on along the same line moved in to just inside the rim (h
+// scaled to R (1 − 1e-6)), so the rays vary smoothly across the silhouette. The lookup blends
+// all 16 surrounding nodes quadrilinearly and cuts at the silhouette: the ray misses where the
+// blended signed distance is 0 or less (a round, sharp outline whatever the grid). Outgoing
+// rays in the incoming line's own frame make a sphere's table the same at every slope.
+//
+// Version 1 (still read): the line is indexed where it crosses plane A, the plane through c
+// with normal z (c + px x + py y, |px|, |py| <= half_width), and by its slopes (direction
+// sx x + sy y − z); node (i, j, k, l) at px = half_width (2 i / (nx − 1) − 1), ... holds the
+// outgoing point and direction in the table frame, the flag, and 0; a miss node is all zeros.
+// Only the nodes that hit are blended, their weights renormalized, and a ray whose hit weight
+// is below one half is a miss.
+//
+// Both: nodes are stored with k fastest, then l, j, i: node (i, j, k, l) starts at float
 // 8 * (((i * ny + j) * nsy + l) * nsx + k). On the GPU that is an RGBA32F 2D array texture of
-// nx layers, each 2 nsx texels wide (point+flag, direction+0) and ny * nsy rows.
-//
-// Lookup blends only the nodes that hit: the weights of the 16 surrounding nodes that hit are
-// renormalized, and a ray whose hit weight is below one half is a miss. So near the silhouette
-// a ray is never mixed with a miss node's zeros into a ray that points nowhere.
+// nx layers, each 2 nsx texels wide (point+flag, direction+distance) and ny * nsy rows. A ray
+// outside the table's ranges reads as a miss.
 //
 // The file (`.lut`) is little-endian: a 200-byte header, then the nodes' floats.
 //   0   8  magic "lfedlut\n"
-//   8   4  u32 version, 1
+//   8   4  u32 version, 2 (1 is read too)
 //   12  4  u32 kind: 0 refraction, 1 reflection
 //   16  16 u32 nx, ny, nsx, nsy (each 2 .. 4096)
 //   32  4  u32 floats per node, 8
@@ -41,6 +53,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -58,12 +71,14 @@ struct Sphere {
 };
 
 inline constexpr int kRayTableFloatsPerNode = 8;
+inline constexpr uint32_t kRayTableVersion = 2;  // what build_sphere_table makes
 inline constexpr size_t kRayTableHeaderBytes = 200;
 // The largest payload SphereTableOptions::check() accepts (--resolution), 4 GiB: 4096 x 4096
 // positions at 2 x 2 slopes is 2 GiB, 128^4 nodes is 8.6 GB and refused.
 inline constexpr size_t kMaxRayTableBytes = size_t(1) << 32;
 
 struct RayTable {
+  uint32_t version = kRayTableVersion;  // 1: miss nodes all zeros, no signed distance
   RayTableKind kind = RayTableKind::Refraction;
   Vec3 center{0.0};
   Vec3 axis_x{1.0, 0.0, 0.0}, axis_y{0.0, 1.0, 0.0}, axis_z{0.0, 0.0, 1.0};
@@ -83,9 +98,12 @@ struct RayTable {
            (((size_t(i) * size_t(ny) + size_t(j)) * size_t(nsy) + size_t(l)) * size_t(nsx) +
             size_t(k));
   }
-  // The world-space ray of grid node (i, j, k, l): through its point on plane A, direction
-  // sx x + sy y - z (not normalized).
+  // The world-space line of grid node (i, j, k, l): version 2 through c + h with unit
+  // direction u (the node's impact point and slopes), version 1 through its point on plane A
+  // with direction sx x + sy y - z (not normalized).
   Ray node_ray(int i, int j, int k, int l) const;
+  // Version 2: the incoming line's frame (e1, e2, u) in the table's frame for unit u.
+  static void line_frame(const Vec3& u, Vec3* e1, Vec3* e2);
 };
 
 // Looks `ray` (world space) up in the table: on a hit, replaces it by the outgoing ray (world

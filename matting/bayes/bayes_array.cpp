@@ -94,10 +94,10 @@ class Sweep {
         const glm::vec3 cb = bilinear(*b.image, xb, yb);
         for (int c = 0; c < 3; ++c) {
           const double d = double(cb[c]) - double(ca[c]);
-          const double var = std::max(a.noise.variance(c, ca[c]) +
-                                          b.noise.variance(c, b.image->pixels[kb][c]) +
-                                          double(a.slack[ka][c]),
-                                      1e-12);
+          const double var =
+              std::max(a.noise.variance(c, ca[c]) + b.noise.variance(c, b.image->pixels[kb][c]) +
+                           double(a.slack[ka][c]),
+                       1e-12);
           sum += d * d / var;
         }
         count += 3;
@@ -217,7 +217,8 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
         const glm::vec3 gy = (glm::vec3(im.at(x, std::min(y + 1, h - 1))) -
                               glm::vec3(im.at(x, std::max(y - 1, 0)))) *
                              0.5f;
-        for (int ch = 0; ch < 3; ++ch) vw.slack[i][ch] = 0.25f * (gx[ch] * gx[ch] + gy[ch] * gy[ch]);
+        for (int ch = 0; ch < 3; ++ch)
+          vw.slack[i][ch] = 0.25f * (gx[ch] * gx[ch] + gy[ch] * gy[ch]);
         vw.clear[i] = t.trimap.label[i] == Trimap::kForeground && vw.z2[i] > tf2 ? 1 : 0;
       }
     }
@@ -344,7 +345,9 @@ ArrayEvidence array_evidence(const std::vector<const Image*>& images,
       0, candidates.size(),
       [&](size_t c) {
         thread_local std::vector<double> scratch;
-        const auto [v, i] = candidates[c];
+        // Plain names, not a structured binding: the lambda below uses them (clang before 16
+        // cannot capture a binding).
+        const size_t v = candidates[c].first, i = candidates[c].second;
         const int x = int(i % size_t(w)), y = int(i / size_t(w));
         struct Tick {
           Progress& p;

@@ -831,7 +831,9 @@ class Generator {
   }
 
   // lut(): table k's lookup (lf::sample_ray_table in GLSL): the ray in the table's frame, its
-  // cell, the 16 nodes around it read with texelFetch, only those that hit blended.
+  // cell (version 2: from its slopes and warped impact point in its own frame), the 16 nodes
+  // around it read with texelFetch, blended and cut at the silhouette by the signed distance
+  // (version 1: only those that hit blended).
   std::string lut_function(int k) {
     const TableBinding& b = tables_[size_t(k)];
     const RayTable& t = *b.table;
@@ -849,14 +851,29 @@ class Generator {
     s << "  const ivec4 N = " << ivec4_of(t.nx, t.ny, t.nsx, t.nsy) << ";\n";
     s << "  vec3 o = (r.origin - C) * F, d = r.dir * F;  // in the table frame\n";
     s << "  if (!(d.z < 0.0)) { ok = false; return r; }\n";
-    s << "  vec2 sl = d.xy / -d.z, p = o.xy + sl * o.z;\n";
+    const bool v1 = t.version < 2;
+    if (v1) {
+      s << "  vec2 sl = d.xy / -d.z, p = o.xy + sl * o.z;  // plane A's crossing (version 1)\n";
+    } else {
+      // Version 2: the line's own frame and its warped impact point.
+      s << "  vec3 u = normalize(d);\n";
+      s << "  vec2 sl = u.xy / -u.z;\n";
+      s << "  vec3 e1 = normalize(vec3(1.0, 0.0, 0.0) - u.x * u), e2 = cross(u, e1);\n";
+      s << "  vec3 h = o - dot(o, u) * u;\n";
+      s << "  float b = length(h);\n";
+      s << "  const float R = " << glsl_float(t.sphere.radius) << ";\n";
+      s << "  float q = b < R ? R * 0.63661977 * asin(b / R) : b;\n";
+      s << "  vec2 p = b > 0.0 ? vec2(dot(h, e1), dot(h, e2)) * (q / b) : vec2(0.0);\n";
+    }
     s << "  vec4 g = (vec4(p / " << glsl_float(t.half_width) << ", sl / " << glsl_float(t.max_slope)
       << ") + 1.0) * 0.5 * vec4(N - 1);\n";
-    s << "  if (!(all(greaterThanEqual(g, vec4(0.0))) && all(lessThanEqual(g, vec4(N - 1))))) {\n";
+    s << "  if (!(all(greaterThanEqual(g, vec4(-1e-6) * vec4(N - 1))) &&\n"
+      << "        all(lessThanEqual(g, vec4(1.0 + 1e-6) * vec4(N - 1))))) {\n";
     s << "    ok = false;\n    return r;\n  }\n";
+    s << "  g = clamp(g, vec4(0.0), vec4(N - 1));\n";
     s << "  ivec4 lo = min(ivec4(g), N - 2);\n";
     s << "  vec4 f = g - vec4(lo);\n";
-    s << "  float hit = 0.0;\n  vec3 point = vec3(0.0), dir = vec3(0.0);\n";
+    s << "  float hit = 0.0, inside = 0.0;\n  vec3 point = vec3(0.0), dir = vec3(0.0);\n";
     s << "  for (int c = 0; c < 16; ++c) {\n";
     s << "    ivec4 b = ivec4(c & 1, (c >> 1) & 1, (c >> 2) & 1, (c >> 3) & 1);\n";
     s << "    vec4 wv = mix(1.0 - f, f, vec4(b));\n";
@@ -864,14 +881,23 @@ class Generator {
     s << "    ivec4 n = lo + b;\n";
     s << "    ivec3 at = ivec3(2 * n.z, n.y * N.w + n.w, n.x);\n";
     s << "    vec4 a = texelFetch(u_lut" << k << ", at, 0);\n";
-    s << "    if (a.w == 0.0 || w == 0.0) continue;\n";
+    s << "    if (" << (v1 ? "a.w == 0.0 || " : "") << "w == 0.0) continue;\n";
+    s << "    vec4 e = texelFetch(u_lut" << k << ", at + ivec3(1, 0, 0), 0);\n";
     s << "    hit += w;\n";
+    s << "    inside += w * e.w;\n";
     s << "    point += w * a.xyz;\n";
-    s << "    dir += w * texelFetch(u_lut" << k << ", at + ivec3(1, 0, 0), 0).xyz;\n";
+    s << "    dir += w * e.xyz;\n";
     s << "  }\n";
     s << "  float len = length(dir);\n";
-    s << "  if (!(hit >= 0.5) || !(len > 1e-6 * hit)) { ok = false; return r; }\n";
-    s << "  return Ray(C + F * (point / hit), F * (dir / len));\n";
+    s << "  if (!(" << (v1 ? "hit >= 0.5" : "inside > 0.0 && hit > 0.0")
+      << ") || !(len > 1e-6 * hit)) { ok = false; return r; }\n";
+    if (v1) {
+      s << "  return Ray(C + F * (point / hit), F * (dir / len));\n";
+    } else {
+      s << "  point /= hit;\n  dir /= len;\n";
+      s << "  mat3 L = mat3(e1, e2, u);  // the line's frame to the table's\n";
+      s << "  return Ray(C + F * (h + L * point), F * normalize(L * dir));\n";
+    }
     s << "}\n";
     return s.str();
   }

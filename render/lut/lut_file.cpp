@@ -23,7 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kMagic[8] = {'l', 'f', 'e', 'd', 'l', 'u', 't', '\n'};
-constexpr uint32_t kVersion = 1;
 constexpr int kMaxResolution = 4096;
 
 // Byte offsets of the header's fields.
@@ -144,7 +143,7 @@ void write_ray_table(const fs::path& file, const RayTable& table) {
 
   uint8_t header[kRayTableHeaderBytes] = {};
   std::memcpy(header, kMagic, sizeof kMagic);
-  put_u32(header + kOffVersion, kVersion);
+  put_u32(header + kOffVersion, table.version);
   put_u32(header + kOffKind, uint32_t(table.kind));
   put_u32(header + kOffRes, uint32_t(table.nx));
   put_u32(header + kOffRes + 4, uint32_t(table.ny));
@@ -233,9 +232,10 @@ RayTable read_ray_table(const fs::path& file, bool header_only) {
   auto fail = [&](const std::string& field, size_t offset, const std::string& what) {
     field_error(file, field, offset, what);
   };
-  if (const uint32_t v = get_u32(h + kOffVersion); v != kVersion)
-    fail("version", kOffVersion, "is " + std::to_string(v) + ", expected 1");
   RayTable t;
+  t.version = get_u32(h + kOffVersion);
+  if (t.version != 1 && t.version != 2)
+    fail("version", kOffVersion, "is " + std::to_string(t.version) + ", expected 1 or 2");
   const uint32_t kind = get_u32(h + kOffKind);
   if (kind > 1)
     fail("kind", kOffKind,
@@ -289,8 +289,8 @@ RayTable read_ray_table(const fs::path& file, bool header_only) {
       f = std::bit_cast<float>(get_u32(b));
     }
   }
-  // Every node: finite floats, a flag of 0 or 1, a miss all zeros, a hit's direction a unit
-  // vector, the eighth float 0.
+  // Every node: finite floats, a flag of 0 or 1, a unit direction; version 1: a miss all zeros,
+  // the eighth float 0; version 2: the signed distance at most 1, above 0 where the node hits.
   const size_t nodes = t.node_count();
   for (size_t n = 0; n < nodes; ++n) {
     const float* v = &t.nodes[n * kRayTableFloatsPerNode];
@@ -308,8 +308,15 @@ RayTable read_ray_table(const fs::path& file, bool header_only) {
         node_fail(f, "float " + std::to_string(f) + " is " + exact_number(v[f]) + ", not finite");
     if (v[3] != 0.0f && v[3] != 1.0f)
       node_fail(3, "the hit flag is " + exact_number(v[3]) + ", expected 0 or 1");
-    if (v[7] != 0.0f) node_fail(7, "float 7 is " + exact_number(v[7]) + ", expected 0");
-    if (v[3] == 0.0f) {
+    const bool miss_v1 = t.version == 1 && v[3] == 0.0f;
+    if (t.version == 1 && v[7] != 0.0f)
+      node_fail(7, "float 7 is " + exact_number(v[7]) + ", expected 0 in a version 1 table");
+    if (t.version == 2 && !(v[7] <= 1.0f))
+      node_fail(7, "the signed distance is " + exact_number(v[7]) + ", more than 1");
+    if (t.version == 2 && v[3] == 1.0f && !(v[7] > 0.0f))
+      node_fail(
+          7, "the signed distance of a hit node is " + exact_number(v[7]) + ", expected above 0");
+    if (miss_v1) {
       for (int f = 0; f < kRayTableFloatsPerNode; ++f)
         if (v[f] != 0.0f)
           node_fail(f, "a miss node (flag 0) must be all zeros, but float " + std::to_string(f) +

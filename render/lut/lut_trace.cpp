@@ -15,6 +15,7 @@ namespace lf {
 namespace {
 
 constexpr int kMaxBounces = 16;
+constexpr double kRimInset = 1e-6;  // a miss node's line moved to (1 − this) of the radius
 constexpr double kPi = 3.14159265358979323846;
 
 // The refracted direction of unit `d` at a surface of unit normal `n` facing the incoming ray
@@ -122,6 +123,7 @@ RayTable build_sphere_table(const SphereTableOptions& options,
                             const std::function<void(size_t, size_t)>& progress) {
   options.check();
   RayTable t;
+  t.version = kRayTableVersion;
   t.kind = options.reflect ? RayTableKind::Reflection : RayTableKind::Refraction;
   t.center = options.sphere.center;
   t.axis_z = glm::normalize(options.toward - options.sphere.center);
@@ -131,9 +133,10 @@ RayTable build_sphere_table(const SphereTableOptions& options,
   t.axis_x = glm::normalize(ref - glm::dot(ref, t.axis_z) * t.axis_z);
   t.axis_y = glm::cross(t.axis_z, t.axis_x);
   t.max_slope = std::tan(options.max_angle_deg * kPi / 180.0);
-  // A line within the radius of the centre at angle theta to z crosses plane A within
-  // radius / cos(theta) of the centre, and tan^2(theta) = sx^2 + sy^2 <= 2 max_slope^2.
-  t.half_width = options.sphere.radius * std::sqrt(1.0 + 2.0 * t.max_slope * t.max_slope);
+  // The warped impact point: the silhouette at radius R in (q1, q2), covered with two cells to
+  // spare (at least 4% of R) so that the signed distance has nodes outside it to cut at.
+  t.half_width =
+      options.sphere.radius * (1.0 + std::max(0.04, 4.0 / double(options.position_resolution - 1)));
   t.nx = t.ny = options.position_resolution;
   t.nsx = t.nsy = options.slope_resolution;
   t.sphere = options.sphere;
@@ -150,21 +153,49 @@ RayTable build_sphere_table(const SphereTableOptions& options,
     for (int l = 0; l < t.nsy; ++l)
       for (int k = 0; k < t.nsx; ++k) {
         float* node = &t.nodes[t.node_offset(i, j, k, l)];
-        const std::optional<Ray> out =
-            trace_sphere(t.sphere, t.ior, options.reflect, t.node_ray(i, j, k, l));
-        if (!out) continue;  // a miss: all zeros
-        const Vec3 q = out->origin - t.center;
-        const Vec3 nearest = q - glm::dot(q, out->dir) * out->dir;
-        node[0] = float(glm::dot(nearest, t.axis_x));
-        node[1] = float(glm::dot(nearest, t.axis_y));
-        node[2] = float(glm::dot(nearest, t.axis_z));
-        node[3] = 1.0f;
-        const Vec3 d(glm::dot(out->dir, t.axis_x), glm::dot(out->dir, t.axis_y),
-                     glm::dot(out->dir, t.axis_z));
-        const Vec3 unit = glm::normalize(d);
-        node[4] = float(unit.x);
-        node[5] = float(unit.y);
-        node[6] = float(unit.z);
+        // The node's line in the table frame: its impact point h (b from the centre) and unit
+        // direction u, and u's own frame.
+        const double q1 = t.half_width * (2.0 * i / (t.nx - 1) - 1.0);
+        const double q2 = t.half_width * (2.0 * j / (t.ny - 1) - 1.0);
+        const double sx = t.max_slope * (2.0 * k / (t.nsx - 1) - 1.0);
+        const double sy = t.max_slope * (2.0 * l / (t.nsy - 1) - 1.0);
+        const Vec3 u = glm::normalize(Vec3(sx, sy, -1.0));
+        Vec3 e1, e2;
+        RayTable::line_frame(u, &e1, &e2);
+        const double q = std::hypot(q1, q2), radius = t.sphere.radius;
+        const double b = q < radius ? radius * std::sin(q / radius * (kPi / 2.0)) : q;
+        const Vec3 h = q > 0.0 ? (q1 * e1 + q2 * e2) * (b / q) : Vec3(0.0);
+        const auto world = [&](const Vec3& v) {
+          return t.center + v.x * t.axis_x + v.y * t.axis_y + v.z * t.axis_z;
+        };
+        const Vec3 world_u = u.x * t.axis_x + u.y * t.axis_y + u.z * t.axis_z;
+        node[7] = float((radius - q) / radius);
+        std::optional<Ray> out =
+            trace_sphere(t.sphere, t.ior, options.reflect, Ray{world(h), world_u});
+        node[3] = out ? 1.0f : 0.0f;
+        if (!out && b > 0.0) {
+          // A miss: the same line moved in to just inside the rim, where it meets the sphere at
+          // a grazing angle: what the rays approaching the silhouette from inside tend to.
+          out = trace_sphere(t.sphere, t.ior, options.reflect,
+                             Ray{world(h * (radius * (1.0 - kRimInset) / b)), world_u});
+        }
+        if (!out) out = Ray{world(h), world_u};  // nothing at all: the line unbent
+        // In the incoming line's frame (e1, e2, u).
+        const Vec3 p = out->origin - t.center;
+        const Vec3 nearest_w = p - glm::dot(p, out->dir) * out->dir;
+        const Vec3 nearest(glm::dot(nearest_w, t.axis_x), glm::dot(nearest_w, t.axis_y),
+                           glm::dot(nearest_w, t.axis_z));
+        const Vec3 d =
+            glm::normalize(Vec3(glm::dot(out->dir, t.axis_x), glm::dot(out->dir, t.axis_y),
+                                glm::dot(out->dir, t.axis_z)));
+        // The point relative to the incoming line's own impact point (the lookup adds the
+        // query's exactly back): an unbent line stores 0.
+        node[0] = float(glm::dot(nearest, e1) - glm::dot(h, e1));
+        node[1] = float(glm::dot(nearest, e2) - glm::dot(h, e2));
+        node[2] = float(glm::dot(nearest, u));
+        node[4] = float(glm::dot(d, e1));
+        node[5] = float(glm::dot(d, e2));
+        node[6] = float(glm::dot(d, u));
       }
     if (progress) {
       const std::lock_guard<std::mutex> lock(progress_mutex);

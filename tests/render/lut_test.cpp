@@ -312,7 +312,9 @@ TEST(LutTable, TheFrameIsRightHandedAndFacesTheViewer) {
   EXPECT_NEAR(glm::dot(glm::cross(t.axis_x, t.axis_y), t.axis_z), 1.0, 1e-15);
   EXPECT_GT(t.axis_x.x, 0.9) << "world x made orthogonal to z";
   EXPECT_NEAR(t.max_slope, std::tan(30.0 * kPi / 180.0), 1e-15);
-  EXPECT_NEAR(t.half_width, 0.3 * std::sqrt(1.0 + 2.0 * t.max_slope * t.max_slope), 1e-15);
+  // The warped impact point's range: the radius and two cells more (at least 4% of it).
+  EXPECT_NEAR(t.half_width, 0.3 * (1.0 + 4.0 / 3.0), 1e-15);
+  EXPECT_EQ(t.version, 2u);
   EXPECT_EQ(t.kind, RayTableKind::Refraction);
   EXPECT_EQ(t.ior, 1.5);
   EXPECT_EQ(t.sphere.radius, 0.3);
@@ -325,43 +327,45 @@ TEST(LutTable, TheFrameIsRightHandedAndFacesTheViewer) {
   EXPECT_EQ(side.kind, RayTableKind::Reflection);
 }
 
-TEST(LutTable, EveryLineMeetingTheSphereWithinTheAngleIsInside) {
+TEST(LutTable, TheSilhouetteIsTheSpheresWhateverTheSlope) {
+  // Every line that meets the sphere at slopes up to the table's is inside it and hits, up to
+  // the rim; every line that passes it misses: the signed distance cuts where the sphere's
+  // outline is, not where the grid's cells are.
   const Sphere s{Vec3(0.15, 0.05, -1.5), 0.3};
   const RayTable t = build_sphere_table(options(s, 1.5, 16, 8));
-  // The geometric property: the line's crossing of plane A lies within half_width, for lines
-  // anywhere up to the radius and at the largest slopes.
-  double worst = 0.0;
-  std::vector<Ray> lines = table_rays(t, 20000, 1.0, 1.0, 23);
-  // And the extreme ones: at the largest slope on x, touching the sphere where px is largest.
+  int wrong_inside = 0, wrong_outside = 0, inside = 0, outside = 0;
+  double worst_inside = 0.0;
+  for (const Ray& r : table_rays(t, 40000, 1.3, 1.0, 23)) {
+    const double impact = distance_to_line(s.center, r) / s.radius;
+    Ray q = r;
+    const bool hit = sample_ray_table(t, q);
+    if (impact < 0.995) {
+      ++inside;
+      if (!hit) {
+        ++wrong_inside;
+        worst_inside = std::max(worst_inside, impact);
+      }
+    } else if (impact > 1.005) {
+      ++outside;
+      wrong_outside += hit;
+    }
+  }
+  std::printf("  res 16,8: %d lines inside 0.995 radii (%d miss), %d outside 1.005 (%d hit)\n",
+              inside, wrong_inside, outside, wrong_outside);
+  EXPECT_GT(inside, 10000);
+  EXPECT_GT(outside, 5000);
+  EXPECT_EQ(wrong_inside, 0) << "the deepest missed at " << worst_inside << " radii";
+  EXPECT_EQ(wrong_outside, 0);
+  // The extreme lines: at the largest slopes, touching the sphere just inside the rim.
   for (double sx : {-t.max_slope, t.max_slope})
     for (double sy : {-t.max_slope, 0.0, t.max_slope}) {
-      const Vec3 dir = sx * t.axis_x + sy * t.axis_y - t.axis_z;
-      const Vec3 h = t.sphere.radius * glm::normalize(t.axis_x + sx * t.axis_z);
-      lines.push_back(Ray{t.center + (1.0 - 1e-12) * h + 2.0 * dir, dir});
+      const Vec3 dir = sx * t.axis_x + sy * t.axis_y - t.axis_z;  // slopes exactly the largest
+      const Vec3 side = glm::normalize(glm::cross(dir, t.axis_y + t.axis_x));
+      Ray in{s.center + 0.995 * s.radius * side + 2.0 * dir, dir};
+      EXPECT_TRUE(sample_ray_table(t, in)) << sx << " " << sy;
+      Ray out{s.center + 1.005 * s.radius * side + 2.0 * dir, dir};
+      EXPECT_FALSE(sample_ray_table(t, out)) << sx << " " << sy;
     }
-  for (const Ray& r : lines) {
-    const Vec3 o = r.origin - t.center;
-    const double dz = glm::dot(r.dir, t.axis_z);
-    const double sx = glm::dot(r.dir, t.axis_x) / -dz, sy = glm::dot(r.dir, t.axis_y) / -dz;
-    const double px = glm::dot(o, t.axis_x) + sx * glm::dot(o, t.axis_z),
-                 py = glm::dot(o, t.axis_y) + sy * glm::dot(o, t.axis_z);
-    worst = std::max({worst, std::abs(px) / t.half_width, std::abs(py) / t.half_width});
-  }
-  // Per axis the bound is radius sqrt(1 + max_slope^2) (px = h.x + sx h.z for the closest point
-  // h, and (1, 0, sx) is orthogonal to the direction); half_width, radius sqrt(1 + 2 s^2), bounds
-  // the distance from the centre and so covers both axes with room to spare.
-  const double s2 = t.max_slope * t.max_slope, tight = std::sqrt((1.0 + s2) / (1.0 + 2.0 * s2));
-  std::printf("  farthest crossing of plane A: %.4f half widths (per-axis bound %.4f)\n", worst,
-              tight);
-  EXPECT_LE(worst, tight + 1e-12);
-  EXPECT_GT(worst, tight - 1e-9) << "the extreme lines reach the bound";
-  // And the lookup finds a hit for every line well inside the silhouette.
-  int misses = 0;
-  for (const Ray& r : table_rays(t, 5000, 0.8, 1.0, 29)) {
-    Ray q = r;
-    misses += !sample_ray_table(t, q);
-  }
-  EXPECT_EQ(misses, 0);
 }
 
 TEST(LutTable, LookupAgreesWithTheTraceOnInteriorRays) {
@@ -418,59 +422,33 @@ TEST(LutTable, AnIndexOneTableReturnsTheSameLine) {
   EXPECT_LT(worst_offset, 2e-3);
 }
 
-// The world-space direction of node (i, j, k, l).
-Vec3 node_dir(const RayTable& t, int i, int j, int k, int l) {
-  const float* n = &t.nodes[t.node_offset(i, j, k, l)];
-  return double(n[4]) * t.axis_x + double(n[5]) * t.axis_y + double(n[6]) * t.axis_z;
-}
-
-TEST(LutTable, NearTheSilhouetteTheLookupNeverPointsNowhere) {
+TEST(LutTable, NearTheSilhouetteTheRaysAreRefractedNotPassed) {
+  // Lines entering near the rim, where the outgoing ray turns fastest: every hit is finite and
+  // unit, and close to the exact trace (the nodes outside the silhouette hold the grazing ray,
+  // so the blend approaches it toward the rim instead of stopping short).
   const Sphere s{Vec3(0.15, 0.05, -1.5), 0.3};
-  const RayTable t = build_sphere_table(options(s, 1.5, 12, 6));
-  std::mt19937 rng(41);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  int hits = 0, tested = 0;
-  for (const Ray& r : table_rays(t, 40000, 1.05, 1.0, 43)) {
+  const RayTable t = build_sphere_table(options(s, 1.5, 96, 4));
+  std::vector<double> angles;
+  for (const Ray& r : table_rays(t, 40000, 1.0, 1.0, 43)) {
     const double impact = distance_to_line(s.center, r) / s.radius;
-    if (impact < 0.95) continue;
-    ++tested;
+    if (impact < 0.95 || impact > 0.995) continue;
     Ray q = r;
-    if (!sample_ray_table(t, q)) {
-      EXPECT_EQ(q.origin, r.origin) << "a miss leaves the ray as it was";
-      continue;
-    }
-    ++hits;
+    ASSERT_TRUE(sample_ray_table(t, q)) << "impact " << impact;
     ASSERT_TRUE(finite(q.origin) && finite(q.dir));
     ASSERT_NEAR(glm::length(q.dir), 1.0, 1e-9);
-    // The 16 nodes around the ray, and the hit ones' directions.
-    const Vec3 o = r.origin - t.center;
-    const double dz = glm::dot(r.dir, t.axis_z);
-    const double sx = glm::dot(r.dir, t.axis_x) / -dz, sy = glm::dot(r.dir, t.axis_y) / -dz;
-    const double px = glm::dot(o, t.axis_x) + sx * glm::dot(o, t.axis_z),
-                 py = glm::dot(o, t.axis_y) + sy * glm::dot(o, t.axis_z);
-    auto lo = [](double v, double half, int count) {
-      return std::clamp(int((v / half + 1.0) * 0.5 * (count - 1)), 0, count - 2);
-    };
-    const int i = lo(px, t.half_width, t.nx), j = lo(py, t.half_width, t.ny),
-              k = lo(sx, t.max_slope, t.nsx), l = lo(sy, t.max_slope, t.nsy);
-    std::vector<Vec3> dirs;
-    for (int c = 0; c < 16; ++c) {
-      const int ci = i + (c & 1), cj = j + ((c >> 1) & 1), ck = k + ((c >> 2) & 1),
-                cl = l + ((c >> 3) & 1);
-      if (t.nodes[t.node_offset(ci, cj, ck, cl) + 3] != 0.0f)
-        dirs.push_back(node_dir(t, ci, cj, ck, cl));
-    }
-    ASSERT_FALSE(dirs.empty());
-    double nearest = kPi, spread = 0.0;
-    for (const Vec3& d : dirs) {
-      nearest = std::min(nearest, angle_between(q.dir, d));
-      for (const Vec3& e : dirs) spread = std::max(spread, angle_between(d, e));
-    }
-    // A normalized blend of the hit nodes' directions lies within their spread of one of them.
-    EXPECT_LE(nearest, spread + 1e-6);
+    const std::optional<Ray> exact = trace_sphere(s, 1.5, false, r);
+    ASSERT_TRUE(exact);
+    angles.push_back(angle_between(q.dir, exact->dir) * 180.0 / kPi);
   }
-  EXPECT_GT(tested, 1000);
-  EXPECT_GT(hits, 100);
+  std::sort(angles.begin(), angles.end());
+  const double median = angles[angles.size() / 2], p95 = angles[angles.size() * 95 / 100];
+  std::printf(
+      "  res 96,4, %zu lines entering 0.95-0.995 radii out: angle median %.3f deg, "
+      "p95 %.3f deg\n",
+      angles.size(), median, p95);
+  EXPECT_GT(angles.size(), 1000u);
+  EXPECT_LT(median, 0.5);
+  EXPECT_LT(p95, 2.0);
 }
 
 TEST(LutTable, NodesOnCellEdgesAndRaysAtTheMaximumAngle) {
@@ -696,7 +674,7 @@ TEST_F(LutFile, EveryHeaderFieldIsChecked) {
   auto u64 = [](uint64_t v) { return std::string(reinterpret_cast<const char*>(&v), 8); };
   const Case cases[] = {
       {0, "lfedLUT\n", "bad magic"},
-      {8, u32(2), "version (byte 8) is 2"},
+      {8, u32(3), "version (byte 8) is 3"},
       {12, u32(2), "kind (byte 12) is 2"},
       {16, u32(1), "nx (byte 16) is 1"},
       {20, u32(5000), "ny (byte 20) is 5000"},
@@ -757,18 +735,46 @@ TEST_F(LutFile, EveryNodeIsChecked) {
   }
   {
     std::string b = bytes_;
+    poke(b, node_byte(hit) + 16, 2.0f);
+    EXPECT_NE(error_for(b).find("the direction has length"), std::string::npos);
+  }
+  {
+    std::string b = bytes_;
+    poke(b, node_byte(hit) + 28, -0.5f);
+    const std::string m = error_for(b);
+    EXPECT_NE(m.find("the signed distance of a hit node is -0.5"), std::string::npos) << m;
+  }
+  {
+    std::string b = bytes_;
+    poke(b, node_byte(miss) + 28, 1.5f);
+    EXPECT_NE(error_for(b).find("the signed distance is 1.5, more than 1"), std::string::npos);
+  }
+  {
+    std::string b = bytes_;
+    poke(b, node_byte(miss) + 16, 0.0f);
+    poke(b, node_byte(miss) + 20, 0.0f);
+    poke(b, node_byte(miss) + 24, 0.0f);
+    EXPECT_NE(error_for(b).find("the direction has length 0"), std::string::npos)
+        << "a version 2 miss node holds a ray too";
+  }
+  // A version 1 file (miss nodes all zeros, no signed distance) is still read and checked.
+  std::string v1 = bytes_;
+  poke(v1, 8, uint32_t(1));
+  for (size_t n = 0; n < t.node_count(); ++n) {
+    const bool is_hit = t.nodes[8 * n + 3] != 0.0f;
+    for (int f = 0; f < 8; ++f)
+      if (!is_hit || f == 7) poke(v1, node_byte(n) + 4 * size_t(f), 0.0f);
+  }
+  EXPECT_EQ(read_ray_table(write_bytes(dir_ / "v1.lut", v1)).version, 1u);
+  {
+    std::string b = v1;
     poke(b, node_byte(miss) + 20, 0.25f);
     const std::string m = error_for(b);
     EXPECT_NE(m.find("a miss node (flag 0) must be all zeros"), std::string::npos) << m;
     EXPECT_NE(m.find(name(miss)), std::string::npos) << m;
   }
   {
-    std::string b = bytes_;
-    poke(b, node_byte(hit) + 16, 2.0f);
-    EXPECT_NE(error_for(b).find("the direction has length"), std::string::npos);
-  }
-  {
-    std::string b = bytes_;
+    std::string b = v1;
     poke(b, node_byte(hit) + 28, 1.0f);
     EXPECT_NE(error_for(b).find("float 7 is 1"), std::string::npos);
   }
