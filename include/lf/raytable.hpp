@@ -122,7 +122,7 @@ std::optional<Ray> trace_sphere(const Sphere& sphere, double ior, bool reflect, 
 // The default resolution (positions, slopes), chosen from `lfedit bench lut` (README, "Ray
 // tables"): the position axes decide the silhouette, which dominates the error.
 inline constexpr int kDefaultLutPositionResolution = 96;
-inline constexpr int kDefaultLutSlopeResolution = 10;
+inline constexpr int kDefaultLutSlopeResolution = 4;
 
 struct SphereTableOptions {
   Sphere sphere;

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 #include "args.hpp"
@@ -166,10 +167,60 @@ Reference trace_reference(const LightField& bg, int w, int h, double ior, bool r
   return r;
 }
 
+// The independent reference: the sphere refracting a picture 5 m square on the plane z = -3
+// (an analytic pattern, no light field), the exit ray found in the plane of incidence from the
+// angles alone (Snell's sin θi = n sin θt, a chord of 2R cos θt, each surface turning the ray
+// by θi − θt toward the centre), not by the library's trace.
+Vec3 picture_at(const Ray& r) {
+  const Vec3 d = glm::normalize(r.dir);
+  if (!(d.z < -1e-9)) return Vec3(0.0);
+  const Vec3 p = r.origin + ((-3.0 - r.origin.z) / d.z) * d;
+  if (!(std::abs(p.x) <= 2.5 && std::abs(p.y) <= 2.5)) return Vec3(0.0);
+  const double u = 6.0 * p.x, v = 6.0 * p.y;
+  const double c = 0.5 + 0.25 * std::sin(3.1 * u) * std::cos(2.3 * v) +
+                   0.2 * double((int(std::floor(u)) + int(std::floor(v))) & 1);
+  return Vec3(c, 0.5 * c + 0.25 * std::sin(7.0 * p.x), 1.0 - c);
+}
+
+std::optional<Ray> refract_by_angles(const Ray& ray, double ior) {
+  const Vec3 centre = kSphereCenter;
+  const double radius = kSphereRadius;
+  const Vec3 u = glm::normalize(ray.dir);
+  const Vec3 m = ray.origin - centre;
+  const Vec3 h = m - glm::dot(m, u) * u;  // from the centre to the line's nearest point
+  const double b = glm::length(h);
+  if (!(b < radius)) return std::nullopt;
+  const Vec3 out_from_centre = b > 0.0 ? h / b : Vec3(0.0);
+  const double ti = std::asin(b / radius), tt = std::asin(std::sin(ti) / ior);
+  const Vec3 entry = centre + b * out_from_centre - radius * std::cos(ti) * u;
+  const auto turned = [&](double a) {
+    return std::cos(a) * u - std::sin(a) * out_from_centre;  // toward the centre by a
+  };
+  const Vec3 exit = entry + 2.0 * radius * std::cos(tt) * turned(ti - tt);
+  return Ray{exit, turned(2.0 * (ti - tt))};
+}
+
+// PSNR of the table's picture image against the angles' one.
+double picture_psnr(const RayTable& table, int w, int h) {
+  double se = 0.0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const Ray pixel = pixel_ray(x, y, w, h);
+      const std::optional<Ray> exact = refract_by_angles(pixel, kIor);
+      const Vec3 want = picture_at(exact ? *exact : pixel);
+      Ray r = pixel;
+      const Vec3 got = picture_at(sample_ray_table(table, r) ? r : pixel);
+      const Vec3 e = got - want;
+      se += glm::dot(e, e) / 3.0;
+    }
+  const double mse = se / (double(w) * double(h));
+  return mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : 200.0;
+}
+
 struct LutRow {
   Resolution res{};
   double mb = 0, build_s = 0, lookup_ms = 0, psnr = 0, psnr_sphere = 0, angle_deg = 0,
-         identity_psnr = 0, reflect_psnr = 0, reflect_angle_deg = 0;
+         picture_psnr = 0, identity_psnr = 0, reflect_psnr = 0, reflect_angle_deg = 0;
   double cpu_ms = NAN, cpu_psnr = NAN, gpu_ms = NAN, gpu_psnr = NAN;
 };
 
@@ -226,7 +277,7 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     size.check();
   }
   const std::vector<Resolution> sizes = parse_sizes(args.value("--sizes").value_or(
-      "8,12,16,24,32,48,64x16,16x64,96x8,96x10,96x12,128x12,160x16"));
+      "8,12,16,24x4,32,48x4,48,64x4,96x2,96x4,96x10,128x4,160x4,192x4"));
   const bool quiet = args.flag("--quiet");
   // Every resolution checked before the work starts.
   for (const Resolution& r : sizes) {
@@ -290,6 +341,7 @@ int run_bench_lut(const std::vector<std::string>& argv) {
       row.psnr = psnr_srgb(img.image, refraction.image);
       row.psnr_sphere = masked_psnr(img.image, refraction.image, refraction.hits);
       row.angle_deg = median_angle_deg(img.rays, img.hits, refraction.rays, refraction.hits);
+      row.picture_psnr = picture_psnr(t, w, h);
       // The same table through the renderer, on both backends.
       const std::filesystem::path file = scratch.path() / "t.lut";
       write_ray_table(file, t);
@@ -334,22 +386,25 @@ int run_bench_lut(const std::vector<std::string>& argv) {
     << fmt(psnr_srgb(direct.image, plain.image), 2) << " dB)\n\n";
   t << std::right << std::setw(10) << "nodes" << std::setw(10) << "MB" << std::setw(9) << "build s"
     << std::setw(11) << "lookup ms" << std::setw(11) << "refr dB" << std::setw(12) << "sphere dB"
-    << std::setw(11) << "refr deg" << std::setw(11) << "ior1 dB" << std::setw(11) << "mirror dB"
-    << std::setw(11) << "mirror deg" << std::setw(10) << "cpu ms" << std::setw(9) << "cpu dB"
-    << std::setw(10) << "gpu ms" << std::setw(9) << "gpu dB\n";
+    << std::setw(11) << "refr deg" << std::setw(10) << "pic dB" << std::setw(11) << "ior1 dB"
+    << std::setw(11) << "mirror dB" << std::setw(11) << "mirror deg" << std::setw(10) << "cpu ms"
+    << std::setw(9) << "cpu dB" << std::setw(10) << "gpu ms" << std::setw(9) << "gpu dB\n";
   for (const LutRow& r : rows) {
     const std::string name = std::to_string(r.res.positions) + "," + std::to_string(r.res.slopes);
     t << std::setw(10) << name << std::setw(10) << fmt(r.mb, 1) << std::setw(9) << fmt(r.build_s, 2)
       << std::setw(11) << fmt(r.lookup_ms, 1) << std::setw(11) << fmt(r.psnr, 2) << std::setw(12)
-      << fmt(r.psnr_sphere, 2) << std::setw(11) << fmt(r.angle_deg, 4) << std::setw(11)
-      << fmt(r.identity_psnr, 2) << std::setw(11) << fmt(r.reflect_psnr, 2) << std::setw(11)
-      << fmt(r.reflect_angle_deg, 4) << std::setw(10) << fmt(r.cpu_ms, 1) << std::setw(9)
-      << fmt(r.cpu_psnr, 2) << std::setw(10) << fmt(r.gpu_ms, 1) << std::setw(9)
-      << fmt(r.gpu_psnr, 2) << "\n";
+      << fmt(r.psnr_sphere, 2) << std::setw(11) << fmt(r.angle_deg, 4) << std::setw(10)
+      << fmt(r.picture_psnr, 2) << std::setw(11) << fmt(r.identity_psnr, 2) << std::setw(11)
+      << fmt(r.reflect_psnr, 2) << std::setw(11) << fmt(r.reflect_angle_deg, 4) << std::setw(10)
+      << fmt(r.cpu_ms, 1) << std::setw(9) << fmt(r.cpu_psnr, 2) << std::setw(10) << fmt(r.gpu_ms, 1)
+      << std::setw(9) << fmt(r.gpu_psnr, 2) << "\n";
   }
   t << "\nnodes: positions,slopes per axis. refr/sphere dB: the index-1.5 table image against "
        "the trace, over all pixels / the sphere's; deg: median angle between the table's and "
-       "the trace's outgoing rays over the sphere's pixels; lookup ms: the lookup loop (table "
+       "the trace's outgoing rays over the sphere's pixels; pic dB: the table over an analytic "
+       "picture 5 m square at z = -3 against an independent trace (the exit ray from the "
+       "angles of incidence and refraction, not the library's trace); lookup ms: the lookup loop "
+       "(table "
        "+ background sample per pixel) on the CPU, median of 5; cpu/gpu: lfedit's renderer "
        "drawing project(warp(bg, lut(T)) over bg), ms per frame (median of 3 / 5 after a "
        "warm-up; start-up and reading the table not counted) and PSNR against the trace.\n";

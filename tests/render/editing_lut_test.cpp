@@ -133,8 +133,8 @@ TEST_F(Refraction, MatchesATracedSphereOnBothBackends) {
   const double p_cpu = psnr_rgba(cpu, ref), p_gpu = psnr_rgba(gpu, ref);
   std::printf("refraction at the default resolution: CPU %.2f dB, GPU %.2f dB against the trace\n",
               p_cpu, p_gpu);
-  EXPECT_GE(p_cpu, 30.0);
-  EXPECT_GE(p_gpu, 30.0);
+  EXPECT_GE(p_cpu, 75.0);  // 79.5 measured (README); the GPU's single precision stops lower
+  EXPECT_GE(p_gpu, 50.0);
   EXPECT_GE(psnr_rgba(gpu, cpu), 45.0);
   // The sphere does bend the picture: the direct view is far from the refracted one.
   const Image direct = render_backend(
@@ -153,7 +153,7 @@ TEST_F(Refraction, IndexOneIsTheDirectImage) {
   const Image gpu = render_backend(text, lfs(), Backend::Gpu, size);
   std::printf("index 1.0: CPU %.2f dB, GPU %.2f dB against the direct image\n",
               psnr_rgba(cpu, direct), psnr_rgba(gpu, direct));
-  EXPECT_GE(psnr_rgba(cpu, direct), 40.0);
+  EXPECT_GE(psnr_rgba(cpu, direct), 100.0);  // exact: an unbent line stores zeros
   EXPECT_GE(psnr_rgba(gpu, direct), 40.0);
 }
 

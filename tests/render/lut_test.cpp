@@ -518,6 +518,133 @@ TEST(LutTable, HugeAndTinySpheresGiveTheSameRelativeAccuracy) {
 }
 
 // ------------------------------------------------------------------------------------------
+// Against an independent tracer: the sphere over a picture, rendered from the canonical pinhole
+
+// Snell's law written here, not the library's trace: the entry by the quadratic's smaller root,
+// the exit by its larger root from the entry point, the vector form of refraction at both.
+// Nothing where the line misses, or on a total internal reflection (the indices tested here
+// are above the outside's, where a sphere has none).
+std::optional<Ray> snell_sphere(const Sphere& s, double ior, const Ray& r) {
+  const std::optional<Vec3> entry = first_hit(s, r);
+  if (!entry) return std::nullopt;
+  const Vec3 d = glm::normalize(r.dir);
+  auto refract = [](const Vec3& i, const Vec3& n, double eta) -> std::optional<Vec3> {
+    const double c = -glm::dot(i, n), k = 1.0 - eta * eta * (1.0 - c * c);
+    if (k < 0.0) return std::nullopt;
+    return glm::normalize(eta * i + (eta * c - std::sqrt(k)) * n);
+  };
+  const std::optional<Vec3> in = refract(d, (*entry - s.center) / s.radius, 1.0 / ior);
+  if (!in) return std::nullopt;
+  const Vec3 m = *entry - s.center;
+  const double b = glm::dot(m, *in), c = glm::dot(m, m) - s.radius * s.radius;
+  const Vec3 exit = *entry + (-b + std::sqrt(std::max(b * b - c, 0.0))) * *in;
+  const std::optional<Vec3> out = refract(*in, -(exit - s.center) / s.radius, ior);
+  if (!out) return std::nullopt;
+  return Ray{exit, *out};
+}
+
+std::optional<Ray> mirror_sphere(const Sphere& s, const Ray& r) {
+  const std::optional<Vec3> hit = first_hit(s, r);
+  if (!hit) return std::nullopt;
+  const Vec3 d = glm::normalize(r.dir), n = (*hit - s.center) / s.radius;
+  return Ray{*hit, d - 2.0 * glm::dot(d, n) * n};
+}
+
+// A picture 5 m square on the plane z = -3 (detail of a few centimetres), clear where a ray
+// does not reach it; and, for mirrors, a sky: a colour for every direction.
+Vec3 picture(const Ray& r) {
+  const Vec3 d = glm::normalize(r.dir);
+  if (!(d.z < -1e-9)) return Vec3(0.0);
+  const Vec3 p = r.origin + ((-3.0 - r.origin.z) / d.z) * d;
+  if (!(std::abs(p.x) <= 2.5 && std::abs(p.y) <= 2.5)) return Vec3(0.0);
+  const double u = p.x * 6.0, v = p.y * 6.0;
+  const double c = 0.5 + 0.25 * std::sin(3.1 * u) * std::cos(2.3 * v) +
+                   0.2 * double((int(std::floor(u)) + int(std::floor(v))) & 1);
+  return Vec3(c, 0.5 * c + 0.25 * std::sin(7.0 * p.x), 1.0 - c);
+}
+Vec3 sky(const Ray& r) {
+  const Vec3 d = glm::normalize(r.dir);
+  return Vec3(0.5 + 0.4 * std::sin(9.0 * d.x) * std::cos(7.0 * d.y), 0.5 + 0.4 * d.z,
+              0.5 + 0.4 * std::cos(11.0 * d.x + 5.0 * d.y));
+}
+
+// PSNR (peak 1) of `table`'s image of the sphere against the independent tracer's, from the
+// canonical pinhole at the origin over a square field 1.4 sphere diameters wide around it; a
+// ray the sphere does not send on shows the background along itself.
+double reference_psnr(const RayTable& table, const Sphere& s, double ior, bool reflect,
+                      int size = 160) {
+  const Vec3 axis = glm::normalize(s.center);
+  const Vec3 right = glm::normalize(glm::cross(axis, Vec3(0.0, 1.0, 0.0)));
+  const Vec3 up = glm::cross(right, axis);
+  const double half = 1.4 * s.radius / glm::length(s.center);
+  double se = 0.0;
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      const double a = half * (2.0 * (x + 0.5) / size - 1.0),
+                   b = half * (1.0 - 2.0 * (y + 0.5) / size);
+      const Ray r{Vec3(0.0), axis + a * right + b * up};
+      const auto shade = reflect ? sky : picture;
+      const std::optional<Ray> exact = reflect ? mirror_sphere(s, r) : snell_sphere(s, ior, r);
+      const Vec3 want = exact ? shade(*exact) : shade(r);
+      Ray q = r;
+      const Vec3 got = sample_ray_table(table, q) ? shade(q) : shade(r);
+      const Vec3 e = got - want;
+      se += glm::dot(e, e) / 3.0;
+    }
+  }
+  const double mse = se / double(size * size);
+  return mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : 200.0;
+}
+
+TEST(LutReference, RefractionMatchesAnIndependentTracerOnAndOffTheAxis) {
+  // The sphere, one far off the axis, a small distant one, and water.
+  struct Case {
+    Sphere s;
+    double ior;
+  };
+  const Case cases[] = {{{Vec3(0.05, 0.02, -1.5), 0.3}, 1.5},
+                        {{Vec3(0.55, -0.3, -1.6), 0.25}, 1.5},
+                        {{Vec3(-0.2, 0.1, -2.4), 0.12}, 1.5},
+                        {{Vec3(0.05, 0.02, -1.5), 0.3}, 1.33}};
+  for (const Case& c : cases) {
+    SphereTableOptions o;
+    o.sphere = c.s;
+    o.ior = c.ior;
+    const double db = reference_psnr(build_sphere_table(o), c.s, c.ior, false);
+    std::printf("  sphere (%.2f, %.2f, %.2f) r %.2f, index %.2f, default table: %.2f dB\n",
+                c.s.center.x, c.s.center.y, c.s.center.z, c.s.radius, c.ior, db);
+    EXPECT_GE(db, 38.0);
+  }
+}
+
+TEST(LutReference, TheErrorFallsAsThePositionsGrow) {
+  const Sphere s{Vec3(0.05, 0.02, -1.5), 0.3};
+  double last = 0.0;
+  for (int n : {24, 48, 96, 192}) {
+    const double db = reference_psnr(build_sphere_table(options(s, 1.5, n, 4)), s, 1.5, false);
+    std::printf("  %d positions, 4 slopes: %.2f dB\n", n, db);
+    if (last > 0.0) {
+      EXPECT_GE(db, last + 3.0) << n << " positions";
+    }
+    last = db;
+  }
+}
+
+TEST(LutReference, ReflectionAndIndexOne) {
+  const Sphere s{Vec3(0.15, -0.05, -1.5), 0.3};
+  SphereTableOptions o;
+  o.sphere = s;
+  o.reflect = true;
+  const double mirror = reference_psnr(build_sphere_table(o), s, 1.0, true);
+  o.reflect = false;
+  o.ior = 1.0;
+  const double one = reference_psnr(build_sphere_table(o), s, 1.0, false);
+  std::printf("  mirror: %.2f dB; index 1: %.2f dB\n", mirror, one);
+  EXPECT_GE(mirror, 38.0);
+  EXPECT_GE(one, 40.0);
+}
+
+// ------------------------------------------------------------------------------------------
 // Options
 
 TEST(LutOptions, CheckNamesTheOption) {
