@@ -39,7 +39,8 @@ namespace {
 constexpr const char* kCalibUsage =
     "usage: lfedit calib SHOTS_DIR -o RIG.json --board COLSxROWS --square METRES\n"
     "                    --grid ROWSxCOLS [--st-depth METRES] [--view-size WxH]\n"
-    "                    [--solver auto|dense-schur|sparse-schur] [--force] [--quiet]\n"
+    "                    [--solver auto|dense-schur|sparse-schur]\n"
+    "                    [--lens auto|k1|k1k2|k1k2p|full] [--force] [--quiet]\n"
     "  calibrates a camera array from checkerboard shots and writes RIG.json for\n"
     "  'lfedit ingest rig' (schema in the README).\n"
     "  SHOTS_DIR    one folder per camera; sorted folder names fill the grid row by row\n"
@@ -52,6 +53,12 @@ constexpr const char* kCalibUsage =
     "               depth)\n"
     "  --view-size  texels of the ST rectangle (default: the first camera's image size)\n"
     "  --solver     the bundle adjustment's linear solver (default auto)\n"
+    "  --lens       the distortion coefficients fitted: k1; k1 k2; k1 k2 p1 p2; full (all\n"
+    "               five, with k3); auto (default): per camera from how far its corners\n"
+    "               reach into the image (k1 under 30% of the half-diagonal, k1 k2 p1 p2\n"
+    "               up to 80%, k3 beyond where the information criterion takes it), and\n"
+    "               never a model that folds over inside the image (a forced one that does\n"
+    "               is an error)\n"
     "  --force      replace an existing RIG.json (refused without it; written atomically)\n"
     "\n"
     "usage: lfedit calib --plane-parallax SHOTS_DIR --board COLSxROWS --grid ROWSxCOLS\n"
@@ -77,7 +84,8 @@ int run_plane_parallax(const Args& args) {
   const std::string& dir = args.need(0, "the shots folder (lfedit calib --plane-parallax DIR)");
   if (args.positional().size() > 1)
     throw Error("unexpected argument '" + args.positional()[1] + "'");
-  for (const char* option : {"-o", "--output", "--square", "--st-depth", "--view-size", "--solver"})
+  for (const char* option :
+       {"-o", "--output", "--square", "--st-depth", "--view-size", "--solver", "--lens"})
     if (args.value(option))
       throw Error(std::string(option) + ": not for lfedit calib --plane-parallax");
   PlaneParallaxImages images;
@@ -116,7 +124,7 @@ CalibSolver parse_solver(const std::string& s) {
 int run_calib(const std::vector<std::string>& argv) {
   const Args args(argv,
                   {"-o", "--output", "--board", "--square", "--grid", "--st-depth", "--view-size",
-                   "--solver", "--plane-shot", "--offplane-shot", "--pitch"},
+                   "--solver", "--lens", "--plane-shot", "--offplane-shot", "--pitch"},
                   {"--plane-parallax", "--force"});
   if (args.flag("--plane-parallax")) return run_plane_parallax(args);
   for (const char* option : {"--plane-shot", "--offplane-shot", "--pitch"})
@@ -151,6 +159,11 @@ int run_calib(const std::vector<std::string>& argv) {
     parse_size(*v, "--view-size", &frame.view_width, &frame.view_height);
   CalibSolveOptions solve;
   if (auto v = args.value("--solver")) solve.solver = parse_solver(*v);
+  if (auto v = args.value("--lens")) {
+    const std::optional<LensModel> m = parse_lens_model(*v);
+    if (!m) throw Error("--lens: expected auto, k1, k1k2, k1k2p or full, got '" + *v + "'");
+    solve.lens = *m;
+  }
   const bool quiet = args.flag("--quiet");
   solve.quiet = quiet;
 
@@ -174,6 +187,7 @@ int run_calib(const std::vector<std::string>& argv) {
         "(%.4f, %.4f, %.4f) m\n",
         e.name.c_str(), e.row, e.col, e.rms_px, e.detections, e.model.intrinsics.fx,
         e.model.intrinsics.fy, e.model.center.x, e.model.center.y, e.model.center.z);
+    std::printf("    lens %s: %s\n", lens_model_name(e.lens), e.lens_reason.c_str());
   }
   std::printf("ST plane z = -%.4f m, %.4f x %.4f m, %dx%d texels\n", rig.st_depth,
               2 * rig.half_width, 2 * rig.half_height, rig.view_width, rig.view_height);

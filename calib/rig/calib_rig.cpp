@@ -187,6 +187,8 @@ RigFrame fit_rig_frame(const CalibProblem& problem, const CalibSolution& solutio
     e.sigma_cx = s.sigma_cx;
     e.sigma_cy = s.sigma_cy;
     e.sigma_center_m = s.sigma_center_m;
+    e.lens = s.lens;
+    e.lens_reason = s.lens_reason;
     rig.cameras.push_back(e);
   }
   for (const Pose& b : solution.boards) {
@@ -311,7 +313,8 @@ std::string rig_json_text(const RigFrame& rig) {
     put(s, e.sigma_cy);
     s << ", \"center_m\": ";
     put(s, e.sigma_center_m);
-    s << "}}";
+    s << "},\n     \"lens\": {\"model\": \"" << lens_model_name(e.lens)
+      << "\", \"reason\": " << quoted(e.lens_reason) << "}}";
   }
   s << "\n  ]\n}\n";
   return s.str();

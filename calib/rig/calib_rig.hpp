@@ -65,6 +65,8 @@ struct RigCameraEntry {
   double rms_px = 0.0;
   int detections = 0;
   double sigma_fx = 0.0, sigma_fy = 0.0, sigma_cx = 0.0, sigma_cy = 0.0, sigma_center_m = 0.0;
+  LensModel lens = LensModel::K1K2P;  // the distortion terms fitted, and why
+  std::string lens_reason;
 };
 
 struct RigFrame {

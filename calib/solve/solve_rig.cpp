@@ -38,6 +38,29 @@ const char* calib_solver_name(CalibSolver s) {
   return "unknown";
 }
 
+const char* lens_model_name(LensModel m) {
+  switch (m) {
+    case LensModel::Auto:
+      return "auto";
+    case LensModel::K1:
+      return "k1";
+    case LensModel::K1K2:
+      return "k1k2";
+    case LensModel::K1K2P:
+      return "k1k2p";
+    case LensModel::Full:
+      return "full";
+  }
+  return "?";
+}
+
+std::optional<LensModel> parse_lens_model(const std::string& name) {
+  for (LensModel m :
+       {LensModel::Auto, LensModel::K1, LensModel::K1K2, LensModel::K1K2P, LensModel::Full})
+    if (name == lens_model_name(m)) return m;
+  return std::nullopt;
+}
+
 namespace {
 
 bool sparse_available() {
@@ -207,27 +230,74 @@ double tilt_degrees(const CameraModel& cam, const Pose& board) {
   return std::acos(std::min(1.0, std::abs(normal_cam.z) / glm::length(normal_cam))) * 180.0 / kPi;
 }
 
-// The inverse of a symmetric positive definite matrix by its eigen-decomposition, or false
-// when it is singular or too ill-conditioned to invert (eigenvalues below 1e-12 of the largest).
-bool spd_inverse(const Eigen::MatrixXd& m, Eigen::MatrixXd& inverse) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
+// The (Moore-Penrose) inverse of a symmetric positive semi-definite matrix, decided on the
+// matrix scaled to a unit diagonal (S M S, S = diag(M)^-1/2: the parameters' units, pixels
+// against metres against radians, then decide nothing). Scaled eigenvalues below 1e-12 of the
+// largest, and parameters with no information at all, are left out; `null` receives those
+// directions (unit columns, in the scaled coordinates), empty when M is invertible. False when
+// no inverse can be formed at all.
+bool scaled_inverse(const Eigen::MatrixXd& m, Eigen::MatrixXd& inverse, Eigen::MatrixXd* null,
+                    Eigen::VectorXd* scale_out = nullptr) {
+  const Eigen::Index n = m.rows();
+  Eigen::VectorXd scale(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double d = m(i, i);
+    if (!std::isfinite(d)) return false;
+    scale(i) = d > 0.0 ? 1.0 / std::sqrt(d) : 0.0;  // no information: a zero row, left out
+  }
+  const Eigen::MatrixXd scaled = scale.asDiagonal() * m * scale.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
   if (eig.info() != Eigen::Success) return false;
   const Eigen::VectorXd& l = eig.eigenvalues();
-  if (!(l.maxCoeff() > 0.0) || !(l.minCoeff() > 1e-12 * l.maxCoeff())) return false;
-  inverse = eig.eigenvectors() * l.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  if (!(l.maxCoeff() > 0.0) || !l.allFinite()) return false;
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(n);
+  std::vector<Eigen::Index> left;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (l(i) > 1e-12 * l.maxCoeff()) {
+      inv(i) = 1.0 / l(i);
+    } else {
+      left.push_back(i);
+    }
+  }
+  *null = Eigen::MatrixXd(n, Eigen::Index(left.size()));
+  for (size_t k = 0; k < left.size(); ++k)
+    null->col(Eigen::Index(k)) = eig.eigenvectors().col(left[k]);
+  if (scale_out) *scale_out = scale;
+  inverse = scale.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
+            eig.eigenvectors().transpose() * scale.asDiagonal();
   return true;
 }
+
+// A direction's components above this (of a unit vector) name the parameters it moves.
+constexpr double kNullComponent = 0.1;
+
+// What schur_covariance could not invert: per camera the tangent parameters it left
+// undetermined, and the board poses (shot indices).
+struct Undetermined {
+  std::vector<std::vector<int>> camera;  // tangent indices
+  std::vector<int> shots;
+  bool any() const {
+    if (!shots.empty()) return true;
+    for (const auto& c : camera)
+      if (!c.empty()) return true;
+    return false;
+  }
+};
 
 // The camera blocks of the inverse of the Gauss-Newton matrix J^T J (tangent space), through the
 // Schur complement on the board poses: with H = [E F; F^T B] (E block-diagonal over cameras),
 // S = B - F^T E^-1 F, the camera block of H^-1 is E_c^-1 + E_c^-1 F_c S^-1 F_c^T E_c^-1. Exact,
 // and far cheaper than a QR of the whole Jacobian. Residuals in Huber's linear region are
 // weighted by the loss's slope, as the solver's Jacobian is. False when singular.
+// Tangent parameters held fixed (a lens model's unused coefficients) are left out: their rows
+// and columns are replaced by the identity's. A block that is singular even so is inverted by
+// scaled_inverse's pseudo-inverse and what it leaves undetermined recorded in `undetermined`.
 bool schur_covariance(const CalibProblem& p, int gauge,
                       const std::vector<std::array<double, kCameraBlock>>& cams,
                       const std::vector<std::array<double, kBoardBlock>>& boards,
                       const std::vector<bool>& board_used, double huber,
-                      std::vector<Eigen::MatrixXd>& cov) {
+                      const std::vector<std::vector<int>>& fixed_tangent,
+                      std::vector<Eigen::MatrixXd>& cov, Undetermined* undetermined) {
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const int nc = static_cast<int>(cams.size());
   std::vector<int> board_index(boards.size(), -1);
@@ -285,10 +355,27 @@ bool schur_covariance(const CalibProblem& p, int gauge,
       b.block(6 * bi, 6 * bi, 6, 6).noalias() += w * tb.transpose() * tb;
     }
   }
+  for (int c = 0; c < nc; ++c) {
+    for (int t : fixed_tangent[size_t(c)]) {
+      e[c].row(t).setZero();
+      e[c].col(t).setZero();
+      e[c](t, t) = 1.0;
+      for (int i : of_camera[c]) f[size_t(i)].row(t).setZero();
+    }
+  }
+  undetermined->camera.assign(size_t(nc), {});
+  undetermined->shots.clear();
   std::vector<Eigen::MatrixXd> einv(nc);
   Eigen::MatrixXd schur = b;
   for (int c = 0; c < nc; ++c) {
-    if (!spd_inverse(e[c], einv[c])) return false;
+    {
+      Eigen::MatrixXd null;
+      if (!scaled_inverse(e[c], einv[c], &null)) return false;
+      for (Eigen::Index k = 0; k < null.cols(); ++k)
+        for (Eigen::Index t = 0; t < null.rows(); ++t)
+          if (std::abs(null(t, k)) > kNullComponent)
+            undetermined->camera[size_t(c)].push_back(int(t));
+    }
     for (int i : of_camera[c]) {
       const Eigen::MatrixXd fe = f[i].transpose() * einv[c];  // 6 x m
       const int si = board_index[p.detections[i].shot];
@@ -296,8 +383,12 @@ bool schur_covariance(const CalibProblem& p, int gauge,
         schur.block(6 * si, 6 * board_index[p.detections[j].shot], 6, 6).noalias() -= fe * f[j];
     }
   }
-  Eigen::MatrixXd sinv;
-  if (nb > 0 && !spd_inverse(schur, sinv)) return false;
+  Eigen::MatrixXd sinv, null;
+  Eigen::VectorXd board_scale;
+  if (nb > 0 && !scaled_inverse(schur, sinv, &null, &board_scale)) return false;
+  // A direction of the board poses left out moves the cameras too, by -G v: the whole null
+  // vector of the Gauss-Newton matrix, normalized, names what the data leave undetermined.
+  std::vector<Eigen::MatrixXd> moved(nc);
   cov.assign(nc, Eigen::MatrixXd());
   for (int c = 0; c < nc; ++c) {
     // G = E_c^-1 F_c (m x 6nb), cov = E_c^-1 + G S^-1 G^T.
@@ -305,38 +396,112 @@ bool schur_covariance(const CalibProblem& p, int gauge,
     for (int i : of_camera[c])
       g.middleCols(6 * board_index[p.detections[i].shot], 6) = einv[c] * f[i];
     cov[c] = einv[c] + g * sinv * g.transpose();
+    // The camera's share of each direction, in its parameters' own scale (sqrt of E's diagonal).
+    if (null.cols() > 0)
+      moved[c] = e[c].diagonal().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
+                 (-g * (board_scale.asDiagonal() * null));
+  }
+  for (Eigen::Index k = 0; k < null.cols(); ++k) {
+    double norm2 = null.col(k).squaredNorm();
+    for (int c = 0; c < nc; ++c) norm2 += moved[c].col(k).squaredNorm();
+    const double norm = std::sqrt(norm2);
+    for (int c = 0; c < nc; ++c)
+      for (Eigen::Index t = 0; t < moved[c].rows(); ++t)
+        if (std::abs(moved[c](t, k)) > kNullComponent * norm)
+          undetermined->camera[size_t(c)].push_back(int(t));
+    for (size_t s = 0; s < board_index.size(); ++s) {
+      if (board_index[s] < 0) continue;
+      if (null.col(k).segment(6 * board_index[s], 6).cwiseAbs().maxCoeff() > kNullComponent * norm)
+        undetermined->shots.push_back(int(s));
+    }
   }
   return true;
 }
 
 }  // namespace
 
-// Whether the radial-tangential model stays one-to-one out to the image corners: the radial
-// mapping r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) increasing up to the corners' undistorted radius,
-// and lf::undistort finding every corner.
-bool distortion_folds(const CameraModel& m, int width, int height) {
+// Where the radial-tangential model stops being one-to-one inside the image: the radial mapping
+// r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) must increase up to the undistorted radius of the
+// image's corners and edge midpoints, and lf::undistort must find every one of them.
+std::optional<double> distortion_fold_radius(const CameraModel& m, int width, int height) {
   double rmax = 0.0;
   const double w = width - 0.5, h = height - 0.5;
   for (const Vec2& px : {Vec2(-0.5, -0.5), Vec2(w, -0.5), Vec2(-0.5, h), Vec2(w, h),
                          Vec2(w / 2, -0.5), Vec2(w / 2, h), Vec2(-0.5, h / 2), Vec2(w, h / 2)}) {
-    const std::optional<Vec2> n = undistort(m.distortion, to_normalized(m.intrinsics, px));
-    if (!n) return true;
+    const Vec2 distorted = to_normalized(m.intrinsics, px);
+    const std::optional<Vec2> n = undistort(m.distortion, distorted);
+    if (!n) return glm::length(distorted);
     rmax = std::max(rmax, glm::length(*n));
   }
   const double k1 = m.distortion.k[0], k2 = m.distortion.k[1], k3 = m.distortion.k[4];
   for (int i = 1; i <= 400; ++i) {
-    const double r2 = std::pow(rmax * i / 400.0, 2);
-    if (1.0 + 3.0 * k1 * r2 + 5.0 * k2 * r2 * r2 + 7.0 * k3 * r2 * r2 * r2 <= 0.0) return true;
+    const double r = rmax * i / 400.0, r2 = r * r;
+    if (1.0 + 3.0 * k1 * r2 + 5.0 * k2 * r2 * r2 + 7.0 * k3 * r2 * r2 * r2 <= 0.0) return r;
   }
-  return false;
+  return std::nullopt;
 }
+
+bool distortion_folds(const CameraModel& m, int width, int height) {
+  return distortion_fold_radius(m, width, height).has_value();
+}
+
+namespace {
+
+// Distortion coefficients a model holds at 0, as indices into (k1, k2, p1, p2, k3).
+std::vector<int> held_coefficients(LensModel m) {
+  switch (m) {
+    case LensModel::K1:
+      return {1, 2, 3, 4};
+    case LensModel::K1K2:
+      return {2, 3, 4};
+    case LensModel::K1K2P:
+      return {4};
+    default:
+      return {};
+  }
+}
+
+LensModel simpler(LensModel m) {
+  switch (m) {
+    case LensModel::Full:
+      return LensModel::K1K2P;
+    case LensModel::K1K2P:
+      return LensModel::K1K2;
+    default:
+      return LensModel::K1;
+  }
+}
+
+// The farthest detected corner from the image centre, in half-diagonals, per camera.
+std::vector<double> corner_reach(const CalibProblem& p) {
+  std::vector<double> reach(p.cameras.size(), 0.0);
+  for (const BoardDetection& d : p.detections) {
+    const CalibCamera& cam = p.cameras[size_t(d.camera)];
+    const Vec2 centre(0.5 * (cam.width - 1), 0.5 * (cam.height - 1));
+    const double half_diagonal = 0.5 * std::hypot(double(cam.width), double(cam.height));
+    for (const Vec2& q : d.points)
+      reach[size_t(d.camera)] =
+          std::max(reach[size_t(d.camera)], glm::length(q - centre) / half_diagonal);
+  }
+  return reach;
+}
+
+constexpr double kReachK1 = 0.3;  // below: k1 alone
+constexpr double kReachK2 = 0.5;  // from here: k1 k2 p1 p2; between: as the criterion says
+constexpr double kReachK3 = 0.8;  // from here: k3 considered
+
+std::string percent(double v) { return std::to_string(int(std::lround(100.0 * v))) + "%"; }
+
+}  // namespace
 
 namespace calib {
 
-CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOptions& options,
-                             bool ceres_covariance) {
+namespace {
+
+// One bundle adjustment with each camera's lens model fixed.
+CalibSolution solve_once(const CalibProblem& problem, const CalibSolveOptions& options,
+                         const std::vector<LensModel>& models, bool ceres_covariance) {
   const auto start = std::chrono::steady_clock::now();
-  validate(problem, options);
   const int nc = static_cast<int>(problem.cameras.size());
   const int ns = static_cast<int>(problem.shots.size());
   const int gauge = options.gauge_camera;
@@ -351,6 +516,7 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
     cams[c][5] = m.center.y;
     cams[c][6] = m.center.z;
     pack_intrinsics(m, cams[c].data() + 7);
+    for (int k : held_coefficients(models[size_t(c)])) cams[c][size_t(7 + 4 + k)] = 0.0;
   }
   for (int s = 0; s < ns; ++s) {
     quaternion_of(problem.initial_boards[s].rotation, boards[s].data());
@@ -382,8 +548,37 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
       cp.AddResidualBlock(cost, loss.get(), cam_block, board);
     }
   }
-  for (int c = 0; c < nc; ++c)
-    if (c != gauge) cp.SetManifold(cams[c].data(), &camera_manifold);
+  // Each camera's manifold: its coefficients the lens model holds are constant. Tangent
+  // indices of the held ones (rotation 3, centre 3, fx fy cx cy, k1 k2 p1 p2 k3; the gauge's
+  // block is its 9 intrinsics alone), for the covariance.
+  std::vector<std::unique_ptr<ceres::Manifold>> manifolds;
+  std::vector<std::vector<int>> fixed_tangent(static_cast<size_t>(nc));
+  for (int c = 0; c < nc; ++c) {
+    const std::vector<int> held = held_coefficients(models[size_t(c)]);
+    if (c == gauge) {
+      std::vector<int> fixed;
+      for (int k : held) fixed.push_back(4 + k);
+      fixed_tangent[size_t(c)] = fixed;
+      if (!fixed.empty()) {
+        manifolds.push_back(std::make_unique<ceres::SubsetManifold>(kIntrinsicsBlock, fixed));
+        cp.SetManifold(gauge_intrinsics, manifolds.back().get());
+      }
+      continue;
+    }
+    if (held.empty()) {
+      cp.SetManifold(cams[c].data(), &camera_manifold);
+      continue;
+    }
+    std::vector<int> fixed;  // in the Euclidean part: centre 0-2, fx 3 ... k1 7 ... k3 11
+    for (int k : held) {
+      fixed.push_back(7 + k);
+      fixed_tangent[size_t(c)].push_back(3 + 7 + k);
+    }
+    manifolds.push_back(
+        std::make_unique<ceres::ProductManifold<ceres::QuaternionManifold, ceres::SubsetManifold>>(
+            ceres::QuaternionManifold(), ceres::SubsetManifold(12, fixed)));
+    cp.SetManifold(cams[c].data(), manifolds.back().get());
+  }
   std::vector<bool> board_used(ns, false);
   for (const BoardDetection& d : problem.detections) board_used[d.shot] = true;
   for (int s = 0; s < ns; ++s)
@@ -494,6 +689,7 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
     const int tangent = summary.num_effective_parameters;
     const long dof = 2 * total_n - tangent;
     std::vector<Eigen::MatrixXd> cov;  // per camera, its tangent block (15, or 9 for the gauge)
+    Undetermined undetermined;
     bool ok = dof > 0;
     if (ok && ceres_covariance) {
       std::vector<std::pair<const double*, const double*>> blocks;
@@ -507,13 +703,15 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
       ceres::Covariance cc(co);
       ok = cc.Compute(blocks, &cp);
       for (int c = 0; c < nc && ok; ++c) {
-        const int size = c == gauge ? kIntrinsicsBlock : kCameraBlock - 1;
+        const int size = (c == gauge ? kIntrinsicsBlock : kCameraBlock - 1) -
+                         int(fixed_tangent[size_t(c)].size());
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(size, size);
         ok = cc.GetCovarianceBlockInTangentSpace(blocks[c].first, blocks[c].first, m.data());
         cov.emplace_back(m);
       }
     } else if (ok) {
-      ok = schur_covariance(problem, gauge, cams, boards, board_used, options.robust_scale_px, cov);
+      ok = schur_covariance(problem, gauge, cams, boards, board_used, options.robust_scale_px,
+                            fixed_tangent, cov, &undetermined);
     }
     const double variance = dof > 0 ? total_sq / static_cast<double>(dof) : 0.0;
     for (int c = 0; c < nc && ok; ++c) {
@@ -521,7 +719,13 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
       // Tangent order: rotation (3), centre (3), fx, fy, cx, cy, distortion; the gauge camera's
       // block is its 9 intrinsics alone.
       const int k0 = c == gauge ? 0 : 6;
-      auto sigma = [&](int i) { return std::sqrt(std::max(0.0, cov[c](i, i)) * variance); };
+      // A parameter the data leave undetermined has no sigma: 0, as when none is computed.
+      const std::vector<int>& loose =
+          undetermined.camera.empty() ? std::vector<int>{} : undetermined.camera[size_t(c)];
+      auto sigma = [&](int i) {
+        if (std::find(loose.begin(), loose.end(), i) != loose.end()) return 0.0;
+        return std::sqrt(std::max(0.0, cov[c](i, i)) * variance);
+      };
       r.sigma_fx = sigma(k0);
       r.sigma_fy = sigma(k0 + 1);
       r.sigma_cx = sigma(k0 + 2);
@@ -536,11 +740,30 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
       out.warnings.push_back(
           "calib: the covariance could not be computed (the problem is rank-deficient or too "
           "ill-conditioned): the uncertainties are reported as 0");
+    } else if (undetermined.any()) {
+      static const char* const kCameraNames[] = {
+          "rotation", "rotation", "rotation", "centre x", "centre y", "centre z", "fx", "fy",
+          "cx",       "cy",       "k1",       "k2",       "p1",       "p2",       "k3"};
+      std::vector<std::string> what;
+      for (int c = 0; c < nc; ++c) {
+        for (int t : undetermined.camera[size_t(c)]) {
+          const int named = c == gauge ? t + 6 : t;
+          what.push_back("camera '" + problem.cameras[size_t(c)].name + "' " +
+                         (named >= 0 && named < 15 ? kCameraNames[named] : "?"));
+        }
+      }
+      for (int sh : undetermined.shots)
+        what.push_back("the board pose of shot '" + problem.shots[size_t(sh)] + "'");
+      std::sort(what.begin(), what.end());
+      what.erase(std::unique(what.begin(), what.end()), what.end());
+      out.warnings.push_back(
+          "calib: the data leave some parameters undetermined (" + names_list(what, false) +
+          "): the uncertainties rest on a pseudo-inverse, which leaves those directions out");
     }
   }
 
   // Diagnostics.
-  std::vector<std::string> fronto, few, noisy, folds;
+  std::vector<std::string> fronto, few, noisy;
   double fronto_lo = 90.0, fronto_hi = 0.0;
   for (int c = 0; c < nc; ++c) {
     const std::string& name = problem.cameras[c].name;
@@ -553,8 +776,6 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
     if (out.cameras[c].detections < 5) few.push_back(name);
     if (out.cameras[c].rms_px > 3.0 * options.expected_noise_px)
       noisy.push_back("'" + name + "' " + fixed(out.cameras[c].rms_px, 3) + " px");
-    if (distortion_folds(out.cameras[c].model, problem.cameras[c].width, problem.cameras[c].height))
-      folds.push_back(name);
   }
   if (!fronto.empty())
     out.warnings.push_back("calib: boards nearly fronto-parallel to camera(s) " +
@@ -571,12 +792,125 @@ CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOption
         fixed(options.expected_noise_px, 2) + " px detection noise" +
         (noisy.empty() ? std::string() : " (cameras " + names_list(noisy, false) + ")") +
         ": check the detections and the board's square size");
-  if (!folds.empty())
-    out.warnings.push_back("calib: the distortion folds over inside the image of camera(s) " +
-                           names_list(folds) + ": the model is not invertible there");
 
+  for (int c = 0; c < nc; ++c) out.cameras[size_t(c)].lens = models[size_t(c)];
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+// The problem started from a solution (a refit with another lens model needs few iterations).
+CalibProblem started_from(const CalibProblem& problem, const CalibSolution& s) {
+  CalibProblem p = problem;
+  for (size_t c = 0; c < p.cameras.size(); ++c) p.cameras[c].initial = s.cameras[c].model;
+  for (size_t b = 0; b < p.initial_boards.size(); ++b) p.initial_boards[b] = s.boards[b];
+  return p;
+}
+
+}  // namespace
+
+CalibSolution solve_rig_impl(const CalibProblem& problem, const CalibSolveOptions& options,
+                             bool ceres_covariance) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(problem, options);
+  const size_t nc = problem.cameras.size();
+  const std::vector<double> reach = corner_reach(problem);
+  std::vector<LensModel> models(nc, options.lens);
+  std::vector<std::string> reasons(nc);
+  const bool automatic = options.lens == LensModel::Auto;
+  for (size_t c = 0; c < nc; ++c) {
+    if (!automatic) {
+      reasons[c] = std::string("given (--lens ") + lens_model_name(options.lens) + ")";
+      continue;
+    }
+    // k1 k2 p1 p2 where the corners reach half way to the image's corners; k1 alone nearer the
+    // centre, unless the criterion below takes the rest.
+    models[c] = reach[c] >= kReachK2 ? LensModel::K1K2P : LensModel::K1;
+    reasons[c] = "the corners reach " + percent(reach[c]) + " of the half-diagonal";
+  }
+  CalibSolution best = solve_once(problem, options, models, ceres_covariance);
+  // Auto: a richer model for the cameras whose corners reach far enough, each kept where the
+  // Bayesian information criterion of that camera's residuals falls with it,
+  // n ln(RSS / n) + parameters ln(n), and it does not fold inside the image.
+  struct Step {
+    LensModel from, to;
+    double reach;
+    int parameters;
+    const char* what;
+  };
+  std::vector<Step> ladder;
+  if (automatic) {
+    ladder = {{LensModel::K1, LensModel::K1K2P, kReachK1, 3, "k2 and the tangential terms"},
+              {LensModel::K1K2P, LensModel::Full, kReachK3, 1, "k3"}};
+  }
+  for (const Step& step : ladder) {
+    std::vector<size_t> candidates;
+    for (size_t c = 0; c < nc; ++c)
+      if (models[c] == step.from && reach[c] >= step.reach) candidates.push_back(c);
+    if (candidates.empty()) continue;
+    std::vector<LensModel> with = models;
+    for (size_t c : candidates) with[c] = step.to;
+    const CalibSolution richer =
+        solve_once(started_from(problem, best), options, with, ceres_covariance);
+    bool changed = false;
+    for (size_t c : candidates) {
+      const double n = 2.0 * double(best.cameras[c].detections) * problem.board.corners();
+      const double rss0 = best.cameras[c].rms_px * best.cameras[c].rms_px * n / 2.0;
+      const double rss1 = richer.cameras[c].rms_px * richer.cameras[c].rms_px * n / 2.0;
+      const double gain =
+          n * std::log(rss0 / std::max(rss1, 1e-300)) - step.parameters * std::log(n);
+      const bool folds = distortion_folds(richer.cameras[c].model, problem.cameras[c].width,
+                                          problem.cameras[c].height);
+      if (gain > 0.0 && !folds) {
+        models[c] = step.to;
+        reasons[c] += std::string("; adding ") + step.what +
+                      " lowers the information criterion by " + fixed(gain, 1);
+        changed = true;
+      } else {
+        reasons[c] += std::string("; adding ") + step.what +
+                      (folds ? " would fold the model inside the image"
+                             : " does not lower the information criterion");
+      }
+    }
+    if (changed)
+      best = models == with
+                 ? richer
+                 : solve_once(started_from(problem, best), options, models, ceres_covariance);
+  }
+  if (automatic) {
+    for (size_t c = 0; c < nc; ++c) reasons[c] += std::string(": ") + lens_model_name(models[c]);
+  }
+  // No model that folds inside the image is returned: a chosen one gives way to the next
+  // simpler; a forced one is an error.
+  for (int round = 0; round < 4; ++round) {
+    bool refit = false;
+    for (size_t c = 0; c < nc; ++c) {
+      const CalibCamera& cam = problem.cameras[c];
+      const std::optional<double> fold =
+          distortion_fold_radius(best.cameras[c].model, cam.width, cam.height);
+      if (!fold) continue;
+      if (!automatic || models[c] == LensModel::K1) {
+        throw Error("calib: camera '" + cam.name + "': the lens model " +
+                    lens_model_name(models[c]) +
+                    " fitted folds over inside the image, at normalized radius " + fixed(*fold, 3) +
+                    " (the mapping must be one-to-one out to the corners)" +
+                    (automatic ? "" : ": choose a simpler --lens, or --lens auto"));
+      }
+      const LensModel was = models[c];
+      models[c] = simpler(was);
+      reasons[c] += std::string("; ") + lens_model_name(was) + " folded inside the image at " +
+                    fixed(*fold, 3) + ", so " + lens_model_name(models[c]);
+      refit = true;
+    }
+    if (!refit) break;
+    best = solve_once(started_from(problem, best), options, models, ceres_covariance);
+  }
+  for (size_t c = 0; c < nc; ++c) {
+    best.cameras[c].lens = models[c];
+    best.cameras[c].lens_reason = reasons[c];
+    best.cameras[c].reach = reach[c];
+  }
+  best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return best;
 }
 
 }  // namespace calib

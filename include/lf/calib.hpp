@@ -9,6 +9,7 @@
 // Image points are in OpenCV's pixel convention (pixel centres at integers), lf/camera.hpp.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,19 @@ struct CalibProblem {
 
 enum class CalibSolver { Auto, DenseSchur, SparseSchur, IterativeSchur };
 
+// Which of OpenCV's distortion coefficients a camera's fit moves (the others are held at 0):
+// k1; k1, k2; k1, k2, p1, p2; or all five with k3. Auto chooses per camera from how far into
+// the image its detected corners reach (the fraction of the half-diagonal): under 0.3, k1;
+// from 0.5, k1 k2 p1 p2 (OpenCV's advice: k3 only for lenses whose edges the data reach);
+// between, k1 k2 p1 p2 where they lower the camera's Bayesian information criterion, else k1;
+// from 0.8, k3 too where it lowers that criterion. A chosen model
+// that folds inside the image (distortion_folds) is replaced by the next simpler one that
+// does not; a model the user forces may not fold (lf::Error naming the camera and the radius).
+enum class LensModel { Auto, K1, K1K2, K1K2P, Full };
+const char* lens_model_name(LensModel m);  // "auto", "k1", "k1k2", "k1k2p", "full"
+// The model of a name as lens_model_name writes it; nothing for another word.
+std::optional<LensModel> parse_lens_model(const std::string& name);
+
 struct CalibSolveOptions {
   CalibSolver solver = CalibSolver::Auto;  // Auto: dense Schur up to ~40 cameras, else sparse
   int max_iterations = 100;
@@ -63,6 +77,7 @@ struct CalibSolveOptions {
   bool quiet = true;
   double expected_noise_px = 0.5;  // detection noise; a warning when an RMS exceeds 3x this
   bool covariance = true;          // one-sigma uncertainties from ceres::Covariance
+  LensModel lens = LensModel::Auto;
 };
 
 struct CalibCameraResult {
@@ -71,7 +86,11 @@ struct CalibCameraResult {
   int detections = 0;                     // shots it saw the whole board in
   double sigma_fx = 0.0, sigma_fy = 0.0;  // one-sigma uncertainties from the covariance, pixels
   double sigma_cx = 0.0, sigma_cy = 0.0;
-  double sigma_center_m = 0.0;  // one-sigma of the camera centre (largest axis), metres
+  double sigma_center_m = 0.0;        // one-sigma of the camera centre (largest axis), metres
+  LensModel lens = LensModel::K1K2P;  // the distortion terms fitted (never Auto)
+  std::string lens_reason;            // why that model: the reach, the criterion, a fold
+  double reach = 0.0;  // the detected corners' farthest distance from the image centre, in
+                       // half-diagonals
 };
 
 struct CalibSolution {
@@ -88,10 +107,11 @@ struct CalibSolution {
 // camera or shot when the problem is degenerate (a camera with no detection or with fewer than 3
 // shots — its 9 intrinsics are always estimated —, a camera not connected to the gauge camera
 // through shared shots, a detection with the wrong number of corners or a non-finite one, a
-// camera or shot detected twice). Warnings ("calib: ..."): boards nearly fronto-parallel to a
-// camera (all tilts under 10 degrees), fewer than 5 shots for a camera, a reprojection RMS above
-// 3x expected_noise_px, a distortion that folds over inside the image (distortion_folds), a
-// covariance that cannot be computed (the sigmas are then 0).
+// camera or shot detected twice), and when a lens model forced by options.lens folds inside the
+// image. Warnings ("calib: ..."): boards nearly fronto-parallel to a camera (all tilts under 10
+// degrees), fewer than 5 shots for a camera, a reprojection RMS above 3x expected_noise_px,
+// uncertainties that rest on a pseudo-inverse (the parameters the data leave undetermined
+// named), a covariance that cannot be computed at all (the sigmas are then 0).
 CalibSolution solve_rig(const CalibProblem& problem, const CalibSolveOptions& options = {});
 
 const char* calib_solver_name(CalibSolver s);
@@ -99,8 +119,12 @@ const char* calib_solver_name(CalibSolver s);
 // Whether the camera's distortion folds over inside its width x height image: the radial
 // mapping r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops increasing before the normalized radius of
 // the image's corners and edge midpoints, or lf::undistort finds no inverse for one of them.
-// solve_rig warns about it; a folding model cannot undistort the image.
+// A folding model cannot undistort the image; solve_rig never returns one.
 bool distortion_folds(const CameraModel& camera, int width, int height);
+// Where it folds: the normalized radius at which the radial mapping stops increasing, within
+// the image's corner radius (or that radius itself when lf::undistort cannot reach a corner);
+// nothing when it does not fold.
+std::optional<double> distortion_fold_radius(const CameraModel& camera, int width, int height);
 
 // The solver solve_rig uses for `requested` on a rig of `cameras` cameras: an explicit choice is
 // kept (SparseSchur becomes IterativeSchur where the Ceres build has no sparse library); Auto is

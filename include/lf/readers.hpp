@@ -195,6 +195,8 @@ LightFieldInfo ingest_stanford(const std::filesystem::path& dir, const std::file
 //        "center": [x, y, z],                 // informational: camera centre, rig frame, m
 //        "rotation": [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]],  // informational
 //        "rms_px": 0.31,                      // informational: its reprojection RMS, pixels
+//        "lens": {"model": "k1k2p", "reason": "..."},  // informational: the distortion terms
+//                                             //   calib fitted (k1, k1k2, k1k2p, full) and why
 //        "sigma": {"fx": 0.4, "fy": 0.4, "cx": 0.3, "cy": 0.3, "center_m": 0.0008}
 //       }, ...                                //   informational: one-sigma uncertainties
 //     ]
@@ -248,6 +250,7 @@ struct RigCameraReport {
   bool undistorted = false;      // the camera has a (non-zero) lens distortion, removed
   double distortion_px = 0.0;    // the largest shift the lens gives a point of the view (pixels)
   std::optional<double> rms_px;  // the camera's calibration RMS, when RIG.json gives it
+  std::string lens;              // the distortion model calib fitted ("lens.model"), when given
 };
 struct RigReport {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;   // common rectangle in texels of the whole ST rectangle

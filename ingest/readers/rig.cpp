@@ -57,6 +57,7 @@ struct RigCamera {
   Intrinsics intrinsics;
   Distortion distortion;
   std::optional<double> rms_px;
+  std::string lens;  // "lens.model" when given
 };
 
 // Errors of a camera's own fields: "RIG.json: cameras[3].FIELD: camera NAME: what".
@@ -167,6 +168,20 @@ void read_lens(const JsonFields& f, const json& c, RigCamera& cam) {
     }
   }
   if (f.has(c, "rms_px")) cam.rms_px = camera_nonnegative(f, cam, c["rms_px"], "rms_px");
+  if (f.has(c, "lens")) {
+    // The distortion model calib fitted, and why: reported, not needed.
+    const json& lens = camera_object(f, cam, c, "lens");
+    if (!lens.contains("model") || !lens["model"].is_string())
+      fail_camera(f, cam, "lens.model", "expected one of \"k1\", \"k1k2\", \"k1k2p\", \"full\"");
+    const std::string model = lens["model"].get<std::string>();
+    if (model != "k1" && model != "k1k2" && model != "k1k2p" && model != "full")
+      fail_camera(f, cam, "lens.model",
+                  "expected one of \"k1\", \"k1k2\", \"k1k2p\", \"full\", got \"" + model + "\"");
+    if (lens.contains("reason") && !lens["reason"].is_string())
+      fail_camera(f, cam, "lens.reason",
+                  "expected a string, got " + JsonFields::found(lens["reason"]));
+    cam.lens = model;
+  }
   if (f.has(c, "sigma")) {
     const json& sigma = camera_object(f, cam, c, "sigma");
     for (const char* key : {"fx", "fy", "cx", "cy", "center_m"}) {
@@ -381,6 +396,7 @@ std::string RigReport::summary() const {
     if (c.undistorted)
       s << ", undistorted (the lens moves its points up to " << c.distortion_px << " px)";
     if (c.rms_px) s << ", calibration RMS " << *c.rms_px << " px";
+    if (!c.lens.empty()) s << ", lens model " << c.lens;
     s << "\n";
   }
   return s.str();
@@ -523,6 +539,7 @@ RigSetup prepare_rig(const fs::path& rig_json, const fs::path& images_dir,
     c.condition = cameras[i].condition;
     c.coverage = double(covers[i].count) / (double(full_w) * full_h);
     c.rms_px = cameras[i].rms_px;
+    c.lens = cameras[i].lens;
     c.undistorted = cameras[i].undistort;
     if (c.undistorted) {
       // How far the lens moves the points this view samples (its largest correction).

@@ -3,6 +3,7 @@
 // distance; version 1 indexes it where it crosses plane A and blends only the nodes that hit.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "lf/raytable.hpp"
 
@@ -10,14 +11,12 @@ namespace lf {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // The warp of the impact parameter b for a silhouette of radius r, and its inverse.
 double warp_impact(double b, double r) {
-  return b < r ? r * (2.0 / kPi) * std::asin(std::max(b, 0.0) / r) : b;
+  return b < r ? r * (2.0 / std::numbers::pi) * std::asin(std::max(b, 0.0) / r) : b;
 }
 double unwarp_impact(double q, double r) {
-  return q < r ? r * std::sin(std::max(q, 0.0) / r * (kPi / 2.0)) : q;
+  return q < r ? r * std::sin(std::max(q, 0.0) / r * (std::numbers::pi / 2.0)) : q;
 }
 
 // Grid coordinate of v in [-half, half] over `count` nodes: the lower node and the fraction.

@@ -94,6 +94,9 @@ TEST(CalibCli, EndToEndThreeByThreeRig) {
                                     " --board 9x6 --square 0.04 --grid 3x3 --st-depth 1.5");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::printf("%s", run.output.c_str());
+  EXPECT_NE(run.output.find("    lens k1"), std::string::npos) << "the report names each model";
+  EXPECT_EQ(run.output.find("folds"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("covariance could not"), std::string::npos) << run.output;
   const json j = read_json(dir / "rig.json");
   ASSERT_EQ(j["cameras"].size(), 9u);
   std::vector<Vec3> found, truth;
@@ -104,6 +107,10 @@ TEST(CalibCli, EndToEndThreeByThreeRig) {
     found.emplace_back(c["center"][0].get<double>(), c["center"][1].get<double>(),
                        c["center"][2].get<double>());
     truth.push_back(rig.cameras[i].center);
+    // The lens model chosen, and why (auto: from the corners' reach).
+    const std::string model = c["lens"]["model"].get<std::string>();
+    EXPECT_TRUE(model == "k1" || model == "k1k2" || model == "k1k2p" || model == "full") << model;
+    EXPECT_NE(c["lens"]["reason"].get<std::string>().find("the corners reach"), std::string::npos);
     const double fx = c["intrinsics"]["fx"].get<double>(), fy = c["intrinsics"]["fy"].get<double>();
     worst_f = std::max(worst_f, std::abs(fx / rig.cameras[i].intrinsics.fx - 1.0));
     worst_f = std::max(worst_f, std::abs(fy / rig.cameras[i].intrinsics.fy - 1.0));
@@ -217,6 +224,18 @@ TEST(CalibCli, BoardNeverFound) {
                      "images (first shot_00.png)"),
             std::string::npos)
       << out;
+}
+
+TEST(CalibCli, AnUnknownLensModelIsNamed) {
+  const fs::path shots = small_shots(test::scratch_dir());
+  const auto run =
+      test::run_lfedit("calib " + q(shots) + " -o " + q(shots.parent_path() / "r.json") +
+                       " --board 9x6 --square 0.04 --grid 1x2 --lens k4");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("--lens: expected auto, k1, k1k2, k1k2p or full, got 'k4'"),
+            std::string::npos)
+      << run.output;
+  EXPECT_FALSE(fs::exists(shots.parent_path() / "r.json"));
 }
 
 TEST(CalibCli, UnreadableImage) {

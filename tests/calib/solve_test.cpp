@@ -380,9 +380,9 @@ TEST(CalibSolve, FrontoParallelBoardsWarn) {
   // boards slightly against each image plane). Exactly fronto-parallel boards and cameras make
   // focal and board depth trade off exactly: the solver then stops at max_iterations with the
   // focal lengths drifted from their initial values (~7% here, from ~3%), the RMS still at the
-  // noise, and says so: fronto-parallel, no convergence, and either no covariance (sigmas 0)
-  // or one whose focal sigmas show the focal length is not determined. Which of the two depends
-  // on a numerical rank decision that the thread count's summation order can flip.
+  // noise, and says so: fronto-parallel, no convergence, and the focal lengths named as what
+  // the data leave undetermined (their sigmas 0, the rest from a pseudo-inverse), or, should
+  // even that fail, no covariance at all (every sigma 0).
   o.tilt_max_deg = 0.0;
   o.rotation_deg = 0.0;
   const SyntheticRig exact = make_synthetic_rig(o);
@@ -393,17 +393,20 @@ TEST(CalibSolve, FrontoParallelBoardsWarn) {
   for (const std::string& w : degenerate.warnings) std::printf("  %s\n", w.c_str());
   EXPECT_TRUE(has_warning(degenerate, "calib: boards nearly fronto-parallel"));
   const bool no_covariance = has_warning(degenerate, "calib: the covariance could not be computed");
+  const bool named = has_warning(degenerate, "calib: the data leave some parameters undetermined");
+  EXPECT_TRUE(no_covariance || named);
   EXPECT_TRUE(has_warning(degenerate, "without converging"));
   EXPECT_LT(de.max_focal_frac, 0.2);
   EXPECT_LT(degenerate.rms_px, 2.0 * o.noise_px * std::sqrt(2.0));
   for (const CalibCameraResult& r : degenerate.cameras) {
     EXPECT_TRUE(std::isfinite(r.model.intrinsics.fx) && std::isfinite(r.sigma_fx));
-    if (no_covariance) {
-      EXPECT_EQ(r.sigma_fx, 0.0);
-    } else {
-      // Well-posed rigs above give sigmas of a few hundredths of a pixel.
-      EXPECT_GT(r.sigma_fx, 0.01 * r.model.intrinsics.fx) << r.model.intrinsics.fx;
-    }
+    EXPECT_EQ(r.sigma_fx, 0.0) << "an undetermined focal length has no sigma";
+  }
+  if (named) {
+    for (const std::string& w : degenerate.warnings)
+      if (w.find("undetermined") != std::string::npos) {
+        EXPECT_NE(w.find("' fx"), std::string::npos) << w;
+      }
   }
 }
 
@@ -606,6 +609,127 @@ TEST(CalibSolve, BenchTableHasARowPerRigAndSolver) {
   EXPECT_NE(table.find("2x2"), std::string::npos);
   EXPECT_NE(table.find("dense-schur"), std::string::npos);
   EXPECT_NE(table.find("iterative-schur"), std::string::npos);
+}
+
+// ------------------------------------------------------------------------------------------
+// The lens model (issue 24): fitted only as far as the corners reach, never folding
+
+// The issue's kind of rig: 640x480, f about 800, k3 = 0, boards partly outside the images.
+SyntheticRigOptions small_lens_rig() {
+  SyntheticRigOptions o;
+  o.width = 640;
+  o.height = 480;
+  o.focal = 800.0;
+  o.distortion = {-0.12, 0.03, 1e-4, -1e-4, 0.0};
+  o.board = BoardSpec{9, 6, 0.03};
+  o.shots = 15;
+  o.noise_px = 0.1;
+  o.depth_min = 0.9;
+  o.depth_max = 1.6;
+  o.spread = 1.5;
+  o.seed = 3;
+  return o;
+}
+
+TEST(CalibLens, AutoHoldsK3WhereTheCornersDoNotReachTheEdges) {
+  const SyntheticRig rig = make_synthetic_rig(small_lens_rig());
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  std::printf("auto: worst centre %.3f mm, worst focal %.3f%%\n", e.max_center_m * 1e3,
+              e.max_focal_frac * 100.0);
+  for (size_t c = 0; c < sol.cameras.size(); ++c) {
+    const CalibCameraResult& r = sol.cameras[c];
+    std::printf("  camera %zu: %s, k2 %.3f, k3 %.3f: %s\n", c, lens_model_name(r.lens),
+                r.model.distortion.k[1], r.model.distortion.k[4], r.lens_reason.c_str());
+    EXPECT_NE(r.lens, LensModel::Auto);
+    EXPECT_NE(r.lens_reason.find("the corners reach"), std::string::npos) << r.lens_reason;
+    if (r.lens != LensModel::Full) {
+      EXPECT_EQ(r.model.distortion.k[4], 0.0);
+    }
+    EXPECT_LT(std::abs(r.model.distortion.k[4]), 0.2) << "camera " << c;
+    EXPECT_LT(std::abs(r.model.distortion.k[1] - 0.03), 0.1) << "camera " << c;
+    EXPECT_FALSE(distortion_folds(r.model, 640, 480)) << "camera " << c;
+    EXPECT_GT(r.sigma_fx, 0.0) << "camera " << c;
+    if (c != 0) {
+      EXPECT_GT(r.sigma_center_m, 0.0) << "camera " << c;
+    }
+  }
+  EXPECT_FALSE(has_warning(sol, "covariance could not"));
+  EXPECT_FALSE(has_warning(sol, "undetermined"));
+  for (const std::string& w : sol.warnings) EXPECT_EQ(w.find("folds"), std::string::npos) << w;
+  EXPECT_LT(e.max_center_m, 0.5e-3);
+  EXPECT_LT(e.max_focal_frac, 0.005);
+  // All five coefficients on the same shots: k3 (true 0) wanders, and k2 with it.
+  CalibSolveOptions full;
+  full.lens = LensModel::Full;
+  const CalibSolution all = solve_rig(rig.problem, full);
+  double worst_k3 = 0.0;
+  for (const CalibCameraResult& r : all.cameras)
+    worst_k3 = std::max(worst_k3, std::abs(r.model.distortion.k[4]));
+  std::printf("full: worst |k3| %.3f\n", worst_k3);
+  EXPECT_GT(worst_k3, 0.5);
+}
+
+TEST(CalibLens, BoardsInTheCentreGiveK1AndAForcedModelThatFoldsIsAnError) {
+  SyntheticRigOptions o = small_lens_rig();
+  o.depth_min = 2.0;  // far boards: the corners reach about a third of the half-diagonal
+  o.depth_max = 3.0;
+  o.spread = 0.5;
+  const SyntheticRig rig = make_synthetic_rig(o);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  for (const CalibCameraResult& r : sol.cameras) {
+    EXPECT_LT(r.reach, 0.5);
+    EXPECT_EQ(r.lens, LensModel::K1) << r.lens_reason;
+    EXPECT_FALSE(distortion_folds(r.model, 640, 480));
+  }
+  std::printf("central boards: worst focal %.3f%%, worst centre %.2f mm\n",
+              e.max_focal_frac * 100.0, e.max_center_m * 1e3);
+  EXPECT_LT(e.max_focal_frac, 0.01);
+  EXPECT_LT(e.max_center_m, 8e-3);
+  CalibSolveOptions full;
+  full.lens = LensModel::Full;
+  try {
+    solve_rig(rig.problem, full);
+    ADD_FAILURE() << "a folding forced model was returned";
+  } catch (const Error& err) {
+    const std::string m = err.what();
+    EXPECT_NE(m.find("folds over inside the image, at normalized radius"), std::string::npos) << m;
+    EXPECT_NE(m.find("camera 'cam"), std::string::npos) << m;
+    EXPECT_NE(m.find("--lens"), std::string::npos) << m;
+  }
+}
+
+TEST(CalibLens, StrongBarrelDistortionOfAWideLens) {
+  SyntheticRigOptions o = small_lens_rig();
+  o.focal = 380.0;  // about 80 degrees across
+  o.distortion = {-0.35, 0.12, 2e-4, -1e-4, -0.015};
+  o.depth_min = 0.35;
+  o.depth_max = 0.7;
+  o.spread = 1.0;
+  o.pitch = 0.04;
+  const SyntheticRig rig = make_synthetic_rig(o);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  std::printf("wide barrel: rms %.3f px, worst centre %.3f mm, worst focal %.3f%%\n", sol.rms_px,
+              e.max_center_m * 1e3, e.max_focal_frac * 100.0);
+  for (const CalibCameraResult& r : sol.cameras) {
+    std::printf("  %s (reach %.2f): k1 %.3f k2 %.3f k3 %.3f\n", lens_model_name(r.lens), r.reach,
+                r.model.distortion.k[0], r.model.distortion.k[1], r.model.distortion.k[4]);
+    EXPECT_FALSE(distortion_folds(r.model, 640, 480));
+    EXPECT_NE(r.lens, LensModel::K1) << "a strong barrel needs more than k1";
+  }
+  EXPECT_LT(sol.rms_px, 2.0 * o.noise_px * std::sqrt(2.0));
+  EXPECT_LT(e.max_center_m, 1e-3);
+  EXPECT_LT(e.max_focal_frac, 0.01);
+}
+
+TEST(CalibLens, NamesAreParsedAndPrintedBothWays) {
+  for (LensModel m :
+       {LensModel::Auto, LensModel::K1, LensModel::K1K2, LensModel::K1K2P, LensModel::Full})
+    EXPECT_EQ(parse_lens_model(lens_model_name(m)), m);
+  EXPECT_FALSE(parse_lens_model("k3"));
+  EXPECT_FALSE(parse_lens_model(""));
 }
 
 }  // namespace

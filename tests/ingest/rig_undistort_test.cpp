@@ -502,6 +502,10 @@ TEST(RigUndistortTest, BadLensFieldsAreNamed) {
       {k + R"(, "rms_px": -0.5)", "cameras[1].rms_px", "negative"},
       {k + R"(, "sigma": {"fx": "x"})", "cameras[1].sigma.fx", "number"},
       {k + R"(, "sigma": {"center_m": -1})", "cameras[1].sigma.center_m", "negative"},
+      {k + R"(, "lens": {"model": "k4"})", "cameras[1].lens.model", "\"k4\""},
+      {k + R"(, "lens": {"reason": "x"})", "cameras[1].lens.model", "k1k2p"},
+      {k + R"(, "lens": {"model": "k1", "reason": 3})", "cameras[1].lens.reason", "string"},
+      {k + R"(, "lens": "k1")", "cameras[1].lens", "object"},
   };
   for (const Case& c : cases) {
     const fs::path file = write_rig_json(
