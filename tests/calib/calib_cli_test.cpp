@@ -76,22 +76,20 @@ std::vector<double> psnr_to_centre(const fs::path& lf_dir, int rows, int cols) {
 
 // The rig has the default lens (k1 about -0.1): `ingest rig` undistorts each view with the
 // calibrated intrinsics and distortion in the same resampling as the rectification.
-TEST(CalibCli, EndToEndThreeByThreeRig) {
-  synth::SynthRigSpec spec;
-  // Boards over the whole field of view, so that the lens model is measured where the scene
-  // shots use it.
-  spec.shots = 14;
-  spec.spread_x = 0.32;
-  spec.spread_y = 0.24;
-  // Scene shots with a camera's noise (1 level of 8 bits): noise-free, the comparison measures
-  // misregistration of a few hundredths of a texel (both PSNRs near 50 dB).
-  spec.scene_noise_sigma = 1.0;
+// Calibrates the synthetic rig of `spec` through the command line and rectifies its scene
+// shots (a photo at z = -1.5 m) with the result and with the truth: each view against the
+// centre view, the calibrated within 1 dB of the true calibration's.
+void calibrate_and_rectify(const synth::SynthRigSpec& spec, double centre_mm, double focal_frac,
+                           bool against_full = false) {
   const synth::SynthRig rig = synth::make_synth_rig(spec);
   const fs::path dir = test::scratch_dir();
   synth::write_board_shots(rig, dir / "shots", false);
   synth::write_scene_shots(rig, dir / "images", 1.5);
-  const auto run = test::run_lfedit("calib " + q(dir / "shots") + " -o " + q(dir / "rig.json") +
-                                    " --board 9x6 --square 0.04 --grid 3x3 --st-depth 1.5");
+  char square[32];
+  std::snprintf(square, sizeof square, "%g", spec.board.square);
+  const auto run =
+      test::run_lfedit("calib " + q(dir / "shots") + " -o " + q(dir / "rig.json") +
+                       " --board 9x6 --square " + square + " --grid 3x3 --st-depth 1.5");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::printf("%s", run.output.c_str());
   EXPECT_NE(run.output.find("    lens k1"), std::string::npos) << "the report names each model";
@@ -118,8 +116,8 @@ TEST(CalibCli, EndToEndThreeByThreeRig) {
   const double residual = aligned_residual(found, truth);
   std::printf("end to end: centres within %.3f mm after alignment, focals within %.3f%%\n",
               residual * 1e3, worst_f * 100);
-  EXPECT_LT(residual, 0.001);
-  EXPECT_LT(worst_f, 0.005);
+  EXPECT_LT(residual, centre_mm * 1e-3);
+  EXPECT_LT(worst_f, focal_frac);
   EXPECT_LT(j["calibration_rms_px"].get<double>(), 0.3);
 
   // The true calibration's RIG.json, the same ST plane and view size.
@@ -144,12 +142,61 @@ TEST(CalibCli, EndToEndThreeByThreeRig) {
   }
   const std::vector<double> cal = psnr_to_centre(dir / "rig.lf", 3, 3);
   const std::vector<double> tru = psnr_to_centre(dir / "true.lf", 3, 3);
+  std::vector<double> full;
+  if (against_full) {
+    // The same shots with all five coefficients free, for the figure (README).
+    const auto f = test::run_lfedit("calib " + q(dir / "shots") + " -o " + q(dir / "full.json") +
+                                    " --board 9x6 --square " + square +
+                                    " --grid 3x3 --st-depth 1.5 --lens full --quiet");
+    if (f.exit_code == 0) {
+      const auto in =
+          test::run_lfedit("ingest rig " + q(dir / "full.json") + " " + q(dir / "images") + " -o " +
+                           q(dir / "full.lf") + " --quiet");
+      if (in.exit_code == 0) full = psnr_to_centre(dir / "full.lf", 3, 3);
+    } else {
+      std::printf("--lens full: %s", f.output.c_str());
+    }
+  }
   for (size_t v = 0; v < 9; ++v) {
     if (v == 4) continue;
-    std::printf("view %zu vs centre: %.2f dB (true calibration %.2f dB)\n", v, cal[v], tru[v]);
+    std::printf("view %zu vs centre: %.2f dB (true calibration %.2f dB", v, cal[v], tru[v]);
+    if (!full.empty()) std::printf(", --lens full %.2f dB", full[v]);
+    std::printf(")\n");
     EXPECT_GT(cal[v], tru[v] - 1.0) << "view " << v;
     EXPECT_GT(tru[v], 30.0) << "view " << v;  // the true rectification itself works
   }
+}
+
+TEST(CalibCli, EndToEndThreeByThreeRig) {
+  synth::SynthRigSpec spec;
+  // Boards over the whole field of view, so that the lens model is measured where the scene
+  // shots use it.
+  spec.shots = 14;
+  spec.spread_x = 0.32;
+  spec.spread_y = 0.24;
+  // Scene shots with a camera's noise (1 level of 8 bits): noise-free, the comparison measures
+  // misregistration of a few hundredths of a texel (both PSNRs near 50 dB).
+  spec.scene_noise_sigma = 1.0;
+  calibrate_and_rectify(spec, 1.0, 0.005);
+}
+
+// The rig (24): 640x480, f 800, k3 = 0, 15 boards at about 1.2 m that reach only part of
+// each image (some shots partly outside). With all five coefficients free, k3 wandered to -11
+// and the worst view fell 11 dB below the true calibration's.
+TEST(CalibCli, EndToEndRigWhoseBoardsReachPartOfTheImages) {
+  synth::SynthRigSpec spec;
+  spec.width = 640;
+  spec.height = 480;
+  spec.focal = 800.0;
+  spec.distortion = Distortion{{-0.1, 0.03, 1e-4, -1e-4, 0.0}};
+  spec.board = BoardSpec{9, 6, 0.03};
+  spec.shots = 15;
+  spec.board_depth = 1.2;
+  spec.spread_x = 0.06;
+  spec.spread_y = 0.045;
+  spec.scene_noise_sigma = 1.0;
+  spec.seed = 5;
+  calibrate_and_rectify(spec, 0.5, 0.005, true);
 }
 
 // A small, fast rig for the error cases.

@@ -724,6 +724,100 @@ TEST(CalibLens, StrongBarrelDistortionOfAWideLens) {
   EXPECT_LT(e.max_focal_frac, 0.01);
 }
 
+// The other extreme cases: each calibrates within its stated bounds or fails with a
+// named reason.
+TEST(CalibExtreme, ThreeShotsPerCamera) {
+  SyntheticRigOptions o = small_lens_rig();
+  o.shots = 3;
+  o.depth_min = 1.3;
+  o.depth_max = 1.5;
+  o.spread = 0.2;  // every camera sees all three
+  const SyntheticRig rig = make_synthetic_rig(o);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  std::printf("3 shots: worst centre %.2f mm, worst focal %.2f%%, rms %.3f px\n",
+              e.max_center_m * 1e3, e.max_focal_frac * 100.0, sol.rms_px);
+  EXPECT_TRUE(has_warning(sol, "fewer than 5 shots"));
+  EXPECT_LT(e.max_focal_frac, 0.05);
+  // Three boards fix the cameras poorly; the sigmas say how poorly.
+  for (size_t c = 1; c < sol.cameras.size(); ++c) {
+    const CalibCameraResult& r = sol.cameras[c];
+    const double err = glm::length(r.model.center - rig.truth[c].center);
+    std::printf("  camera %zu (%s): centre error %.1f mm, sigma %.1f mm\n", c,
+                lens_model_name(r.lens), err * 1e3, r.sigma_center_m * 1e3);
+    EXPECT_GT(r.sigma_center_m, 0.0);
+    EXPECT_LT(err, 5.0 * r.sigma_center_m + 1e-3) << "camera " << c;
+    EXPECT_FALSE(distortion_folds(r.model, 640, 480));
+  }
+}
+
+TEST(CalibExtreme, ACameraWithTwoShotsIsNamed) {
+  SyntheticRigOptions o = small_lens_rig();
+  SyntheticRig rig = make_synthetic_rig(o);
+  // Camera 4 keeps two of its detections.
+  int kept = 0;
+  std::vector<BoardDetection> detections;
+  for (const BoardDetection& d : rig.problem.detections)
+    if (d.camera != 4 || kept++ < 2) detections.push_back(d);
+  rig.problem.detections = detections;
+  try {
+    solve_rig(rig.problem);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& err) {
+    const std::string m = err.what();
+    EXPECT_NE(m.find("'" + rig.problem.cameras[4].name + "'"), std::string::npos) << m;
+    EXPECT_NE(m.find("only 2 shots; at least 3"), std::string::npos) << m;
+  }
+}
+
+TEST(CalibExtreme, ALongLensIsNearlyAffine) {
+  SyntheticRigOptions o = small_lens_rig();
+  o.focal = 4000.0;  // a 9 degree field: the board's perspective hardly shows
+  o.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
+  o.board = BoardSpec{9, 6, 0.02};
+  o.depth_min = 3.5;
+  o.depth_max = 4.5;
+  o.spread = 0.3;
+  o.pitch = 0.08;
+  const SyntheticRig rig = make_synthetic_rig(o);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  std::printf("long lens: worst focal %.2f%%, worst centre %.1f mm, rms %.3f px\n",
+              e.max_focal_frac * 100.0, e.max_center_m * 1e3, sol.rms_px);
+  for (const std::string& w : sol.warnings) std::printf("  %s\n", w.c_str());
+  EXPECT_LT(sol.rms_px, 2.0 * o.noise_px * std::sqrt(2.0));
+  EXPECT_LT(e.max_focal_frac, 0.01);
+  // Along the viewing axis a nearly affine camera is placed poorly; its sigma says so: the
+  // error stays within a few sigmas.
+  for (size_t c = 1; c < sol.cameras.size(); ++c) {
+    const CalibCameraResult& r = sol.cameras[c];
+    const double err = glm::length(r.model.center - rig.truth[c].center);
+    std::printf("  camera %zu: centre error %.1f mm, sigma %.1f mm\n", c, err * 1e3,
+                r.sigma_center_m * 1e3);
+    EXPECT_TRUE(std::isfinite(r.sigma_fx));
+    EXPECT_GT(r.sigma_center_m, 0.0);
+    EXPECT_LT(err, 5.0 * r.sigma_center_m + 1e-3) << "camera " << c;
+    EXPECT_FALSE(distortion_folds(r.model, 640, 480));
+  }
+}
+
+TEST(CalibExtreme, A16By16RigWithOnePercentOutliers) {
+  SyntheticRigOptions o;
+  o.cols = o.rows = 16;
+  o.shots = 20;
+  o.noise_px = 0.05;
+  SyntheticRig rig = make_synthetic_rig(o);
+  add_outliers(rig, 0.01, 11);
+  const CalibSolution sol = solve_rig(rig.problem);
+  const Errors e = errors_of(rig, sol);
+  std::printf("16x16, 1%% outliers: worst centre %.2f mm, worst focal %.3f%%, %.1f s\n",
+              e.max_center_m * 1e3, e.max_focal_frac * 100.0, sol.seconds);
+  EXPECT_LT(e.max_center_m, 2e-3);
+  EXPECT_LT(e.max_focal_frac, 0.002);
+  for (const CalibCameraResult& r : sol.cameras)
+    EXPECT_FALSE(distortion_folds(r.model, o.width, o.height));
+}
+
 TEST(CalibLens, NamesAreParsedAndPrintedBothWays) {
   for (LensModel m :
        {LensModel::Auto, LensModel::K1, LensModel::K1K2, LensModel::K1K2P, LensModel::Full})
