@@ -153,11 +153,12 @@ int run_lut(const std::vector<std::string>& argv) {
     s << "refraction (index " << o.ior << ")";
   s << " through the sphere at " << vec_text(o.sphere.center) << ", radius " << o.sphere.radius
     << "\n";
-  s << "  plane A: through the centre, normal z = " << vec_text(table.axis_z)
-    << " (x = " << vec_text(table.axis_x) << ", y = " << vec_text(table.axis_y) << "), half width "
-    << table.half_width << " m\n";
-  s << "  plane B: 1 m further along -z, slopes within +-" << table.max_slope << " ("
+  s << "  frame: z = " << vec_text(table.axis_z) << " (x = " << vec_text(table.axis_x)
+    << ", y = " << vec_text(table.axis_y) << "); slopes within +-" << table.max_slope << " ("
     << o.max_angle_deg << " degrees)\n";
+  s << "  positions: the line's impact point in its own frame, radius warped uniform in the "
+       "angle of incidence, within +-"
+    << table.half_width << " m\n";
   s << "  resolution: " << table.nx << " x " << table.ny << " positions, " << table.nsx << " x "
     << table.nsy << " slopes = " << table.node_count() << " nodes (on the GPU: " << table.nx
     << " layers of " << 2 * table.nsx << "x" << table.ny * table.nsy << " RGBA32F texels)\n";

@@ -147,7 +147,7 @@ RayTable build_sphere_table(const SphereTableOptions& options,
   const size_t per_row = size_t(t.nsx) * size_t(t.nsy);
   size_t done = 0;
   std::mutex progress_mutex;
-  // One item per (i, j): the nsx * nsy nodes of one point on plane A.
+  // One item per (i, j): the nsx * nsy nodes of one impact point.
   parallel_for(0, size_t(t.nx) * size_t(t.ny), [&](size_t ij) {
     const int i = int(ij / size_t(t.ny)), j = int(ij % size_t(t.ny));
     for (int l = 0; l < t.nsy; ++l)
