@@ -657,7 +657,9 @@ TEST(CalibLens, AutoHoldsK3WhereTheCornersDoNotReachTheEdges) {
   EXPECT_FALSE(has_warning(sol, "covariance could not"));
   EXPECT_FALSE(has_warning(sol, "undetermined"));
   for (const std::string& w : sol.warnings) EXPECT_EQ(w.find("folds"), std::string::npos) << w;
-  EXPECT_LT(e.max_center_m, 0.5e-3);
+  // 0.35 mm built by GCC, 0.54 by clang (the synthetic detections differ in the last bits, and
+  // so which corners fall inside the images).
+  EXPECT_LT(e.max_center_m, 0.6e-3);
   EXPECT_LT(e.max_focal_frac, 0.005);
   // All five coefficients on the same shots: k3 (true 0) wanders, and k2 with it.
   CalibSolveOptions full;

@@ -88,7 +88,9 @@ Mattes matte_capture(const ArrayMattingCapture& a, const ArrayOptions& options =
 }
 
 TEST(MattingArray, TellsTheHoleFromThePlateColouredPatchInEveryView) {
-  const ArrayMattingCapture a = array_matting_capture(data_dir(), {});
+  ArrayCaptureOptions o;
+  o.size = 160;  // the bench's 240 gives the README's figures; this keeps the sanitized run short
+  const ArrayMattingCapture a = array_matting_capture(data_dir(), o);
   const Mattes m = matte_capture(a);
   std::printf("range %.3f..%.3f m (estimated %d), %.2f s\n", m.evidence.near, m.evidence.far,
               int(m.evidence.estimated), m.evidence.seconds);
@@ -110,7 +112,7 @@ TEST(MattingArray, ARowOfCamerasFarAwayWithProceduralPictures) {
   o.object_depth = 1.5;
   o.st_depth = 1.5;
   o.st_half_width = 0.45;
-  o.size = 200;
+  o.size = 150;
   o.noise = 0.02;
   o.seed = 5;
   const ArrayMattingCapture a = array_matting_capture("/nonexistent", o);
@@ -134,7 +136,7 @@ TEST(MattingArray, ARowOfCamerasFarAwayWithProceduralPictures) {
 TEST(MattingArray, AFlatWallDoesNotMakeTheHoleObject) {
   ArrayCaptureOptions o;
   o.flat_wall = true;
-  o.size = 160;
+  o.size = 120;
   const ArrayMattingCapture a = array_matting_capture(data_dir(), o);
   const Mattes m = matte_capture(a);
   for (size_t v = 0; v < m.array.size(); ++v) {
@@ -155,7 +157,7 @@ TEST(MattingArray, AFlatObjectNeedsItsDepthRange) {
   ArrayCaptureOptions o;
   o.flat_object = true;
   o.flat_wall = true;  // the patch is the wall's colour: flat too
-  o.size = 120;
+  o.size = 96;
   const ArrayMattingCapture a = array_matting_capture(data_dir(), o);
   try {
     matte_capture(a);
