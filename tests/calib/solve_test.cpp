@@ -777,9 +777,10 @@ TEST(CalibExtreme, ALongLensIsNearlyAffine) {
   o.focal = 4000.0;  // a 9 degree field: the board's perspective hardly shows
   o.distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
   o.board = BoardSpec{9, 6, 0.02};
+  o.shots = 20;
   o.depth_min = 3.5;
   o.depth_max = 4.5;
-  o.spread = 0.3;
+  o.spread = 0.2;  // boards near the axis: every camera's narrow view sees them all
   o.pitch = 0.08;
   const SyntheticRig rig = make_synthetic_rig(o);
   const CalibSolution sol = solve_rig(rig.problem);
@@ -808,6 +809,8 @@ TEST(CalibExtreme, A16By16RigWithOnePercentOutliers) {
   o.cols = o.rows = 16;
   o.shots = 20;
   o.noise_px = 0.05;
+  o.depth_min = 1.0;  // as bench calib: far enough that boards reach across the rig
+  o.depth_max = 1.8;
   SyntheticRig rig = make_synthetic_rig(o);
   add_outliers(rig, 0.01, 11);
   const CalibSolution sol = solve_rig(rig.problem);
