@@ -40,6 +40,15 @@ struct Mattes {
   ArrayEvidence evidence;
 };
 
+// The capture's images and plates, row-major, as array_evidence takes them.
+void view_pointers(const MattingCapture& c, std::vector<const Image*>* images,
+                   std::vector<const Image*>* plates) {
+  for (size_t v = 0; v < c.images.views.size(); ++v) {
+    images->push_back(&c.images.views[v]);
+    plates->push_back(&c.plates.views[v]);
+  }
+}
+
 // Labels inside a mask: (object, hole).
 std::pair<size_t, size_t> labels_in(const std::vector<uint8_t>& labels,
                                     const std::vector<uint8_t>& mask) {
@@ -72,10 +81,7 @@ void print_view(const ArrayMattingCapture& a, const Matte& single, const Matte& 
 Mattes matte_capture(const ArrayMattingCapture& a, const ArrayOptions& options = {}) {
   const MattingCapture& c = a.capture;
   std::vector<const Image*> images, plates;
-  for (size_t v = 0; v < c.images.views.size(); ++v) {
-    images.push_back(&c.images.views[v]);
-    plates.push_back(&c.plates.views[v]);
-  }
+  view_pointers(c, &images, &plates);
   Mattes m;
   const BayesOptions bayes;
   m.evidence = array_evidence(images, plates, c.images.info, bayes, options);
@@ -180,10 +186,7 @@ TEST(MattingArray, BadInputIsRefused) {
   const ArrayMattingCapture a = array_matting_capture(data_dir(), o);
   const MattingCapture& c = a.capture;
   std::vector<const Image*> images, plates;
-  for (size_t v = 0; v < c.images.views.size(); ++v) {
-    images.push_back(&c.images.views[v]);
-    plates.push_back(&c.plates.views[v]);
-  }
+  view_pointers(c, &images, &plates);
   const BayesOptions bayes;
   std::vector<const Image*> fewer(images.begin(), images.end() - 1);
   EXPECT_THROW(array_evidence(fewer, plates, c.images.info, bayes, {}), Error);
